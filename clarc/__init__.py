@@ -1,0 +1,2 @@
+"""CLARC: a production system for cognitive robots."""
+__version__ = "0.1.0"

@@ -1,0 +1,1 @@
+"""The subcommands of ``clarc`` (see :mod:`clarc.cli`)."""

@@ -1,0 +1,19 @@
+"""CLARC's exception hierarchy, for the layers above the DSR.
+
+The root and the DSR's errors are defined in :mod:`clarc.dsr.errors` (the
+DSR imports nothing else of ``clarc``); they are re-exported here beside the
+errors of the upper layers.
+"""
+
+from clarc.dsr.errors import (ClarcError, DSRError, GeometryError, InvariantError,
+                              JournalError, NotFoundError, OntologyError, OntologyFileError,
+                              SnapshotError, SourceError, SubscriberError, YAMLSourceError)
+
+
+class UsageError(ClarcError, ValueError):
+    """A command was called wrongly (bad option, missing file): exit code 2."""
+
+
+__all__ = ["ClarcError", "DSRError", "GeometryError", "InvariantError", "JournalError",
+           "NotFoundError", "OntologyError", "OntologyFileError", "SnapshotError",
+           "SourceError", "SubscriberError", "UsageError", "YAMLSourceError"]

@@ -1,0 +1,1 @@
+"""Hardware abstraction layer: device interfaces and backends. Knows nothing of the DSR."""
