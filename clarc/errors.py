@@ -14,6 +14,14 @@ class UsageError(ClarcError, ValueError):
     """A command was called wrongly (bad option, missing file): exit code 2."""
 
 
-__all__ = ["ClarcError", "DSRError", "GeometryError", "InvariantError", "JournalError",
+__all__ = ["ClarcError", "DSRError", "ExprError", "GeometryError", "GrammarError", "InvariantError", "JournalError",
            "NotFoundError", "OntologyError", "OntologyFileError", "SnapshotError",
            "SourceError", "SubscriberError", "UsageError", "YAMLSourceError"]
+
+
+class GrammarError(SourceError):
+    """A grammar (or a guard expression in it) is malformed: file:line:col."""
+
+
+class ExprError(ClarcError, ValueError):
+    """A guard expression failed while being evaluated (e.g. 'a' < 1)."""

@@ -1,0 +1,1 @@
+"""Grammars: the YAML rule model, its loader with source positions, guard expressions."""
