@@ -35,6 +35,12 @@ from clarc.dsr.ontology import Ontology
 Subscriber = Callable[[ChangeSet], None]
 
 
+def _merge(attrs: Mapping[str, Any] | None, kw: dict[str, Any]) -> dict[str, Any]:
+    if not attrs:
+        return kw
+    return {**attrs, **kw}
+
+
 class _Transaction:
     __slots__ = ("agent", "ops", "undo")
 
@@ -149,14 +155,18 @@ class DSRGraph:
 
     # ---------------------------------------------------------- edits ---
 
-    def insert_node(self, name: str, type: str, **attrs: Any) -> Node:
+    # Attributes are keyword arguments; ``attrs={...}`` also takes them, for
+    # names that collide with the parameters (a person's ``name``).
+
+    def insert_node(self, name: str, type: str, attrs: Mapping[str, Any] | None = None,
+                    **kw: Any) -> Node:
         """Insert a new node. Raises :class:`InvariantError` if the name is taken."""
-        self._submit(InsertNode(name, type, attrs))
+        self._submit(InsertNode(name, type, _merge(attrs, kw)))
         return self._nodes[name]
 
-    def update_node(self, name: str, **attrs: Any) -> Node:
+    def update_node(self, name: str, attrs: Mapping[str, Any] | None = None, **kw: Any) -> Node:
         """Set attributes of a node (others are kept)."""
-        self._submit(UpdateNode(name, attrs))
+        self._submit(UpdateNode(name, _merge(attrs, kw)))
         return self._nodes[name]
 
     def remove_node_attrs(self, name: str, *keys: str) -> Node:
@@ -168,14 +178,16 @@ class DSRGraph:
         """Delete a node and all its edges (one change set)."""
         self._submit(DeleteNode(name))
 
-    def insert_or_assign_edge(self, src: str, dst: str, label: str, **attrs: Any) -> Edge:
+    def insert_or_assign_edge(self, src: str, dst: str, label: str,
+                              attrs: Mapping[str, Any] | None = None, **kw: Any) -> Edge:
         """Insert ``src -label-> dst``, or replace all its attributes."""
-        self._submit(SetEdge(src, dst, label, attrs))
+        self._submit(SetEdge(src, dst, label, _merge(attrs, kw)))
         return self._edges[(src, dst, label)]
 
-    def update_edge(self, src: str, dst: str, label: str, **attrs: Any) -> Edge:
+    def update_edge(self, src: str, dst: str, label: str, attrs: Mapping[str, Any] | None = None,
+                    **kw: Any) -> Edge:
         """Set attributes of an existing edge (others are kept)."""
-        self._submit(UpdateEdge(src, dst, label, attrs))
+        self._submit(UpdateEdge(src, dst, label, _merge(attrs, kw)))
         return self._edges[(src, dst, label)]
 
     def remove_edge_attrs(self, src: str, dst: str, label: str, *keys: str) -> Edge:

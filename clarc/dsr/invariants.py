@@ -98,7 +98,7 @@ def check_commit(g: "DSRGraph", undo: list[tuple[str, Any, Any]], agent: str) ->
                 f"node {child!r} would have {len(names)} RT parents ({', '.join(names)}); "
                 "a node has one frame of reference: delete the old RT edge first",
                 element=f"edge {names[-1]} -RT-> {child}", rule="rt-single-parent", agent=agent)
-    for child in rt_children:
+    for child in reversed(rt_children):  # the latest edge is the one that closed a cycle
         seen = {child}
         node = g.rt_parent(child)
         while node is not None:
@@ -113,7 +113,7 @@ def check_commit(g: "DSRGraph", undo: list[tuple[str, Any, Any]], agent: str) ->
         return
     edges = g.edges
     nodes = g.nodes
-    for key in symbolic:
+    for key in reversed(symbolic):  # report the latest of two conflicting edges
         if key not in edges:
             continue
         src, dst, label = key

@@ -31,7 +31,7 @@ from typing import Any
 from clarc.dsr import values
 from clarc.dsr.errors import OntologyError, OntologyFileError
 from clarc.dsr.geometry import RT, RT_ATTRS
-from clarc.dsr.source import Mark, PosDict, PosList, load_yaml, mark_of
+from clarc.dsr.source import Mark, PosDict, PosList, key_mark_of, load_yaml, mark_of
 
 WILDCARD = "*"
 
@@ -114,7 +114,7 @@ class Ontology:
                 f"unknown node type {type_!r}{did_you_mean(type_, self.types)}; "
                 f"declare it under 'types:' in {self.source}",
                 element=f"node {name!r}", rule="ontology-type", agent=agent)
-        self._check_attrs(f"node {name!r} ({type_})", spec.attrs, spec.open, attrs, agent)
+        self._check_attrs(f"node {name!r}", spec.attrs, spec.open, attrs, agent)
 
     def check_edge(self, src: str, src_type: str, dst: str, dst_type: str, label: str,
                    attrs: dict[str, Any], agent: str = "") -> None:
@@ -192,7 +192,7 @@ class _Reader:
     def keys(self, data: dict[str, Any], allowed: set[str], what: str) -> None:
         for key in data:
             if key not in allowed:
-                raise self.fail(mark_of(data, key, None) if isinstance(data, PosDict) else None,  # type: ignore[arg-type]
+                raise self.fail(key_mark_of(data, key, None),
                                 f"unknown key {key!r} in {what}{did_you_mean(str(key), allowed)}",
                                 hint="allowed: " + ", ".join(sorted(allowed)))
 

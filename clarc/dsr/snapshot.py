@@ -26,7 +26,7 @@ from clarc.dsr import values
 from clarc.dsr.changes import InsertNode, Op, SetEdge
 from clarc.dsr.elements import format_edge, format_flow, format_key, split_element
 from clarc.dsr.errors import DSRError, SnapshotError, YAMLSourceError
-from clarc.dsr.source import Mark, TaggedArray, load_yaml, load_yaml_text, mark_of
+from clarc.dsr.source import Mark, TaggedArray, key_mark_of, load_yaml, load_yaml_text, mark_of
 
 if TYPE_CHECKING:
     from clarc.dsr.graph import DSRGraph
@@ -126,7 +126,7 @@ class _Reader:
     def value(self, v: Any, mark: Mark | None, what: str) -> Any:
         if isinstance(v, TaggedArray):
             try:
-                return values.array_from_spec(self.value(v.content, v.mark, what))
+                return values.array_from_spec(v.content)
             except TypeError as e:
                 raise self.fail(v.mark, f"{what}: {e}") from e
         if isinstance(v, dict):
@@ -161,7 +161,7 @@ class _Reader:
             raise self.fail(root, "a snapshot is a mapping with 'dsr: 1', 'nodes' and 'edges'")
         for key in data:
             if key not in ("dsr", "nodes", "edges"):
-                raise self.fail(mark_of(data, key, root), f"unknown key {key!r} in a snapshot",
+                raise self.fail(key_mark_of(data, key, root), f"unknown key {key!r} in a snapshot",
                                 hint="a snapshot has only 'dsr', 'nodes' and 'edges'")
         if data.get("dsr") != VERSION:
             raise self.fail(mark_of(data, "dsr", root) if "dsr" in data else root,
@@ -178,7 +178,7 @@ class _Reader:
                 raise self.fail(m, f"node {name!r} must be a mapping like {{type: robot}}")
             for key in entry:
                 if key not in ("type", "attrs"):
-                    raise self.fail(mark_of(entry, key, m), f"unknown key {key!r} in node {name!r}",
+                    raise self.fail(key_mark_of(entry, key, m), f"unknown key {key!r} in node {name!r}",
                                     hint="a node has 'type' and optional 'attrs'")
             if "type" not in entry:
                 raise self.fail(m, f"node {name!r} has no type", hint="write {type: TYPE}")

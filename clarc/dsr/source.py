@@ -59,6 +59,10 @@ class PosDict(dict):  # type: ignore[type-arg]
         """Where the value of ``key`` is, falling back to the mapping itself."""
         return self.value_marks.get(key) or self.key_marks.get(key) or self.mark
 
+    def key_mark(self, key: Any) -> Mark:
+        """Where ``key`` itself is written (for "unknown key" messages)."""
+        return self.key_marks.get(key) or self.mark
+
 
 class PosList(list):  # type: ignore[type-arg]
     """A sequence read from a file: ``mark`` and ``item_marks[i]``."""
@@ -89,14 +93,35 @@ def mark_of(container: Any, key: Any, default: Mark) -> Mark:
     return default
 
 
+def key_mark_of(container: Any, key: Any, default: Mark | None) -> Mark | None:
+    """The position of the key ``key`` in a mapping, if known."""
+    if isinstance(container, PosDict):
+        return container.key_mark(key)
+    return default
+
+
 def _mark(node: yaml.Node, file: str) -> Mark:
     return Mark(file, node.start_mark.line + 1, node.start_mark.column + 1)
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that also reads YAML 1.2 / JSON floats such as ``1e-12``.
+
+    (PyYAML follows YAML 1.1, where an exponent needs a dot and a sign, so
+    ``1e-12`` from a JSON file would silently become a string.)
+    """
+
+
+_Loader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."))
 
 
 class _Builder:
     def __init__(self, file: str) -> None:
         self.file = file
-        self.scalars = yaml.SafeLoader("")  # used only for its scalar constructors
+        self.scalars = _Loader("")  # used only for its scalar constructors
         self.memo: dict[int, Any] = {}
 
     def error(self, node: yaml.Node, message: str, hint: str = "") -> YAMLSourceError:
@@ -210,7 +235,7 @@ def load_yaml_text(text: str, file: str = "<string>") -> Any:
     """
     text = quote_element_items(text)
     try:
-        loader = yaml.SafeLoader(text)
+        loader = _Loader(text)
         try:
             root = loader.get_single_node()
         finally:

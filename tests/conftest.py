@@ -1,0 +1,32 @@
+"""Shared fixtures: the project's ontology and example snapshots."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from clarc.dsr import DSRGraph, Ontology
+
+ROOT = Path(__file__).resolve().parent.parent
+EXAMPLES = ROOT / "examples"
+
+
+@pytest.fixture(scope="session")
+def ontology() -> Ontology:
+    return Ontology.load(ROOT / "rules" / "ontology.yaml")
+
+
+@pytest.fixture
+def clarc_graph(ontology: Ontology) -> DSRGraph:
+    """A small CLARC scene checked against the project's ontology."""
+    g = DSRGraph(agent="test", ontology=ontology)
+    with g.transaction():
+        g.insert_node("world", "world")
+        g.insert_node("robot", "robot", battery=0.8)
+        g.insert_node("person", "person")
+        g.insert_node("speaking", "status")
+        g.insert_or_assign_edge("world", "robot", "RT", translation=[0, 0, 0])
+        g.insert_or_assign_edge("world", "person", "RT", translation=[1.2, 0, 0])
+        g.insert_or_assign_edge("robot", "speaking", "is_not")
+    return g

@@ -1,0 +1,48 @@
+"""The command line: `clarc show`, exit codes and error messages."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from clarc.cli import main
+
+EXAMPLE = str(Path(__file__).resolve().parents[1] / "examples" / "asking_barthel_item.yaml")
+
+
+def test_show_prints_the_graph(capsys):
+    assert main(["show", EXAMPLE]) == 0
+    out = capsys.readouterr().out
+    assert "robot -is_with-> person" in out and "person (person)  at [1.2, 0, 0]" in out
+
+
+def test_show_draws_png_svg_and_dot(tmp_path, capsys):
+    for suffix in ("png", "svg", "dot"):
+        target = tmp_path / f"g.{suffix}"
+        assert main(["show", EXAMPLE, "-o", str(target)]) == 0
+        assert target.stat().st_size > 200
+    assert (tmp_path / "g.png").read_bytes().startswith(b"\x89PNG")
+    assert "<svg" in (tmp_path / "g.svg").read_text()
+    dot = (tmp_path / "g.dot").read_text()
+    assert '"robot" -> "person" [label="is_with"]' in dot and "style=dashed" in dot
+
+
+def test_bad_input_is_a_message_not_a_traceback(tmp_path, capsys):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("dsr: 1\nnodes:\n  a: {type: x}\nedges:\n  - a -RT-> a\n")
+    assert main(["show", str(bad), "--no-ontology"]) == 2
+    err = capsys.readouterr().err
+    assert f"{bad}:5:5:" in err and "Traceback" not in err
+    assert main(["show", str(tmp_path / "missing.yaml")]) == 2
+    assert "no such file" in capsys.readouterr().err
+    assert main(["show", EXAMPLE, "-o", str(tmp_path / "x.jpg")]) == 2
+    assert main(["nonsense"]) == 2
+
+
+def test_ontology_is_found_from_pyproject(tmp_path, capsys):
+    snap = tmp_path / "s.yaml"
+    snap.write_text("dsr: 1\nnodes:\n  r: {type: robto}\n")
+    assert main(["show", str(snap)]) == 0  # no pyproject above tmp: generic, said once
+    assert "ontology checks are off" in capsys.readouterr().err
+    onto = Path(__file__).resolve().parents[1] / "rules" / "ontology.yaml"
+    assert main(["show", str(snap), "--ontology", str(onto)]) == 2
+    assert "did you mean 'robot'" in capsys.readouterr().err
