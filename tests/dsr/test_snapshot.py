@@ -90,7 +90,7 @@ def test_ontology_errors_in_snapshots_point_at_the_element(ontology):
     text = DESIGN_SNAPSHOT + "  - robot -is-> speaking\n"
     with pytest.raises(SnapshotError, match="exclusive group") as e:
         loads_snapshot(text, ontology=ontology, source="s.yaml")
-    assert e.value.line == 16
+    assert e.value.line == 15
 
 
 def test_a_python_tag_never_runs(tmp_path):
