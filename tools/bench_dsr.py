@@ -64,7 +64,8 @@ The graph
     Each call is timed on its own with ``time.perf_counter_ns``; the timer
     overhead (printed) is not subtracted. Below the table: the cost of one
     RT edge update while the cache holds ``--cache-fill`` (default 5000)
-    transforms, i.e. the price of invalidating a big cache.
+    transforms, i.e. the price of invalidating a big cache (median of 10,
+    against the same update with an empty cache).
 
 3. Memory
     The graph is built a second time under ``tracemalloc``: the net bytes
@@ -77,8 +78,11 @@ The graph
     mark of the process so far) for reference.
 
 Garbage collection stays enabled (it is part of the real cost) but a full
-collection runs before every timed section. Figures on a 2-core VM vary by
-~10% from run to run; compare runs on the same machine only.
+collection runs before every round of edits and every timed transform
+section. Figures on a 2-core VM vary by ~10% from run to run, far more when
+other processes compete for the CPUs (the load average at start is printed;
+look at p50 rather than mean/max then); compare runs on the same machine
+only.
 """
 
 from __future__ import annotations
@@ -232,7 +236,6 @@ def n_build_edits(plan: Plan) -> int:
 
 def run_timed(g: DSRGraph, k: int, batch: int, do: Callable[[int], Any]) -> int:
     """Nanoseconds to call ``do(i)`` for i < k, in transactions of ``batch`` (1: none)."""
-    gc.collect()
     t0 = now_ns()
     if batch == 1:
         for i in range(k):
@@ -278,6 +281,7 @@ def edit_round(g: DSRGraph, plan: Plan, k: int, batch: int, tag: str, rng: rando
         "RT edge delete": (k, lambda i: del_edge(parents[i], new[i], "RT")),
     }
     out: dict[str, dict[str, int]] = {}
+    gc.collect()  # once per round: a full collection of a 100k-node heap takes ~0.4 s
     for kind in EDIT_KINDS:
         count, do = actions[kind]
         before = probe() if probe else 0
@@ -424,14 +428,12 @@ def bench_transform_cached(g: DSRGraph, plan: Plan, n_pairs: int, queries: int,
     for r in range(fill_reps):
         for dst, src in fill_pairs:
             g.transform(dst, src)
-        gc.collect()
-        t0 = now_ns()
+        t0 = now_ns()  # no gc.collect() here: the first allocations after one are slow
         repose(r)
         samples.append(now_ns() - t0)
     out["rt_update_with_full_cache"] = {"cached_transforms": fill, **stats_us(samples)}
     samples = []
     for r in range(fill_reps):  # the same update with an empty cache, for comparison
-        gc.collect()
         t0 = now_ns()
         repose(r)
         samples.append(now_ns() - t0)
@@ -563,6 +565,7 @@ def machine_info() -> dict[str, Any]:
         "numpy": np.__version__, "system": f"{u.system} {u.release}", "machine": u.machine,
         "processor": platform.processor() or u.machine, "cpu_model": cpu_model,
         "cpu_count": os.cpu_count(), "node": u.node,
+        "loadavg_at_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None,
     }
 
 
@@ -587,6 +590,9 @@ def render(meta: dict[str, Any], cfg: Config, results: list[dict[str, Any]],
               f"numpy {meta['numpy']}")
     con.print(f"machine {meta['system']} {meta['machine']} | processor "
               f"{meta['cpu_model'] or meta['processor']} | {meta['cpu_count']} CPUs")
+    if meta.get("loadavg_at_start"):
+        con.print("load average at start " + " ".join(f"{x:.2f}" for x in meta["loadavg_at_start"])
+                  + " (other busy processes inflate and scatter the figures)")
     con.print(f"seed {cfg.seed} | sizes {', '.join(f'{n:,}' for n in cfg.sizes)} | "
               f"perf_counter_ns overhead ~{overhead_ns:.0f} ns/call (not subtracted)")
 
@@ -639,9 +645,9 @@ def render(meta: dict[str, Any], cfg: Config, results: list[dict[str, Any]],
     for res in results:
         full, empty = (res["transform"]["rt_update_with_full_cache"],
                        res["transform"]["rt_update_with_empty_cache"])
-        con.print(f"  N={res['nodes']:,}: one RT edge update costs {full['mean_us']:.0f} µs "
+        con.print(f"  N={res['nodes']:,}: one RT edge update costs {full['p50_us']:.0f} µs "
                   f"with {full['cached_transforms']:,} cached transforms vs "
-                  f"{empty['mean_us']:.0f} µs with an empty cache (mean of {full['n']})")
+                  f"{empty['p50_us']:.0f} µs with an empty cache (median of {full['n']})")
 
     con.print()
     con.print("[bold]3. Memory[/bold] of a graph with ~2 edges and 2-3 attributes per node "
@@ -697,7 +703,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("bench_dsr: sizes must be >= 10, --edits and --rounds >= 1", file=sys.stderr)
         return 2
     cfg = Config(sizes, args.edits, args.rounds, args.pairs, args.queries, args.updates,
-                 args.cache_fill, 5, args.seed)
+                 args.cache_fill, 10, args.seed)
     t0 = time.perf_counter()
 
     def log(msg: str) -> None:

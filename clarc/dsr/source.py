@@ -105,24 +105,40 @@ def _mark(node: yaml.Node, file: str) -> Mark:
 
 
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads YAML 1.2 / JSON floats such as ``1e-12``.
+    """SafeLoader with YAML 1.2 (core schema) scalars, as users expect.
 
-    (PyYAML follows YAML 1.1, where an exponent needs a dot and a sign, so
-    ``1e-12`` from a JSON file would silently become a string.)
+    PyYAML follows YAML 1.1: ``on``/``off``/``yes``/``no`` are booleans (so a
+    rule's ``on:`` key would become ``True``) and ``1e-12`` (JSON's float)
+    is a string. Here only ``true``/``false`` are booleans, and exponent
+    floats are floats.
     """
 
 
-_Loader.yaml_implicit_resolvers = {k: list(v) for k, v in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_Loader.yaml_implicit_resolvers = {
+    first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
+    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
 _Loader.add_implicit_resolver(
     "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
     list("-+0123456789."))
 
 
 class _Builder:
-    def __init__(self, file: str) -> None:
+    def __init__(self, file: str, auto_quoted: set[int] | None = None) -> None:
         self.file = file
+        self.auto_quoted = auto_quoted or set()
         self.scalars = _Loader("")  # used only for its scalar constructors
         self.memo: dict[int, Any] = {}
+
+    def content_mark(self, node: yaml.Node) -> Mark:
+        """Where a value's content starts: past the opening quote of a quoted scalar
+        (so a column inside a string can be added to it)."""
+        m = _mark(node, self.file)
+        if (isinstance(node, yaml.ScalarNode) and node.style in ("'", '"')
+                and node.start_mark.line not in self.auto_quoted):
+            return Mark(m.file, m.line, m.column + 1)
+        return m
 
     def error(self, node: yaml.Node, message: str, hint: str = "") -> YAMLSourceError:
         m = _mark(node, self.file)
@@ -175,7 +191,7 @@ class _Builder:
     def _sequence(self, node: yaml.SequenceNode) -> PosList:
         out = PosList(self.build(item) for item in node.value)
         out.mark = _mark(node, self.file)
-        out.item_marks = [_mark(item, self.file) for item in node.value]
+        out.item_marks = [self.content_mark(item) for item in node.value]
         return out
 
     def _mapping(self, node: yaml.MappingNode) -> PosDict:
@@ -195,7 +211,7 @@ class _Builder:
                 raise self.error(knode, f"duplicate key {key!r} (first at line {first.line})",
                                  hint="each key may appear once in a mapping; merge the two entries")
             out.key_marks[key] = _mark(knode, self.file)
-            out.value_marks[key] = _mark(vnode, self.file)
+            out.value_marks[key] = self.content_mark(vnode)
             out[key] = self.build(vnode)
         return out
 
@@ -211,17 +227,22 @@ _ELEMENT_ITEM = re.compile(
     r"""(?P<tail>\s*(?:#.*)?)$""")
 
 
-def quote_element_items(text: str) -> str:
-    """Quote unquoted ``- a -label-> b {k: v}`` list items (see above)."""
+def quote_element_items(text: str) -> tuple[str, set[int]]:
+    """Quote unquoted ``- a -label-> b {k: v}`` list items (see above).
+
+    Returns the new text and the (0-based) numbers of the lines changed.
+    """
     if "{" not in text:
-        return text
+        return text, set()
     lines = text.split("\n")
+    changed = set()
     for i, line in enumerate(lines):
         m = _ELEMENT_ITEM.match(line)
         if m:
             item = m.group("item").replace("'", "''")
             lines[i] = f"{m.group('lead')}'{item}'{m.group('tail')}"
-    return "\n".join(lines)
+            changed.add(i)
+    return "\n".join(lines), changed
 
 
 def load_yaml_text(text: str, file: str = "<string>") -> Any:
@@ -233,7 +254,7 @@ def load_yaml_text(text: str, file: str = "<string>") -> Any:
     Raises:
         YAMLSourceError: on a syntax error, a forbidden tag or a duplicate key.
     """
-    text = quote_element_items(text)
+    text, auto_quoted = quote_element_items(text)
     try:
         loader = _Loader(text)
         try:
@@ -251,7 +272,7 @@ def load_yaml_text(text: str, file: str = "<string>") -> Any:
         raise YAMLSourceError(f"YAML error: {e}", file=file) from e
     if root is None:
         return None
-    return _Builder(file).build(root)
+    return _Builder(file, auto_quoted).build(root)
 
 
 def load_yaml(path: str | Path) -> Any:
