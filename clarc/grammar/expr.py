@@ -60,6 +60,8 @@ from clarc.dsr import values
 from clarc.dsr.changes import Edge, Node
 from clarc.errors import ExprError, GrammarError
 
+__all__ = ["Attr", "Expr", "ExprNode", "Literal", "MAX_TOKENS", "Op", "Var", "parse_expr"]
+
 Env = Mapping[str, Any]
 Compiled = Callable[[Env], Any]
 
@@ -72,14 +74,13 @@ class _Fail(Exception):
     """An evaluation error; :class:`Expr` turns it into an ExprError naming the guard."""
 
 
-_TYPE_NAMES = ((bool, "bool"), (int, "int"), (float, "float"), (str, "str"), (list, "list"),
-               (np.ndarray, "array"), (Node, "node"), (Edge, "edge"))
+_TYPE_NAMES = {bool: "bool", int: "int", float: "float", str: "str", list: "list", type(None): "null",
+               np.ndarray: "array", Node: "node", Edge: "edge"}
 
 
 def _tname(v: Any) -> str:
-    if v is None:
-        return "null"
-    return next((name for t, name in _TYPE_NAMES if isinstance(v, t)), type(v).__name__)
+    exact = _TYPE_NAMES.get(type(v))  # the common case, fast; then subclasses
+    return exact or next((name for t, name in _TYPE_NAMES.items() if isinstance(v, t)), type(v).__name__)
 
 
 def _show(v: Any) -> str:
@@ -176,15 +177,19 @@ _VARIADIC = ("min", "max")  # min(a, b, ...) or min(list); the others take one a
 
 def _call(name: str, *args: Any) -> Any:
     fn, accepts, needs = _FUNCTIONS[name]
-    if name in _VARIADIC:
+    variadic = name in _VARIADIC
+    if variadic:
         args = tuple(args[0]) if len(args) == 1 and isinstance(args[0], list) else args
         if not args:
             raise _Fail(f"{name}() of an empty list")
-    types = {_tname(x) for x in args}
-    if (accepts is not None and not types <= accepts) or len({_family(t) for t in types}) > 1:
+        types = {_tname(x) for x in args}
+        ok = accepts is not None and types <= accepts and len({_family(t) for t in types}) == 1
+    else:
+        ok = accepts is None or _tname(args[0]) in accepts
+    if not ok:
         raise _Fail(f"{name}() needs {needs}, not {', '.join(_show(x) for x in args)}")
     try:
-        return fn(args) if name in _VARIADIC else fn(*args)
+        return fn(args) if variadic else fn(args[0])
     except (ValueError, TypeError):  # int('abc'), float('x'), len() of a 0-d array
         raise _Fail(f"{name}() cannot convert {_show(args[0])}") from None
 
@@ -211,8 +216,10 @@ _SAMPLES["any"] = ("1", 1, 1.5, True, [], None)
 
 def _op_type(op: str, types: list[str]) -> tuple[str, str]:
     """(static type, problem or '') of ``op`` applied to operands of ``types``."""
-    if op in ("and", "or") or (op in _VARIADIC and "list" in types):  # min(list): its items are unknown
-        return ("bool" if op in ("and", "or") else "any"), ""
+    if op in ("and", "or", "list"):
+        return ("list" if op == "list" else "bool"), ""
+    if op in _VARIADIC and "list" in types:  # min(list): the type of its items is unknown
+        return "any", ""
     found = set()
     for sample in itertools.product(*(_SAMPLES[t] for t in (sorted(set(types)) if op in _VARIADIC else types))):
         try:

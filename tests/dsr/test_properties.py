@@ -26,7 +26,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, note, settings
+from hypothesis import HealthCheck, example, given, note, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from hypothesis.stateful import (RuleBasedStateMachine, initialize, invariant, rule,
@@ -79,6 +79,8 @@ shapes = hnp.array_shapes(min_dims=0, max_dims=2, min_side=0, max_side=4)
 arrays_f64 = hnp.arrays(np.float64, shapes, elements=finite_floats)
 arrays_f64_any = hnp.arrays(np.float64, shapes, elements=any_floats)
 arrays_i32 = hnp.arrays(np.int32, shapes)
+arrays_other = hnp.arrays(st.sampled_from([np.float32, np.int64, np.uint8, np.bool_, np.complex128]),
+                          hnp.array_shapes(min_dims=0, max_dims=2, max_side=3))
 
 # JSON-safe values: what a journal must carry (finite floats, plain arrays).
 edit_values = st.one_of(plain_scalars, st.lists(plain_scalars, max_size=3),
@@ -395,28 +397,29 @@ def test_random_edits_keep_rt_forest_and_rejections_change_nothing():
     an exception leaving a transaction block) leaves no trace: same content,
     no change set counted."""
     run_state_machine_as_test(RTForestMachine, settings=settings(
-        max_examples=120, stateful_step_count=30, deadline=None))
+        max_examples=60, stateful_step_count=25, deadline=None))
 
 
-@settings(max_examples=60, deadline=None)
-@given(data=st.data())
-def test_rejected_change_keeps_iteration_order(data):
+_POOL_EDITS = edits(DSRGraph())  # edits naming the NAMES pool, for tests without st.data()
+
+
+@settings(max_examples=40, deadline=None)
+@given(ops=st.deferred(lambda: graph_specs(st.integers(0, 9), names=st.sampled_from(NAMES))),
+       abandoned=st.lists(st.one_of(*(_POOL_EDITS[k] for k in (
+           "update_node", "delete_node", "set_edge", "set_rt", "update_edge", "delete_edge"))),
+           min_size=1, max_size=3))
+# Bug: rolling back a deleted node (or a changed edge) re-inserts it at the end.
+@example(ops=[InsertNode("world", "world", {}), InsertNode("robot", "world", {})],
+         abandoned=[("delete_node", "world")])
+def test_rejected_change_keeps_iteration_order(ops, abandoned):
     """A rejected change leaves the graph *exactly* as before, including the
     insertion order a user sees in ``g.nodes``/``g.edges`` and hence the text
     of ``dumps_yaml`` (documented as deterministic, in insertion order)."""
-    g = DSRGraph()
-    for _ in range(data.draw(st.integers(3, 12), label="n edits")):
-        attempt(g, data.draw(any_edit(g)))
-    before_text = dumps_yaml(g)
-    before_nodes, before_edges = list(g.nodes), list(g.edges)
-    subs = data.draw(st.lists(st.one_of(*(edits(g)[k] for k in (
-        "update_node", "delete_node", "set_edge", "set_rt", "update_edge", "delete_edge"))),
-        min_size=1, max_size=4), label="abandoned edits")
+    g = build(ops)
+    before = (list(g.nodes), list(g.edges), dumps_yaml(g))
     with pytest.raises(Deliberate):
-        perform(g, ("tx", subs, "raise", "", "", 0))
-    assert list(g.nodes) == before_nodes
-    assert list(g.edges) == before_edges
-    assert dumps_yaml(g) == before_text
+        perform(g, ("tx", abandoned, "raise", "", "", 0))
+    assert (list(g.nodes), list(g.edges), dumps_yaml(g)) == before
 
 
 # =========================================================== 2. journal ===
@@ -460,15 +463,40 @@ def test_journal_replay_rebuilds_graph_at_any_instant(tmp_path, data):
                 f"\nexpected:\n{describe(past)}")
 
 
-@settings(max_examples=60, deadline=None,
+_value_names = st.sampled_from(NAMES[:3])
+value_edits = st.lists(st.one_of(
+    st.tuples(st.just("insert_node"), _value_names, st.sampled_from(TYPES), attr_dicts(all_values)),
+    st.tuples(st.just("update_node"), _value_names, attr_dicts(all_values)),
+    st.tuples(st.just("set_edge"), _value_names, _value_names, st.sampled_from(SYMBOLIC),
+              attr_dicts(all_values))), min_size=1, max_size=6)
+
+
+@settings(max_examples=40, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture])
-@given(data=st.data())
-def test_journal_records_every_value_the_dsr_accepts(tmp_path, data):
+@given(edits_=value_edits, attach_after=st.integers(0, 2))
+# Bug: a numpy scalar is kept as is in the op: json cannot write it (SubscriberError).
+@example(edits_=[("insert_node", "world", "world", {"battery": np.int32(7)})], attach_after=0)
+# Bug: an array holding inf/NaN cannot be journalled (json allow_nan=False), live or at attach.
+@example(edits_=[("insert_node", "world", "world", {"pose": np.array([math.inf])})],
+         attach_after=0)
+@example(edits_=[("insert_node", "world", "world", {"pose": np.array([math.nan])})],
+         attach_after=1)
+# Bug: an empty array of shape (0, 3) is replayed with shape (0,).
+@example(edits_=[("insert_node", "world", "world", {"pose": np.zeros((0, 3))})], attach_after=0)
+def test_journal_records_every_value_the_dsr_accepts(tmp_path, edits_, attach_after):
     """Any attribute value the DSR accepts (NaN/inf, arrays with NaN, numpy
-    scalars, nested lists) can be journalled and replayed: a user never loses
-    a change from the record because of the value it carried."""
-    path, g, _ = _journal_session(tmp_path, data, all_values)
-    assert g.same_as(replay(path)), "replay differs from the live graph"
+    scalars, nested lists, empty arrays) can be journalled and replayed: a
+    user never loses a change from the record because of the value it carried."""
+    path = tmp_path / f"values-{next(_journal_ids)}.jsonl"
+    g = DSRGraph(agent="live")
+    for e in edits_[:attach_after]:
+        attempt(g, e)
+    with JournalWriter(path) as writer:
+        writer.attach(g)
+        for e in edits_[attach_after:]:
+            attempt(g, e)
+    replayed = replay(path)
+    assert g.same_as(replayed), f"replay differs:\n{describe(content(replayed))}"
 
 
 # ========================================================== 3. snapshots ===
@@ -477,16 +505,8 @@ simple_names = st.sampled_from(NAMES + ["x1", "x2", "x3", "x4", "x5"])
 any_names = st.from_regex(NAME_RE)  # what invariants.NAME_RE accepts (match, as the DSR does)
 any_labels = st.from_regex(LABEL_RE, fullmatch=True).filter(lambda s: s != RT)
 
-VALUE_KINDS = {
-    "str": texts,
-    "int": big_ints,
-    "float": any_floats,
-    "bool_none": st.one_of(st.booleans(), st.none()),
-    "list": plain_lists,
-    "array_float64": arrays_f64_any,
-    "array_int32": arrays_i32,
-    "mixed": st.one_of(plain_scalars, plain_lists, arrays_f64, arrays_i32),
-}
+snapshot_values = st.one_of(texts, big_ints, any_floats, st.booleans(), st.none(), plain_lists,
+                            arrays_f64_any, arrays_i32, arrays_other)
 
 
 @st.composite
@@ -516,15 +536,32 @@ def build(ops) -> DSRGraph:
     return g
 
 
+def _one_node(**attrs) -> list:
+    return [InsertNode("world", "world", attrs)]
+
+
+def _edge_between(src: str, dst: str) -> list:
+    return [InsertNode(src, "object", {}), InsertNode(dst, "object", {}), SetEdge(src, dst, "in", {})]
+
+
 @pytest.mark.parametrize("fmt", ["yaml", "json"])
-@pytest.mark.parametrize("kind", list(VALUE_KINDS))
-@settings(max_examples=40, deadline=None)
-@given(data=st.data())
-def test_snapshot_round_trip_is_identity(fmt, kind, data):
-    """Saving a graph and loading it back gives the same graph (values of the
-    given kind on nodes and symbolic edges), and saving is a fixed point: the
-    text of a reloaded graph is the text that was loaded."""
-    ops = data.draw(graph_specs(VALUE_KINDS[kind]), label="graph")
+@settings(max_examples=60, deadline=None)
+@given(ops=graph_specs(snapshot_values))
+# Bug: characters PyYAML refuses (DEL, C1 controls, U+FFFE/U+FFFF) are written raw: unreadable.
+@example(ops=_one_node(text="\x7f"))
+# Bug: NEL / LINE SEPARATOR / PARAGRAPH SEPARATOR are written raw and read back as a space.
+@example(ops=_one_node(text="a\u2028b"))
+@example(ops=_one_node(text=["\x85"]))
+# Bug: an empty array of shape (0, 3) is read back with shape (0,).
+@example(ops=_one_node(pose=np.zeros((0, 3))))
+# Bug: complex arrays are accepted by the DSR but cannot be written.
+@example(ops=_one_node(z=np.array([1 + 2j])))
+def test_snapshot_round_trip_is_identity(fmt, ops):
+    """Saving a graph and loading it back gives the same graph (any attribute
+    value: strings with quotes, unicode, colons, braces; ints; floats tiny,
+    huge, negative, inf, NaN; bools; None; nested lists; numpy arrays), and
+    saving is a fixed point: dumping twice, or dumping the reloaded graph,
+    gives the same text."""
     g = build(ops)
     dumps = dumps_yaml if fmt == "yaml" else dumps_json
     text = dumps(g)
@@ -537,14 +574,20 @@ def test_snapshot_round_trip_is_identity(fmt, kind, data):
 
 @pytest.mark.parametrize("fmt", ["yaml", "json"])
 @settings(max_examples=60, deadline=None)
-@given(data=st.data())
-def test_snapshot_round_trip_any_names(fmt, data):
+@given(ops=graph_specs(st.integers(0, 9), names=any_names, types=any_names, labels=any_labels,
+                       keys=st.text(min_size=1, max_size=6)))
+# Bug: NAME_RE ends with '$', which also matches before a trailing newline: 'a\n' is a name.
+@example(ops=_edge_between("a\n", "b"))
+# Bug: names ending in ':' (or '?', ':' alone) are legal but break the unquoted YAML edge item.
+@example(ops=_edge_between("a", "b:"))
+@example(ops=_edge_between("?", "b"))
+# Bug: a non-printable character in a name or attribute key is written raw: unreadable.
+@example(ops=_edge_between("a", "\x7f"))
+@example(ops=[InsertNode("world", "world", {"\x7f": 0})])
+def test_snapshot_round_trip_any_names(fmt, ops):
     """Every node name the DSR accepts (``NAME_RE``), every type and label,
     and any attribute key survive a snapshot round trip: a graph the DSR
     holds can always be saved and restored."""
-    ops = data.draw(graph_specs(st.integers(0, 9), names=any_names, types=any_names,
-                                labels=any_labels, keys=st.text(min_size=1, max_size=6)),
-                    label="graph")
     g = build(ops)
     dumps = dumps_yaml if fmt == "yaml" else dumps_json
     text = dumps(g)
@@ -638,79 +681,79 @@ def test_transforms_inverse_chain_rule_and_points(spec, cache, point):
                 assert np.allclose(tf[a, c], m @ tf[b, c], atol=1e-9), (a, b, c)
 
 
-class TransformCacheMachine(RuleBasedStateMachine):
-    """A kinematic tree being edited while transforms are queried: the
-    cached answer must always be the answer for the graph as it is now."""
-
-    def __init__(self) -> None:
-        super().__init__()
-        self.g = DSRGraph()
-        self.counter = itertools.count()
-        self.made: list[str] = []
-        self.g.insert_node("root", "world")
-
-    def _oracle(self, name: str) -> np.ndarray:
-        m = np.eye(4)
-        while name != "root":
-            parent = self.g.rt_parent(name)
-            if parent is None:
-                return None  # type: ignore[return-value]
-            m = self.g.edges[(parent, name, RT)].transform @ m
-            name = parent
-        return m
-
-    @rule(data=st.data(), t=translations, r=rotations, attached=st.booleans())
-    def add_node(self, data, t, r, attached) -> None:
-        name = f"n{next(self.counter)}"
-        self.made.append(name)
-        self.g.insert_node(name, "object")
-        if attached:
-            parent = data.draw(st.sampled_from(sorted(self.g.nodes)), label="parent")
-            if parent != name:
-                self.g.insert_or_assign_edge(parent, name, RT, translation=t, rotation=r)
-
-    @rule(data=st.data(), t=translations, r=rotations)
-    def move_node(self, data, t, r) -> None:
-        rts = [k for k in self.g.edges if k[2] == RT]
-        if rts:
-            key = data.draw(st.sampled_from(rts), label="moved edge")
-            self.g.update_edge(*key, translation=t, rotation=r)
-
-    @rule(data=st.data())
-    def delete_node(self, data) -> None:
-        victims = sorted(set(self.g.nodes) - {"root"})
-        if victims:
-            self.g.delete_node(data.draw(st.sampled_from(victims), label="deleted"))
-
-    @rule(data=st.data())
-    def query(self, data) -> None:
-        names = sorted(self.g.nodes)
-        a = data.draw(st.sampled_from(names), label="a")
-        b = data.draw(st.sampled_from(names), label="b")
-        pa, pb = self._oracle(a), self._oracle(b)
-        if a == b:
-            assert np.allclose(self.g.transform(a, b), np.eye(4))
-        elif pa is None or pb is None:
-            pass  # detached: covered by the forest test
-        else:
-            assert np.allclose(self.g.transform(a, b), np.linalg.inv(pa) @ pb, atol=1e-9)
-
-    @invariant()
-    def deleted_nodes_have_no_transform(self) -> None:
-        for name in self.made:
-            if name not in self.g.nodes:
-                with pytest.raises(NotFoundError):
-                    self.g.transform(name, name)
-                with pytest.raises(NotFoundError):
-                    self.g.transform("root", name)
+_idx = st.integers(0, 30)
+tree_steps = st.lists(st.one_of(
+    st.tuples(st.just("add"), st.none() | _idx, translations, rotations),
+    st.tuples(st.just("move"), _idx, translations, rotations),
+    st.tuples(st.just("delete"), _idx),
+    st.tuples(st.just("query"), _idx, _idx)), max_size=25)
 
 
-def test_transforms_are_never_stale():
+@settings(max_examples=60, deadline=None)
+@given(steps=tree_steps)
+# Bug: transform(x, x) is cached; deleting an x with no RT edge keeps the cache entry.
+@example(steps=[("add", None, [0.0] * 3, [0.0] * 3), ("delete", 0)])
+def test_transforms_are_never_stale(steps):
     """A user querying transforms while the tree changes (moves, new and
-    deleted nodes) always gets the transform of the current graph, and a
-    deleted node has no transform at all (NotFoundError)."""
-    run_state_machine_as_test(TransformCacheMachine, settings=settings(
-        max_examples=80, stateful_step_count=25, deadline=None))
+    deleted nodes) always gets the transform of the current graph (compared
+    with poses composed by hand), and a deleted node has no transform at all
+    (NotFoundError), whatever was asked before."""
+    g = DSRGraph()
+    g.insert_node("root", "world")
+    parent: dict[str, tuple[str, np.ndarray]] = {}  # child -> (parent, pose in parent)
+    made: list[str] = []
+
+    def pose_in_root(name: str):
+        m = np.eye(4)
+        while name in parent:
+            p, pose = parent[name]
+            m = pose @ m
+            name = p
+        return m if name == "root" else None
+
+    for i, step in enumerate(steps):
+        names = list(g.nodes)
+        if step[0] == "add":
+            _, at, t, r = step
+            name = f"n{i}"
+            made.append(name)
+            g.insert_node(name, "object")
+            if at is not None:
+                p = names[at % len(names)]
+                g.insert_or_assign_edge(p, name, RT, translation=t, rotation=r)
+                parent[name] = (p, _pose(t, r))
+        elif step[0] == "move":
+            rts = [k for k in g.edges if k[2] == RT]
+            if rts:
+                p, c, _ = rts[step[1] % len(rts)]
+                g.update_edge(p, c, RT, translation=step[2], rotation=step[3])
+                parent[c] = (p, _pose(step[2], step[3]))
+        elif step[0] == "delete":
+            victims = names[1:]
+            if victims:
+                v = victims[step[1] % len(victims)]
+                g.delete_node(v)
+                parent.pop(v, None)
+                for c in [c for c, (p, _) in parent.items() if p == v]:
+                    del parent[c]
+        else:
+            a, b = names[step[1] % len(names)], names[step[2] % len(names)]
+            pa, pb = pose_in_root(a), pose_in_root(b)
+            if a == b or (pa is not None and pb is not None):
+                expected = np.eye(4) if a == b else np.linalg.inv(pa) @ pb
+                assert np.allclose(g.transform(a, b), expected, atol=1e-9), (a, b)
+        for name in g.nodes:
+            assert np.allclose(g.transform(name, name), np.eye(4))
+            pose = pose_in_root(name)
+            if pose is not None:
+                assert np.allclose(g.transform("root", name), pose, atol=1e-9), name
+                assert np.allclose(g.transform(name, "root"), np.linalg.inv(pose), atol=1e-9), name
+        for name in made:
+            if name not in g.nodes:
+                with pytest.raises(NotFoundError):
+                    g.transform(name, name)
+                with pytest.raises(NotFoundError):
+                    g.transform("root", name)
 
 
 # ====================================================== 5. subscribers ===

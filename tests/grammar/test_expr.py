@@ -22,7 +22,7 @@ from clarc.grammar import expr as expr_module
 from clarc.grammar.expr import Attr, Literal, Op, Var, parse_expr
 
 
-def ev(text: str, **env: Any) -> Any:
+def ev(text: str, /, **env: Any) -> Any:
     """Evaluate ``text`` with the interpreter and with the compiled closures, which must agree."""
     guard = parse_expr(text)
     value = guard.evaluate(env)
@@ -31,13 +31,13 @@ def ev(text: str, **env: Any) -> Any:
     return value
 
 
-def parse_error(text: str, **where: Any) -> GrammarError:
+def parse_error(text: str, /, **where: Any) -> GrammarError:
     with pytest.raises(GrammarError) as info:
         parse_expr(text, **where)
     return info.value
 
 
-def runtime_error(text: str, **env: Any) -> str:
+def runtime_error(text: str, /, **env: Any) -> str:
     """The ExprError message of ``text``; the interpreter and the closures must give the same."""
     guard = parse_expr(text)
     with pytest.raises(ExprError) as interpreted:
@@ -182,11 +182,12 @@ def test_syntax_tree() -> None:
     root = guard.root
     assert isinstance(root, Op) and root.op == "and"
     left, right = root.args
-    assert left == Op(0, 12, "!=", (Var(0, 5, "text"), Literal(9, 11, "")))
-    assert isinstance(right, Op) and right.args[0] == Attr(17, 23, "p", "age")
-    assert right.args[1] == Op(26, 28, "neg", (Literal(27, 28, 1),))
+    assert left == Op(0, 11, "!=", (Var(0, 5, "text"), Literal(9, 11, "")))
+    assert isinstance(right, Op) and right.args[0] == Attr(16, 22, "p", "age")
+    assert right.args[1] == Op(25, 27, "neg", (Literal(26, 27, 1),))
     assert guard.text[right.start:right.end] == "$p.age > -1"
-    assert parse_expr("(1 + 2) * 3").root.args[0].start == 0  # the parentheses belong to the node
+    product = parse_expr("(1 + 2) * 3").root
+    assert isinstance(product, Op) and product.args[0].start == 0  # the parentheses belong to the node
 
 
 def test_expr_object() -> None:
@@ -332,9 +333,10 @@ def test_grammar_error_is_a_source_error() -> None:
 def test_long_and_deep_guards() -> None:
     assert ev("(" * 120 + "1" + ")" * 120) == 1
     assert ev("- " * 250 + "1") == 1
-    assert ev(" + ".join(["1"] * 128)) == 128
+    assert ev(" + ".join(["1"] * 128)) == 128  # 255 tokens
     error = parse_error(" + ".join(["1"] * 200))
-    assert "too long" in error.message and error.column == 1 + len(" + ".join(["1"] * 128)) + 1
+    assert "too long (399 tokens, at most 256)" in error.message
+    assert error.column == 1 + 4 * 128  # at the first token beyond the limit, the 129th 1
 
 
 def test_no_python_evaluation_in_the_module() -> None:
@@ -400,6 +402,12 @@ def test_infer_type(text: str, var_types: dict[str, str], expected: str, problem
         assert problem in message
 
 
+def test_infer_type_is_quick_on_wide_guards() -> None:
+    names = [f"$v{i}" for i in range(40)]
+    guard = parse_expr(f"[{', '.join(names)}] == [] and max({', '.join(names)}) > 1")
+    assert guard.infer_type({}) == ("bool", [])
+
+
 # ------------------------------------------------------------ property tests ---
 
 ENV: dict[str, Any] = {
@@ -456,11 +464,13 @@ LITERAL_ONLY = st.recursive(ATOMS.filter(lambda a: not a.startswith("$")), _comp
 @settings(max_examples=300, deadline=None)
 @given(LITERAL_ONLY)
 def test_infer_type_has_no_false_alarms(text: str) -> None:
-    """A guard of literals that evaluates has no type problem, and its value has the inferred type."""
+    """A guard of literals that evaluates has no type problem, and its value has the inferred type.
+
+    (Only without 'and'/'or': a branch they skip is checked statically but never evaluated.)"""
     guard = parse_expr(text)
     kind, value = _outcome(guard.evaluate)
     inferred, problems = guard.infer_type({})
-    if kind == "value":
+    if kind == "value" and " and " not in text and " or " not in text:
         assert [p for p in problems if "always" not in p] == []
         actual = expr_module._tname(value)
         assert inferred in (actual, "any") or (inferred == "number" and actual in ("int", "float")), text

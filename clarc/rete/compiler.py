@@ -1,0 +1,428 @@
+"""Compiling rule patterns into the RETE network.
+
+A rule's left-hand side (``match`` + the positive elements of ``before``)
+becomes a chain of joins: edges first, in file order but always preferring
+one that shares a bound variable, each followed by the joins on its new
+endpoint nodes (node identity is the join key), then the nodes no edge
+reaches. Guards are placed as soon as their variables are bound; negations
+(``!a -l-> b`` in ``before``, ``match.not``) as soon as their outer
+variables are. Alpha memories, joins and filters are shared between rules
+whose chains start alike.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from clarc.dsr import values
+from clarc.dsr.changes import Node
+from clarc.errors import ExprError
+from clarc.grammar.expr import Expr
+from clarc.grammar.model import (Const, EdgePattern, NodeAttrs, NodePattern, NotPattern, Ref,
+                                 Rule, Term, Var)
+from clarc.rete.network import (MISSING, AlphaMemory, BetaMemory, FilterNode, JoinNode,
+                                NCCNode, NCCPartner, NegativeNode, Network, ProductionNode, Token)
+
+
+def freeze(v: Any) -> Any:
+    """A hashable, comparable stand-in for an attribute value."""
+    if isinstance(v, list):
+        return tuple(freeze(x) for x in v)
+    if hasattr(v, "tobytes") and hasattr(v, "dtype"):
+        return ("ndarray", str(v.dtype), v.shape, v.tobytes())
+    if isinstance(v, bool):
+        return ("bool", v)
+    return v
+
+
+@dataclass
+class Layout:
+    """Where each variable of a chain lives in a token."""
+
+    pos: dict[str, int] = field(default_factory=dict)  # var -> index in token.values
+    node_wme: dict[str, int] = field(default_factory=dict)  # node var -> index in token.wmes
+    node_vars: set[str] = field(default_factory=set)
+    n_values: int = 0
+    n_wmes: int = 0
+
+    def copy(self) -> "Layout":
+        return Layout(dict(self.pos), dict(self.node_wme), set(self.node_vars), self.n_values,
+                      self.n_wmes)
+
+    def node_positions(self) -> tuple[int, ...]:
+        return tuple(sorted(self.pos[v] for v in self.node_vars))
+
+    def env_builder(self, names: set[str]) -> Callable[[Token], dict[str, Any]]:
+        """token -> {var: Node or value} for the variables in ``names``."""
+        from_wmes = [(v, self.node_wme[v]) for v in names if v in self.node_wme]
+        from_values = [(v, self.pos[v]) for v in names if v not in self.node_wme and v in self.pos]
+
+        def env(t: Token) -> dict[str, Any]:
+            d = {v: t.wmes[i] for v, i in from_wmes}
+            for v, i in from_values:
+                d[v] = t.values[i]
+            return d
+        return env
+
+
+def _const_tests(attrs: dict[str, Term]) -> tuple[tuple[str, Any], ...]:
+    return tuple(sorted((k, t.value) for k, t in attrs.items() if isinstance(t, Const)))
+
+
+def _const_key(tests: tuple[tuple[str, Any], ...]) -> tuple[Any, ...]:
+    return tuple((k, freeze(v)) for k, v in tests)
+
+
+def _attr_test(tests: tuple[tuple[str, Any], ...]) -> Callable[[Any], bool]:
+    def ok(w: Any) -> bool:
+        attrs = w.attrs
+        for k, v in tests:
+            got = attrs.get(k, MISSING)
+            if got is MISSING or not values.equal(got, v):
+                return False
+        return True
+    return ok
+
+
+class ChainBuilder:
+    """Builds one chain of the network, step by step, sharing what exists."""
+
+    def __init__(self, network: Network, memory: BetaMemory | None = None,
+                 layout: Layout | None = None) -> None:
+        self.net = network
+        self.memory = memory or network.root
+        self.layout = layout or Layout()
+
+    # ------------------------------------------------------------ alpha --
+
+    def edge_alpha(self, label: str, attrs: dict[str, Term]) -> AlphaMemory:
+        tests = _const_tests(attrs)
+        check = _attr_test(tests)
+        return self.net.alpha_memory("edge", label, tests, ("edge", label, _const_key(tests)),
+                                     check if tests else (lambda w: True))
+
+    def node_alpha(self, p: NodePattern) -> AlphaMemory:
+        tests = _const_tests(p.attrs)
+        check_attrs = _attr_test(tests)
+        type_, name = p.type, p.name
+
+        def check(w: Any) -> bool:
+            return (name is None or w.name == name) and (not tests or check_attrs(w))
+        return self.net.alpha_memory("node", type_, tests, ("node", type_, name, _const_key(tests)),
+                                     check)
+
+    # ------------------------------------------------------------- joins --
+
+    def _output(self, shared_key: Any) -> tuple[BetaMemory, Any] | None:
+        node = self.net.shared.get(shared_key)
+        if node is not None:
+            return node.output, node
+        return None
+
+    def _attr_binds(self, attrs: dict[str, Term], sig: list[Any], extract: list[Any],
+                    tests: list[Any], new_vars: list[str]) -> None:
+        """Variables in attribute positions: bind new ones, test bound ones."""
+        first_key: dict[str, str] = {}
+        for k, t in attrs.items():
+            if isinstance(t, Ref):
+                raise ValueError(f"${t.var}.{t.attr} cannot be used in a pattern; "
+                                 "bind a variable and compare in 'where'")
+            if not isinstance(t, Var):
+                continue
+            if t.name in self.layout.pos:
+                i = self.layout.pos[t.name]
+                if t.name in self.layout.node_vars:
+                    tests.append(lambda tok, w, i=i, k=k: w.attrs.get(k, MISSING) == tok.values[i])
+                else:
+                    tests.append(lambda tok, w, i=i, k=k: values.equal(w.attrs.get(k, MISSING),
+                                                                       tok.values[i]))
+                sig.append(("test-attr", k, i))
+            elif t.name in first_key:
+                k0 = first_key[t.name]
+                tests.append(lambda tok, w, k=k, k0=k0: values.equal(w.attrs.get(k, MISSING),
+                                                                     w.attrs.get(k0, MISSING)))
+                sig.append(("same-attr", k, k0))
+            else:
+                first_key[t.name] = k
+                extract.append(lambda w, k=k: w.attrs.get(k, MISSING))
+                sig.append(("bind-attr", k))
+                new_vars.append(t.name)
+
+    def _finish_join(self, alpha: AlphaMemory, left_key: tuple[int, ...], right_key: tuple[str, ...],
+                     extract: list[Any], tests: list[Any], sig: list[Any], new_vars: list[str],
+                     new_node_vars: set[str], wme_var: str | None) -> None:
+        key = ("join", id(self.memory), id(alpha), left_key, right_key, tuple(sig))
+        found = self._output(key)
+        if found is None:
+            positions = self.layout.node_positions()
+            n_new_nodes = [i for i, v in enumerate(new_vars) if v in new_node_vars]
+            if positions and n_new_nodes:
+                base = self.layout.n_values
+
+                def distinct(tok: Token, w: Any, positions: tuple[int, ...] = positions,
+                             idx: list[int] = n_new_nodes, ex: list[Any] = extract) -> bool:
+                    bound = {tok.values[i] for i in positions}
+                    return all(ex[j](w) not in bound for j in idx)
+                tests = tests + [distinct]
+            out = BetaMemory(self.memory.depth + 1, ())
+            node = JoinNode(self.memory, alpha, left_key, right_key, tuple(extract), tuple(tests), out)
+            self.net.shared[key] = node
+            self.net.attach(node, self.memory, alpha)
+        else:
+            out = found[0]
+        for v in new_vars:
+            self.layout.pos[v] = self.layout.n_values
+            self.layout.n_values += 1
+            if v in new_node_vars:
+                self.layout.node_vars.add(v)
+        if wme_var is not None:
+            self.layout.node_wme[wme_var] = self.layout.n_wmes
+        self.layout.n_wmes += 1
+        self.memory = out
+
+    def edge(self, e: EdgePattern) -> list[str]:
+        """Join an edge; returns the endpoint variables it binds anew."""
+        alpha = self.edge_alpha(e.label, e.attrs)
+        left, right, extract, tests, sig, new_vars = [], [], [], [], [], []
+        new_nodes: set[str] = set()
+        for var, fld in ((e.src, "src"), (e.dst, "dst")):
+            if var in self.layout.pos:
+                left.append(self.layout.pos[var])
+                right.append(fld)
+            else:
+                extract.append(lambda w, fld=fld: getattr(w, fld))
+                sig.append(("bind", fld))
+                new_vars.append(var)
+                new_nodes.add(var)
+        self._attr_binds(e.attrs, sig, extract, tests, new_vars)
+        self._finish_join(alpha, tuple(left), tuple(right), extract, tests, sig, new_vars,
+                          new_nodes, None)
+        return [v for v in (e.src, e.dst) if v in new_nodes]
+
+    def node(self, p: NodePattern) -> None:
+        """Join a node: on its name if an edge bound it, else as a cross product."""
+        alpha = self.node_alpha(p)
+        left, right, extract, tests, sig, new_vars = [], [], [], [], [], []
+        new_nodes: set[str] = set()
+        if p.var in self.layout.pos:
+            left.append(self.layout.pos[p.var])
+            right.append("name")
+        else:
+            extract.append(lambda w: w.name)
+            sig.append(("bind", "name"))
+            new_vars.append(p.var)
+            new_nodes.add(p.var)
+        self._attr_binds(p.attrs, sig, extract, tests, new_vars)
+        self._finish_join(alpha, tuple(left), tuple(right), extract, tests, sig, new_vars,
+                          new_nodes, p.var)
+
+    def guard(self, expr: Expr) -> None:
+        env = self.layout.env_builder(set(expr.variables))
+        fn = expr.compile()
+
+        def test(t: Token) -> bool:
+            try:
+                return bool(fn(env(t)))
+            except ExprError:
+                return False  # a guard that cannot be evaluated does not hold
+        key = ("filter", id(self.memory), expr.text, tuple(sorted(
+            (v, self.layout.node_wme.get(v, -1), self.layout.pos.get(v, -1)) for v in expr.variables)))
+        found = self._output(key)
+        if found is None:
+            out = BetaMemory(self.memory.depth + 1, ())
+            node = FilterNode(self.memory, test, out)
+            self.net.shared[key] = node
+            self.net.attach(node, self.memory)
+        else:
+            out = found[0]
+        self.memory = out
+
+    def node_attrs_absent(self, el: NodeAttrs) -> None:
+        """``!var {k: v}``: the bound node does not have all these values."""
+        idx = self.layout.node_wme[el.var]
+        checks = []
+        for k, t in el.attrs.items():
+            if isinstance(t, Const):
+                checks.append((k, lambda tok, v=t.value: v))
+            elif isinstance(t, Var):
+                i = self.layout.pos[t.name]
+                checks.append((k, lambda tok, i=i: tok.values[i]))
+
+        def test(t: Token) -> bool:
+            attrs = t.wmes[idx].attrs
+            return not all(k in attrs and values.equal(attrs[k], get(t)) for k, get in checks)
+        out = BetaMemory(self.memory.depth + 1, ())
+        self.net.attach(FilterNode(self.memory, test, out), self.memory)
+        self.memory = out
+
+    def negated_edge(self, e: EdgePattern) -> None:
+        """``!a -l-> b {...}`` with both ends bound: a negative node."""
+        alpha = self.edge_alpha(e.label, e.attrs)
+        left = (self.layout.pos[e.src], self.layout.pos[e.dst])
+        right = ("src", "dst")
+        tests, sig = [], []
+        for k, t in e.attrs.items():
+            if isinstance(t, Var):
+                if t.name in self.layout.pos:
+                    i = self.layout.pos[t.name]
+                    tests.append(lambda tok, w, i=i, k=k: values.equal(w.attrs.get(k, MISSING),
+                                                                       tok.values[i]))
+                    sig.append(("test-attr", k, i))
+                else:  # an unbound variable under '!': any value, but the attribute exists
+                    tests.append(lambda tok, w, k=k: k in w.attrs)
+                    sig.append(("has-attr", k))
+        key = ("neg", id(self.memory), id(alpha), left, right, tuple(sig))
+        found = self._output(key)
+        if found is None:
+            out = BetaMemory(self.memory.depth + 1, ())
+            node = NegativeNode(self.memory, alpha, left, right, tuple(tests), out)
+            self.net.shared[key] = node
+            self.net.attach(node, self.memory, alpha)
+        else:
+            out = found[0]
+        self.memory = out
+
+    def ncc(self, np_: NotPattern) -> None:
+        """A negated conjunction (``match.not`` with local variables or a guard)."""
+        parent = self.memory
+        sub = ChainBuilder(self.net, parent, self.layout.copy())
+        build_positive(sub, np_.nodes, list(np_.edges), [np_.where] if np_.where else [])
+        ncc = NCCNode(parent, BetaMemory(parent.depth + 1, ()))
+        partner = NCCPartner(sub.memory, ncc, sub.memory.depth - parent.depth)
+        self.net.attach(partner, sub.memory)
+        self.net.attach(ncc, parent)
+        self.memory = ncc.output
+
+
+def build_positive(b: ChainBuilder, nodes: dict[str, NodePattern], edges: list[EdgePattern],
+                   guards: list[Expr], on_bound: Callable[[], None] | None = None) -> None:
+    """Join ``edges`` and ``nodes`` into ``b``'s chain, guards as early as possible."""
+    pending_guards = list(guards)
+
+    def place_guards() -> None:
+        for g in list(pending_guards):
+            if all(v in b.layout.node_wme or (v in b.layout.pos and v not in b.layout.node_vars)
+                   for v in g.variables):
+                b.guard(g)
+                pending_guards.remove(g)
+        if on_bound is not None:
+            on_bound()
+
+    def node_pattern(var: str) -> NodePattern:
+        return nodes.get(var) or NodePattern(var, None)
+
+    remaining = list(edges)
+    while remaining:
+        pick = next((e for e in remaining if e.src in b.layout.pos or e.dst in b.layout.pos),
+                    remaining[0])
+        remaining.remove(pick)
+        for var in b.edge(pick):
+            b.node(node_pattern(var))
+        place_guards()
+    for var, p in nodes.items():
+        if var not in b.layout.node_wme:
+            b.node(p)
+            place_guards()
+    place_guards()
+    if pending_guards:  # only variables not bound by this chain: a loader bug
+        raise ValueError(f"guard {pending_guards[0].text!r} uses unbound variables")
+
+
+@dataclass
+class CompiledChain:
+    production: ProductionNode
+    layout: Layout
+    attr_vars: tuple[str, ...]
+
+
+def compile_lhs(network: Network, rule: Rule, rule_id: int, on_add: Callable[[int, Token], None],
+                on_remove: Callable[[int, Token], None], *, state: str = "before") -> CompiledChain:
+    """Compile ``match`` + the positive elements of a state (``before`` by default)."""
+    st = getattr(rule, state) if state != "before" else rule.before
+    if st is None:
+        st = rule.before
+    nodes = {v: p for v, p in rule.match.nodes.items()}
+    edges = list(rule.match.edges)
+    negated_edges: list[EdgePattern] = []
+    absent_attrs: list[NodeAttrs] = []
+    for el in st.elements:
+        if isinstance(el, EdgePattern):
+            if el.negated:
+                negated_edges.append(el)
+            elif all(el.key != e.key for e in edges):
+                edges.append(el)
+            else:  # the context edge, with the state's attribute values
+                edges = [el if e.key == el.key else e for e in edges]
+        else:
+            if el.negated:
+                absent_attrs.append(el)
+            else:
+                base = nodes.get(el.var) or NodePattern(el.var, None)
+                nodes[el.var] = NodePattern(base.var, base.type, base.name,
+                                            {**base.attrs, **el.attrs}, base.mark)
+    b = ChainBuilder(network)
+    pending_negs: list[Any] = list(negated_edges) + list(absent_attrs) + list(rule.match.nots)
+
+    def outer_vars(n: Any) -> set[str]:
+        if isinstance(n, EdgePattern):
+            return {n.src, n.dst} | {t.name for t in n.attrs.values() if isinstance(t, Var)
+                                     and t.name in _bound_attr_vars(rule)}
+        if isinstance(n, NodeAttrs):
+            return {n.var} | {t.name for t in n.attrs.values() if isinstance(t, Var)}
+        inner = set(n.nodes)
+        used = {x for e in n.edges for x in (e.src, e.dst)} - inner
+        used |= {t.name for e in n.edges for t in e.attrs.values()
+                 if isinstance(t, Var) and t.name in _bound_attr_vars(rule)}
+        if n.where is not None:
+            used |= set(n.where.variables) - inner
+        return used
+
+    def place_negs() -> None:
+        for n in list(pending_negs):
+            need = outer_vars(n)
+            if all(v in b.layout.node_wme or (v in b.layout.pos and v not in b.layout.node_vars)
+                   for v in need):
+                pending_negs.remove(n)
+                if isinstance(n, EdgePattern):
+                    b.negated_edge(n)
+                elif isinstance(n, NodeAttrs):
+                    b.node_attrs_absent(n)
+                elif not n.nodes and len(n.edges) == 1 and n.where is None:
+                    b.negated_edge(n.edges[0])
+                else:
+                    b.ncc(n)
+
+    place_negs()
+    build_positive(b, nodes, edges, [rule.match.where] if rule.match.where else [], place_negs)
+    place_negs()
+    if pending_negs:
+        raise ValueError(f"rule {rule.name}: a negation uses variables no positive pattern binds")
+    production = ProductionNode(b.memory, rule_id, on_add, on_remove)
+    network.attach(production, b.memory)
+    attr_vars = tuple(sorted(v for v in b.layout.pos if v not in b.layout.node_vars))
+    return CompiledChain(production, b.layout, attr_vars)
+
+
+def _bound_attr_vars(rule: Rule) -> set[str]:
+    out: set[str] = set()
+    for p in rule.match.nodes.values():
+        out |= {t.name for t in p.attrs.values() if isinstance(t, Var)}
+    for e in rule.match.edges:
+        out |= {t.name for t in e.attrs.values() if isinstance(t, Var)}
+    for el in rule.before.elements:
+        if not el.negated:
+            out |= {t.name for t in el.attrs.values() if isinstance(t, Var)}
+    return out
+
+
+def bindings_of(chain: CompiledChain, t: Token) -> dict[str, Any]:
+    """{var: Node} for node variables and {var: value} for attribute variables."""
+    out: dict[str, Any] = {v: t.wmes[i] for v, i in chain.layout.node_wme.items()}
+    for v in chain.attr_vars:
+        out[v] = t.values[chain.layout.pos[v]]
+    return out
+
+
+def is_node(x: Any) -> bool:
+    return isinstance(x, Node)

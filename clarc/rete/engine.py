@@ -1,0 +1,328 @@
+"""The firing API: activations from the matcher, applied to the DSR through rule scripts.
+
+An :class:`Engine` matches a set of rules against one graph. The runtime (or a
+rule test) takes the next :class:`Activation`, calls :meth:`Engine.fire`,
+which applies the rule's *during* state in one DSR transaction and returns
+a :class:`Firing`; when the action ends it calls :meth:`Firing.complete`
+(the *after* state), :meth:`Firing.fail` (``on_fail``) or
+:meth:`Firing.cancel` (``on_cancel``). A rule without an action goes from
+*before* to *after* in :meth:`Engine.fire` itself.
+
+Refraction: a match instance fires once, and again only after it
+disappeared and matched anew. Pre-emption: while an action runs, the
+pattern ``match`` + ``during`` must keep holding for its bindings; when it
+stops, the firing is marked ``preempted`` and the engine's pre-emption
+listeners are told, so the runtime can cancel the action.
+"""
+
+from __future__ import annotations
+
+import itertools
+from enum import Enum
+from typing import Any, Callable, Iterable, Mapping, Sequence
+
+from clarc.clock import Clock, VirtualClock
+from clarc.dsr.changes import ChangeSet, Node
+from clarc.dsr.errors import ClarcError, DSRError
+from clarc.dsr.graph import DSRGraph
+from clarc.errors import ExprError
+from clarc.grammar.model import Const, Grammar, Rule, Var
+from clarc.rete.agenda import Activation, Agenda
+from clarc.rete.matcher import APPEARED, DISAPPEARED, UPDATED, Matcher, MatchChange, MatchInstance
+from clarc.rete.scripts import Edit, Scripts, instantiate
+
+
+class FiringError(ClarcError, RuntimeError):
+    """A firing's edits were rejected by the DSR; nothing of them was applied.
+
+    Attributes: ``rule`` (name), ``file``, ``line``, ``phase`` and ``cause``
+    (the :class:`DSRError`), ``code`` (the broken rule's id, e.g. ``exclusive-group``).
+    """
+
+    def __init__(self, rule: Rule, phase: str, cause: Exception) -> None:
+        self.rule = rule.name
+        self.file = rule.mark.file if rule.mark else "<grammar>"
+        self.line = rule.mark.line if rule.mark else 0
+        self.phase = phase
+        self.cause = cause
+        self.code = getattr(cause, "rule", "") or type(cause).__name__
+        super().__init__(f"{self.file}:{self.line}: rule {rule.name!r} ({phase}): {cause}")
+
+
+class Status(Enum):
+    """Where a firing is in its life."""
+
+    RUNNING = "running"
+    """The during-state is published and the action runs."""
+    DONE = "done"
+    """The after-state is published."""
+    FAILED = "failed"
+    """The action failed; on_fail (if any) is published."""
+    CANCELLED = "cancelled"
+    """The action was cancelled; on_cancel (if any) is published."""
+
+
+class Firing:
+    """One firing of a rule: its bindings, its action, and how it ended."""
+
+    def __init__(self, engine: "Engine", act: Activation) -> None:
+        self.engine = engine
+        self.activation = act
+        self.rule = act.rule
+        self.bindings = act.bindings
+        self.status = Status.RUNNING
+        self.preempted = False
+        self.result: Any = None
+        self.error: BaseException | None = None
+        self.running_key: tuple[Any, ...] | None = None
+        self.action_args: dict[str, Any] = {}
+        if self.rule.action is not None:
+            self.action_args = engine.action_args(self.rule, self.bindings)
+
+    @property
+    def action(self) -> str | None:
+        return self.rule.action.name if self.rule.action else None
+
+    def names(self) -> dict[str, Any]:
+        return {k: (v.name if isinstance(v, Node) else v) for k, v in self.bindings.items()}
+
+    def complete(self, result: Any = None) -> None:
+        """The action ended well: publish the after-state (``result`` bound to ``-> $var``)."""
+        self._end(Status.DONE, self.engine.scripts[self.activation.rule_id].end, result)
+
+    def fail(self, error: BaseException | None = None) -> None:
+        """The action failed: publish ``on_fail`` (nothing, if the rule has none)."""
+        self.error = error
+        self._end(Status.FAILED, self.engine.scripts[self.activation.rule_id].fail or (), None)
+
+    def cancel(self) -> None:
+        """The action was stopped: publish ``on_cancel`` (nothing, if the rule has none)."""
+        self._end(Status.CANCELLED, self.engine.scripts[self.activation.rule_id].cancel or (), None)
+
+    def _end(self, status: Status, script: tuple[Edit, ...], result: Any) -> None:
+        if self.status is not Status.RUNNING:
+            raise ClarcError(f"firing of {self.rule.name!r} already ended ({self.status.value})")
+        bindings = dict(self.bindings)
+        if self.rule.action is not None and self.rule.action.result:
+            bindings[self.rule.action.result] = result
+        self.result = result
+        self.engine._running.pop(id(self), None)
+        self.status = status
+        self.engine._apply(self.rule, status.value, script, bindings)
+        self.engine._record(self, status.value)
+
+    def __repr__(self) -> str:
+        return f"Firing({self.rule.name}, {self.names()}, {self.status.value})"
+
+
+FiringListener = Callable[[Firing, str], None]
+
+
+class Engine:
+    """Rules matched against one DSR graph, with an agenda and the firing API.
+
+    Args:
+        graph: the DSR.
+        rules: rules, or grammars whose rules are taken in order.
+        clock: decides when ``for:`` activations are due (a virtual clock by default).
+        agent: the author of the edits (default: each rule's grammar agent).
+    """
+
+    def __init__(self, graph: DSRGraph, rules: Iterable[Rule | Grammar],
+                 clock: Clock | None = None, agent: str | None = None) -> None:
+        flat: list[Rule] = []
+        for r in rules:
+            flat.extend(r.rules if isinstance(r, Grammar) else [r])
+        self.graph = graph
+        self.clock = clock or VirtualClock()
+        self.agent = agent
+        self.matcher = Matcher(flat)
+        self.rules = self.matcher.rules
+        self.scripts = [Scripts.of(r) for r in self.rules]
+        self.agenda = Agenda()
+        self.fired: set[tuple[int, Any]] = set()
+        self._stamps = itertools.count(1)
+        self._running: dict[int, Firing] = {}
+        self._firing_listeners: list[FiringListener] = []
+        self._preempt_listeners: list[Callable[[Firing], None]] = []
+        self.matcher.subscribe(self._on_changes)
+        self.matcher.attach(graph)
+
+    # ---------------------------------------------------------- matching --
+
+    def _on_changes(self, changes: Sequence[MatchChange], cs: ChangeSet | None) -> None:
+        stamp = next(self._stamps)
+        now = self.clock.now()
+        for ch in changes:
+            rid = self.matcher.rule_id_of(ch.match)
+            rule = self.rules[rid]
+            key = ch.match.key
+            if ch.kind == DISAPPEARED:
+                self.agenda.withdraw(rid, key)
+                self.agenda.withdraw_rule_events(rid, key)
+                self.fired.discard((rid, key))
+            elif ch.kind == APPEARED:
+                if rule.on is not None or (rid, key) in self.fired:
+                    continue
+                due = now + rule.for_ if rule.for_ is not None else None
+                self.agenda.add(Activation(rule, rid, ch.match, stamp, rid, due))
+            elif ch.kind == UPDATED:
+                act = self.agenda.get(rid, key)
+                if act is not None:
+                    act.match = ch.match
+        self._check_running()
+
+    def _check_running(self) -> None:
+        for firing in list(self._running.values()):
+            if firing.preempted or firing.running_key is None:
+                continue
+            if firing.running_key not in self.matcher.running_matches(firing.activation.rule_id):
+                firing.preempted = True
+                self._record(firing, "preempted")
+                for cb in list(self._preempt_listeners):
+                    cb(firing)
+
+    # ------------------------------------------------------------ events --
+
+    def deliver(self, name: str, args: Mapping[str, Any]) -> list[Activation]:
+        """A HAL event: activate every ``on: name(...)`` rule whose match agrees with it."""
+        made = []
+        stamp = next(self._stamps)
+        for rid, rule in enumerate(self.rules):
+            if rule.on is None or rule.on.name != name:
+                continue
+            for m in self.matcher.matches(rid):
+                extra = self._event_bindings(rule, m, args)
+                if extra is not None:
+                    act = Activation(rule, rid, m, stamp, rid, None, extra)
+                    self.agenda.add(act)
+                    made.append(act)
+        return made
+
+    @staticmethod
+    def _event_bindings(rule: Rule, m: MatchInstance, args: Mapping[str, Any]) -> dict[str, Any] | None:
+        assert rule.on is not None
+        out: dict[str, Any] = {}
+        for k, term in rule.on.args.items():
+            if k not in args:
+                return None
+            v = args[k]
+            if isinstance(term, Const):
+                if term.value != v:
+                    return None
+            elif isinstance(term, Var):
+                if term.name in m.bindings:
+                    if m.value(term.name) != v:
+                        return None
+                else:
+                    out[term.name] = v
+        return out
+
+    # ------------------------------------------------------------ firing --
+
+    def next_activation(self, now: float | None = None) -> Activation | None:
+        """Take the next activation ready at ``now`` (default: the clock's now)."""
+        return self.agenda.pop(self.clock.now() if now is None else now)
+
+    def next_due(self) -> float | None:
+        return self.agenda.next_due()
+
+    def fire(self, act: Activation) -> Firing:
+        """Start a firing: publish its during-state (or after-state, without an action).
+
+        Raises:
+            FiringError: the DSR rejected the edits; the graph is unchanged.
+        """
+        if act.event is None:
+            self.fired.add((act.rule_id, act.match.key))
+        firing = Firing(self, act)
+        scripts = self.scripts[act.rule_id]
+        phase = "during" if act.rule.action is not None else "after"
+        self._record(firing, "start")
+        if act.rule.action is not None:
+            self._running[id(firing)] = firing
+        try:
+            self._apply(act.rule, phase, scripts.start, firing.bindings)
+        except FiringError:
+            self._running.pop(id(firing), None)
+            firing.status = Status.FAILED
+            raise
+        if act.rule.action is None:
+            firing.status = Status.DONE
+            self._record(firing, "done")
+        else:
+            firing.running_key = self._running_key(firing)
+        return firing
+
+    def _running_key(self, firing: Firing) -> tuple[Any, ...] | None:
+        running = self.matcher.running_matches(firing.activation.rule_id)
+        for key, inst in running.items():
+            if all(inst.value(v) == (b.name if isinstance(b, Node) else b)
+                   for v, b in firing.bindings.items() if v in inst.bindings):
+                return key
+        return None
+
+    def action_args(self, rule: Rule, bindings: Mapping[str, Any]) -> dict[str, Any]:
+        assert rule.action is not None
+        out = {}
+        for k, e in rule.action.args.items():
+            try:
+                v = e.evaluate(bindings)
+            except ExprError as err:
+                raise FiringError(rule, "action arguments", err) from err
+            out[k] = v.name if isinstance(v, Node) else v
+        return out
+
+    def _apply(self, rule: Rule, phase: str, script: tuple[Edit, ...], bindings: Mapping[str, Any]) -> None:
+        if not script:
+            return
+        try:
+            with self.graph.transaction(agent=self.agent or rule.agent or None):
+                ops = instantiate(script, bindings, self.graph)
+                self.graph.apply(ops)
+        except DSRError as e:
+            raise FiringError(rule, phase, e) from e
+
+    # ---------------------------------------------------------- listeners --
+
+    def on_firing(self, listener: FiringListener) -> Callable[[], None]:
+        """``listener(firing, phase)`` for start/done/failed/cancelled/preempted."""
+        self._firing_listeners.append(listener)
+        return lambda: self._firing_listeners.remove(listener)
+
+    def on_preempt(self, listener: Callable[[Firing], None]) -> Callable[[], None]:
+        self._preempt_listeners.append(listener)
+        return lambda: self._preempt_listeners.remove(listener)
+
+    def _record(self, firing: Firing, phase: str) -> None:
+        for cb in list(self._firing_listeners):
+            cb(firing, phase)
+
+    @property
+    def running(self) -> list[Firing]:
+        return list(self._running.values())
+
+    # ------------------------------------------------------- convenience --
+
+    def run(self, handler: Callable[[Firing], Any] | None = None, max_firings: int = 10_000) -> list[Firing]:
+        """Fire until no activation is ready; actions complete at once.
+
+        ``handler(firing)`` runs each action and returns its result; raising
+        fails the firing. Without a handler, actions succeed with ``None``.
+        """
+        done = []
+        for _ in range(max_firings):
+            act = self.next_activation()
+            if act is None:
+                return done
+            firing = self.fire(act)
+            done.append(firing)
+            if firing.status is Status.RUNNING:
+                try:
+                    result = handler(firing) if handler is not None else None
+                except Exception as e:  # an action's failure is the firing's, not ours
+                    firing.fail(e)
+                else:
+                    if firing.status is Status.RUNNING:
+                        firing.complete(result)
+        raise ClarcError(f"more than {max_firings} firings without rest: a rule re-enables itself?")

@@ -1,0 +1,443 @@
+"""The RETE network: alpha memories, hash-indexed beta memories, joins,
+negative and NCC (negated conjunction) nodes, guard filters, productions.
+
+Working memory elements (WMEs) are the DSR's immutable :class:`Node` and
+:class:`Edge` values, identified by their key (a node's name, an edge's
+``(src, dst, label)``). An update of an element is a retraction of the old
+value and an assertion of the new one.
+
+Tokens are partial matches: a tuple of bound values (positions fixed at
+compile time) and the tuple of WMEs joined so far. Removal is tree-based: a
+token knows its children, and a WME knows the tokens that hold it, so a
+retraction removes exactly the matches it invalidates without re-joining.
+
+Every filtering node (join, negative, NCC, filter) writes into exactly one
+:class:`BetaMemory`; beta memories keep a hash index per join key their
+children ask for, and alpha memories per WME field, so a join looks up only
+the partners with equal join values (node identity first).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable, Iterable
+
+from clarc.dsr.changes import Edge, Node
+
+WME = Any  # Node | Edge
+Key = Any  # node name | edge key
+MISSING = object()
+
+FieldSpec = tuple[str, ...]  # WME fields making an index key: "name", "src", "dst"
+
+
+def wme_key(w: WME) -> tuple[str, Key]:
+    return ("n", w.name) if isinstance(w, Node) else ("e", w.key)
+
+
+def wme_field(w: WME, field: str) -> Any:
+    return getattr(w, field)
+
+
+class Token:
+    """A partial match; ``values`` by compile-time position, ``wmes`` in join order."""
+
+    __slots__ = ("parent", "wme", "values", "wmes", "memory", "children", "dead")
+
+    def __init__(self, parent: "Token | None", wme: WME | None, values: tuple[Any, ...],
+                 wmes: tuple[WME, ...], memory: "BetaMemory") -> None:
+        self.parent = parent
+        self.wme = wme
+        self.values = values
+        self.wmes = wmes
+        self.memory = memory
+        self.children: dict[Token, None] = {}
+        self.dead = False
+
+    def ancestor(self, depth_from_self: int) -> "Token":
+        t = self
+        for _ in range(depth_from_self):
+            assert t.parent is not None
+            t = t.parent
+        return t
+
+    def __repr__(self) -> str:
+        return f"Token({self.values!r})"
+
+
+class AlphaMemory:
+    """The WMEs of one kind (node type / edge label) passing constant tests."""
+
+    def __init__(self, kind: str, selector: str | None, tests: tuple[tuple[str, Any], ...],
+                 test: Callable[[WME], bool]) -> None:
+        self.kind = kind
+        self.selector = selector  # node type or edge label; None = any node
+        self.tests = tests
+        self.test = test
+        self.items: dict[Key, WME] = {}
+        self.indexes: dict[FieldSpec, dict[tuple[Any, ...], dict[Key, WME]]] = {}
+        self.successors: list[Any] = []  # join-like nodes, deepest first
+
+    def add_index(self, spec: FieldSpec) -> None:
+        if spec and spec not in self.indexes:
+            index: dict[tuple[Any, ...], dict[Key, WME]] = {}
+            for k, w in self.items.items():
+                index.setdefault(tuple(getattr(w, f) for f in spec), {})[k] = w
+            self.indexes[spec] = index
+
+    def lookup(self, spec: FieldSpec, key: tuple[Any, ...]) -> Iterable[WME]:
+        # A view, not a copy: alpha memories change only between activations.
+        if not spec:
+            return self.items.values()
+        bucket = self.indexes[spec].get(key)
+        return bucket.values() if bucket else ()
+
+    def add(self, k: Key, w: WME) -> None:
+        self.items[k] = w
+        for spec, index in self.indexes.items():
+            index.setdefault(tuple(getattr(w, f) for f in spec), {})[k] = w
+
+    def remove(self, k: Key) -> WME:
+        w = self.items.pop(k)
+        for spec, index in self.indexes.items():
+            ik = tuple(getattr(w, f) for f in spec)
+            bucket = index[ik]
+            del bucket[k]
+            if not bucket:
+                del index[ik]
+        return w
+
+    def sort_successors(self) -> None:
+        # Descendants before ancestors: a WME that matches two conditions of
+        # one chain is joined once (Doorenbos 1995, section 2.4).
+        self.successors.sort(key=lambda n: -n.depth)
+
+
+class BetaMemory:
+    """Tokens at one point of the network, hash-indexed by the keys children ask for."""
+
+    def __init__(self, depth: int, node_positions: tuple[int, ...]) -> None:
+        self.depth = depth  # number of tokens from the root token
+        self.node_positions = node_positions  # positions holding node names (injectivity)
+        self.tokens: dict[Token, None] = {}
+        self.indexes: dict[tuple[int, ...], dict[tuple[Any, ...], dict[Token, None]]] = {}
+        self.children: list[Any] = []
+
+    def add_index(self, spec: tuple[int, ...]) -> None:
+        if spec and spec not in self.indexes:
+            index: dict[tuple[Any, ...], dict[Token, None]] = {}
+            for t in self.tokens:
+                index.setdefault(tuple(t.values[i] for i in spec), {})[t] = None
+            self.indexes[spec] = index
+
+    def lookup(self, spec: tuple[int, ...], key: tuple[Any, ...]) -> Iterable[Token]:
+        # A view: activations only ever change memories below this one.
+        if not spec:
+            return self.tokens.keys()
+        bucket = self.indexes[spec].get(key)
+        return bucket.keys() if bucket else ()
+
+    def insert(self, network: "Network", parent: Token | None, wme: WME | None,
+               values: tuple[Any, ...], wmes: tuple[WME, ...]) -> Token:
+        t = Token(parent, wme, values, wmes, self)
+        if parent is not None:
+            parent.children[t] = None
+        if wme is not None:
+            network.wme_tokens.setdefault(wme_key(wme), {})[t] = None
+        self.tokens[t] = None
+        for spec, index in self.indexes.items():
+            index.setdefault(tuple(values[i] for i in spec), {})[t] = None
+        for child in self.children:
+            child.left_activate(network, t)
+        return t
+
+    def forget(self, network: "Network", t: Token) -> None:
+        del self.tokens[t]
+        for spec, index in self.indexes.items():
+            ik = tuple(t.values[i] for i in spec)
+            bucket = index[ik]
+            del bucket[t]
+            if not bucket:
+                del index[ik]
+        for child in self.children:
+            child.token_removed(network, t)
+
+
+# A join test: (token, wme) -> bool; an extractor: wme -> value (or MISSING).
+Test = Callable[[Token, WME], bool]
+Extract = Callable[[WME], Any]
+
+
+class JoinNode:
+    """Joins tokens of ``parent`` with WMEs of ``alpha`` on equal keys."""
+
+    def __init__(self, parent: BetaMemory, alpha: AlphaMemory, left_key: tuple[int, ...],
+                 right_key: FieldSpec, extract: tuple[Extract, ...], tests: tuple[Test, ...],
+                 output: BetaMemory) -> None:
+        self.parent = parent
+        self.alpha = alpha
+        self.left_key = left_key
+        self.right_key = right_key
+        self.extract = extract
+        self.tests = tests
+        self.output = output
+        self.depth = parent.depth + 1
+        parent.add_index(left_key)
+        alpha.add_index(right_key)
+
+    def _emit(self, network: "Network", t: Token, w: WME) -> None:
+        new = []
+        for ex in self.extract:
+            v = ex(w)
+            if v is MISSING:
+                return
+            new.append(v)
+        for test in self.tests:
+            if not test(t, w):
+                return
+        self.output.insert(network, t, w, t.values + tuple(new), t.wmes + (w,))
+
+    def left_activate(self, network: "Network", t: Token) -> None:
+        key = tuple(t.values[i] for i in self.left_key)
+        for w in self.alpha.lookup(self.right_key, key):
+            self._emit(network, t, w)
+
+    def right_activate(self, network: "Network", w: WME) -> None:
+        key = tuple(getattr(w, f) for f in self.right_key)
+        for t in self.parent.lookup(self.left_key, key):
+            self._emit(network, t, w)
+
+    def right_retract(self, network: "Network", w: WME) -> None:
+        """Nothing to do: tree-based removal drops the tokens holding ``w``."""
+
+    def token_removed(self, network: "Network", t: Token) -> None:
+        """Nothing to do: the children of ``t`` are removed with it."""
+
+
+class FilterNode:
+    """Passes tokens for which a test (a compiled guard) holds."""
+
+    def __init__(self, parent: BetaMemory, test: Callable[[Token], bool], output: BetaMemory) -> None:
+        self.parent = parent
+        self.test = test
+        self.output = output
+        self.depth = parent.depth + 1
+
+    def left_activate(self, network: "Network", t: Token) -> None:
+        if self.test(t):
+            self.output.insert(network, t, None, t.values, t.wmes)
+
+    def token_removed(self, network: "Network", t: Token) -> None:
+        pass
+
+
+class NegativeNode:
+    """Passes a token while no WME of ``alpha`` matches it (``!a -l-> b``)."""
+
+    def __init__(self, parent: BetaMemory, alpha: AlphaMemory, left_key: tuple[int, ...],
+                 right_key: FieldSpec, tests: tuple[Test, ...], output: BetaMemory) -> None:
+        self.parent = parent
+        self.alpha = alpha
+        self.left_key = left_key
+        self.right_key = right_key
+        self.tests = tests
+        self.output = output
+        self.depth = parent.depth + 1
+        self.blockers: dict[Token, int] = {}
+        self.passed: dict[Token, Token] = {}  # parent token -> its token in output
+        parent.add_index(left_key)
+        alpha.add_index(right_key)
+
+    def _matches(self, t: Token, w: WME) -> bool:
+        return all(test(t, w) for test in self.tests)
+
+    def left_activate(self, network: "Network", t: Token) -> None:
+        key = tuple(t.values[i] for i in self.left_key)
+        n = sum(1 for w in self.alpha.lookup(self.right_key, key) if self._matches(t, w))
+        self.blockers[t] = n
+        if n == 0:
+            self.passed[t] = self.output.insert(network, t, None, t.values, t.wmes)
+
+    def right_activate(self, network: "Network", w: WME) -> None:
+        key = tuple(getattr(w, f) for f in self.right_key)
+        for t in self.parent.lookup(self.left_key, key):
+            if t in self.blockers and self._matches(t, w):
+                self.blockers[t] += 1
+                if self.blockers[t] == 1:
+                    child = self.passed.pop(t, None)
+                    if child is not None:
+                        network.remove_token(child)
+
+    def right_retract(self, network: "Network", w: WME) -> None:
+        key = tuple(getattr(w, f) for f in self.right_key)
+        for t in self.parent.lookup(self.left_key, key):
+            if t in self.blockers and not t.dead and self._matches(t, w):
+                self.blockers[t] -= 1
+                if self.blockers[t] == 0:
+                    self.passed[t] = self.output.insert(network, t, None, t.values, t.wmes)
+
+    def token_removed(self, network: "Network", t: Token) -> None:
+        self.blockers.pop(t, None)
+        self.passed.pop(t, None)
+
+
+class NCCNode:
+    """Passes a token while its negated sub-network has no result for it."""
+
+    def __init__(self, parent: BetaMemory, output: BetaMemory) -> None:
+        self.parent = parent
+        self.output = output
+        self.depth = parent.depth + 1
+        self.results: dict[Token, int] = {}
+        self.passed: dict[Token, Token] = {}
+
+    def left_activate(self, network: "Network", t: Token) -> None:
+        # The sub-network hangs from the same parent and was activated first.
+        if self.results.get(t, 0) == 0:
+            self.passed[t] = self.output.insert(network, t, None, t.values, t.wmes)
+
+    def token_removed(self, network: "Network", t: Token) -> None:
+        self.results.pop(t, None)
+        self.passed.pop(t, None)
+
+    def result_added(self, network: "Network", owner: Token) -> None:
+        n = self.results.get(owner, 0) + 1
+        self.results[owner] = n
+        if n == 1:
+            child = self.passed.pop(owner, None)
+            if child is not None:
+                network.remove_token(child)
+
+    def result_removed(self, network: "Network", owner: Token) -> None:
+        n = self.results.get(owner, 0) - 1
+        if n <= 0:
+            self.results.pop(owner, None)
+            if not owner.dead and owner in self.parent.tokens:
+                self.passed[owner] = self.output.insert(network, owner, None, owner.values,
+                                                        owner.wmes)
+        else:
+            self.results[owner] = n
+
+
+class NCCPartner:
+    """The end of a negated sub-network: tells its NCC node of results per owner."""
+
+    def __init__(self, parent: BetaMemory, ncc: NCCNode, owner_distance: int) -> None:
+        self.parent = parent
+        self.ncc = ncc
+        self.owner_distance = owner_distance  # tokens between a result and its owner
+        self.depth = parent.depth + 1
+        self.owner_of: dict[Token, Token] = {}
+
+    def left_activate(self, network: "Network", t: Token) -> None:
+        owner = t.ancestor(self.owner_distance)
+        self.owner_of[t] = owner
+        self.ncc.result_added(network, owner)
+
+    def token_removed(self, network: "Network", t: Token) -> None:
+        owner = self.owner_of.pop(t, None)
+        if owner is not None:
+            self.ncc.result_removed(network, owner)
+
+
+class ProductionNode:
+    """The end of a rule's chain: its tokens are the rule's matches."""
+
+    def __init__(self, parent: BetaMemory, rule_id: int,
+                 on_add: Callable[[int, Token], None], on_remove: Callable[[int, Token], None]) -> None:
+        self.parent = parent
+        self.rule_id = rule_id
+        self.on_add = on_add
+        self.on_remove = on_remove
+        self.depth = parent.depth + 1
+
+    def left_activate(self, network: "Network", t: Token) -> None:
+        self.on_add(self.rule_id, t)
+
+    def token_removed(self, network: "Network", t: Token) -> None:
+        self.on_remove(self.rule_id, t)
+
+
+class Network:
+    """Alpha memories, the beta network, and the WME bookkeeping."""
+
+    def __init__(self) -> None:
+        self.root = BetaMemory(0, ())
+        self.root_token = Token(None, None, (), (), self.root)
+        self.root.tokens[self.root_token] = None
+        self.alpha: dict[Any, AlphaMemory] = {}
+        self.alpha_by_type: dict[str | None, list[AlphaMemory]] = {}
+        self.alpha_by_label: dict[str, list[AlphaMemory]] = {}
+        self.wme_tokens: dict[tuple[str, Key], dict[Token, None]] = {}
+        self.wme_alphas: dict[tuple[str, Key], list[AlphaMemory]] = {}
+        self.shared: dict[Any, Any] = {}  # structural key -> node, for sharing between rules
+
+    # ---------------------------------------------------------- building --
+
+    def alpha_memory(self, kind: str, selector: str | None, tests: tuple[tuple[str, Any], ...],
+                     key: Any, test: Callable[[WME], bool]) -> AlphaMemory:
+        am = self.alpha.get(key)
+        if am is None:
+            am = AlphaMemory(kind, selector, tests, test)
+            self.alpha[key] = am
+            target = self.alpha_by_type if kind == "node" else self.alpha_by_label
+            target.setdefault(selector, []).append(am)  # type: ignore[arg-type]
+        return am
+
+    def attach(self, node: Any, parent: BetaMemory, alpha: AlphaMemory | None = None) -> None:
+        """Hang a new node under ``parent`` (and ``alpha``) and feed it what is there."""
+        parent.children.append(node)
+        if alpha is not None:
+            alpha.successors.append(node)
+            alpha.sort_successors()
+        for t in list(parent.tokens):
+            node.left_activate(self, t)
+
+    # ---------------------------------------------------------- changing --
+
+    def assert_wme(self, w: WME) -> None:
+        k = wme_key(w)
+        if isinstance(w, Node):
+            candidates = self.alpha_by_type.get(w.type, []) + self.alpha_by_type.get(None, [])
+        else:
+            candidates = self.alpha_by_label.get(w.label, [])
+        for am in candidates:
+            if am.test(w):
+                am.add(k[1], w)
+                self.wme_alphas.setdefault(k, []).append(am)
+                for succ in list(am.successors):
+                    succ.right_activate(self, w)
+
+    def retract_wme(self, w: WME) -> None:
+        k = wme_key(w)
+        for t in list(self.wme_tokens.pop(k, {})):
+            if not t.dead:
+                self.remove_token(t)
+        for am in self.wme_alphas.pop(k, []):
+            am.remove(k[1])
+            for succ in am.successors:
+                succ.right_retract(self, w)
+
+    def remove_token(self, t: Token) -> None:
+        """Remove ``t`` and everything below it."""
+        stack = [t]
+        order = []
+        while stack:  # iterative: deep networks must not hit the recursion limit
+            x = stack.pop()
+            if x.dead:
+                continue
+            x.dead = True
+            order.append(x)
+            stack.extend(x.children)
+        for x in reversed(order):  # leaves first
+            x.memory.forget(self, x)
+            if x.parent is not None and not x.parent.dead:
+                x.parent.children.pop(x, None)
+            if x.wme is not None:
+                k = wme_key(x.wme)
+                holders = self.wme_tokens.get(k)
+                if holders is not None:
+                    holders.pop(x, None)
+                    if not holders:
+                        del self.wme_tokens[k]
+
+
