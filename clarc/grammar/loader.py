@@ -493,7 +493,26 @@ class GrammarLoader:
 
     def check_states(self, match: Match, states: dict[str, State | None], raw: dict[str, Any],
                      mark: Mark) -> None:
-        """Static DSR invariants of each state: no self-loops, RT a tree."""
+        """Static DSR invariants of each state: no self-loops, RT a tree; no element twice."""
+        lhs: dict[tuple[str, str, str], EdgePattern] = {}
+        before_edges = states["before"].edges() if states["before"] is not None else []
+        for e in (*match.edges, *before_edges):
+            key = (e.src, e.dst, e.label, e.negated)
+            first = lhs.get(key)  # type: ignore[arg-type]
+            if first is not None:
+                self.error(e.mark, f"'{e.src} -{e.label}-> {e.dst}' is already in the pattern "
+                           f"(line {first.mark.line if first.mark else '?'})",
+                           hint="an edge is unique between two nodes: list it once, with all its attributes")
+            lhs[key] = e  # type: ignore[index]
+        for key in ("during", "after", "on_fail", "on_cancel"):
+            st = states[key]
+            seen: dict[tuple[Any, ...], Any] = {}
+            for el in st.elements if st is not None else ():
+                k = (el.src, el.dst, el.label) if isinstance(el, EdgePattern) else (el.var,)
+                if k in seen:
+                    self.error(el.mark, f"'{el}' is listed twice in {key}",
+                               hint="list each element once, with all its attributes")
+                seen[k] = el
         before = states["before"]
         chain = [("before", before)]
         for key in ("during", "after", "on_fail", "on_cancel"):

@@ -378,8 +378,12 @@ def compile_lhs(network: Network, rule: Rule, rule_id: int, on_add: Callable[[in
             used |= set(n.where.variables) - inner
         return used
 
-    def place_negs() -> None:
+    def place_negs(final: bool = False) -> None:
         for n in list(pending_negs):
+            if isinstance(n, NotPattern) and n.nodes and not final:
+                # Local variables are injective with every variable of the match
+                # (as in graph transformation), so they wait for all of them.
+                continue
             need = outer_vars(n)
             if all(v in b.layout.node_wme or (v in b.layout.pos and v not in b.layout.node_vars)
                    for v in need):
@@ -395,7 +399,7 @@ def compile_lhs(network: Network, rule: Rule, rule_id: int, on_add: Callable[[in
 
     place_negs()
     build_positive(b, nodes, edges, [rule.match.where] if rule.match.where else [], place_negs)
-    place_negs()
+    place_negs(final=True)
     if pending_negs:
         raise ValueError(f"rule {rule.name}: a negation uses variables no positive pattern binds")
     production = ProductionNode(b.memory, rule_id, on_add, on_remove)

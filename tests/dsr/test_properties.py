@@ -26,7 +26,7 @@ from typing import Any
 import networkx as nx
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, example, given, note, settings
+from hypothesis import HealthCheck, event, example, given, note, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 from hypothesis.stateful import (RuleBasedStateMachine, initialize, invariant, rule,
@@ -76,7 +76,6 @@ plain_lists = st.recursive(st.lists(plain_scalars, max_size=4),
                            lambda inner: st.lists(inner, max_size=3), max_leaves=8)
 
 shapes = hnp.array_shapes(min_dims=0, max_dims=2, min_side=0, max_side=4)
-arrays_f64 = hnp.arrays(np.float64, shapes, elements=finite_floats)
 arrays_f64_any = hnp.arrays(np.float64, shapes, elements=any_floats)
 arrays_i32 = hnp.arrays(np.int32, shapes)
 arrays_other = hnp.arrays(st.sampled_from([np.float32, np.int64, np.uint8, np.bool_, np.complex128]),
@@ -163,7 +162,7 @@ def check_forest_and_indices(g: DSRGraph) -> None:
 def edits(g: DSRGraph, values: st.SearchStrategy[Any] = edit_values) -> dict[str, st.SearchStrategy]:
     """One strategy per kind of edit, drawn against ``g`` as it is now."""
     existing = list(g.nodes)
-    names = st.sampled_from(existing * 3 + NAMES) if existing else st.sampled_from(NAMES)
+    names = st.sampled_from(existing * 6 + NAMES) if existing else st.sampled_from(NAMES)
     new_names = st.sampled_from(NAMES + existing[:1])
     edge_keys = list(g.edges)
     some_edge = (st.sampled_from(edge_keys) if edge_keys
@@ -319,18 +318,16 @@ class RTForestMachine(RuleBasedStateMachine):
     def __init__(self) -> None:
         super().__init__()
         self.g = DSRGraph(agent="fuzz")
-        self.rejected = 0
 
     @initialize(data=st.data())
     def seed(self, data: st.DataObject) -> None:
-        for name in data.draw(st.lists(st.sampled_from(NAMES), unique=True, max_size=5),
+        for name in data.draw(st.lists(st.sampled_from(NAMES), unique=True, min_size=2),
                               label="seed nodes"):
             self.g.insert_node(name, "object")
 
     def _run(self, data: st.DataObject, kind: str) -> None:
         e = data.draw(edits(self.g)[kind], label=kind)
-        if not attempt(self.g, e):
-            self.rejected += 1
+        event(f"{kind}: {'applied' if attempt(self.g, e) else 'rejected'}")
 
     @rule(data=st.data())
     def insert_node(self, data: st.DataObject) -> None:
@@ -388,6 +385,7 @@ class RTForestMachine(RuleBasedStateMachine):
     @invariant()
     def rt_edges_form_a_forest(self) -> None:
         check_forest_and_indices(self.g)
+        event(f"RT edges: {sum(1 for k in self.g.edges if k[2] == RT)}")
 
 
 def test_random_edits_keep_rt_forest_and_rejections_change_nothing():
@@ -400,21 +398,27 @@ def test_random_edits_keep_rt_forest_and_rejections_change_nothing():
         max_examples=60, stateful_step_count=25, deadline=None))
 
 
-_POOL_EDITS = edits(DSRGraph())  # edits naming the NAMES pool, for tests without st.data()
+@st.composite
+def abandoned_cases(draw):
+    """A graph (as ops) and edits against it, to be made then abandoned."""
+    ops = draw(graph_specs(st.integers(0, 9), names=st.sampled_from(NAMES)))
+    options = edits(build(ops))
+    abandoned = draw(st.lists(st.one_of(*(options[k] for k in (
+        "update_node", "delete_node", "set_edge", "set_rt", "update_edge", "delete_edge"))),
+        min_size=1, max_size=3))
+    return ops, abandoned
 
 
 @settings(max_examples=40, deadline=None)
-@given(ops=st.deferred(lambda: graph_specs(st.integers(0, 9), names=st.sampled_from(NAMES))),
-       abandoned=st.lists(st.one_of(*(_POOL_EDITS[k] for k in (
-           "update_node", "delete_node", "set_edge", "set_rt", "update_edge", "delete_edge"))),
-           min_size=1, max_size=3))
+@given(case=abandoned_cases())
 # Bug: rolling back a deleted node (or a changed edge) re-inserts it at the end.
-@example(ops=[InsertNode("world", "world", {}), InsertNode("robot", "world", {})],
-         abandoned=[("delete_node", "world")])
-def test_rejected_change_keeps_iteration_order(ops, abandoned):
+@example(case=([InsertNode("world", "world", {}), InsertNode("robot", "world", {})],
+               [("delete_node", "world")]))
+def test_rejected_change_keeps_iteration_order(case):
     """A rejected change leaves the graph *exactly* as before, including the
     insertion order a user sees in ``g.nodes``/``g.edges`` and hence the text
     of ``dumps_yaml`` (documented as deterministic, in insertion order)."""
+    ops, abandoned = case
     g = build(ops)
     before = (list(g.nodes), list(g.edges), dumps_yaml(g))
     with pytest.raises(Deliberate):
