@@ -25,11 +25,12 @@ from clarc.clock import Clock, VirtualClock
 from clarc.dsr.changes import ChangeSet, Node
 from clarc.dsr.errors import ClarcError, DSRError
 from clarc.dsr.graph import DSRGraph
+from clarc.dsr.source import Mark
 from clarc.errors import ExprError
 from clarc.grammar.model import Const, Grammar, Rule, Var
 from clarc.rete.agenda import Activation, Agenda
 from clarc.rete.matcher import APPEARED, DISAPPEARED, UPDATED, Matcher, MatchChange, MatchInstance
-from clarc.rete.scripts import Edit, Scripts, instantiate
+from clarc.rete.scripts import Edit, Scripts, instantiate_traced, op_element
 
 
 class FiringError(ClarcError, RuntimeError):
@@ -39,10 +40,11 @@ class FiringError(ClarcError, RuntimeError):
     (the :class:`DSRError`), ``code`` (the broken rule's id, e.g. ``exclusive-group``).
     """
 
-    def __init__(self, rule: Rule, phase: str, cause: Exception) -> None:
+    def __init__(self, rule: Rule, phase: str, cause: Exception, mark: Mark | None = None) -> None:
+        mark = mark or rule.mark
         self.rule = rule.name
-        self.file = rule.mark.file if rule.mark else "<grammar>"
-        self.line = rule.mark.line if rule.mark else 0
+        self.file = mark.file if mark else "<grammar>"
+        self.line = mark.line if mark else 0
         self.phase = phase
         self.cause = cause
         self.code = getattr(cause, "rule", "") or type(cause).__name__
@@ -276,12 +278,16 @@ class Engine:
     def _apply(self, rule: Rule, phase: str, script: tuple[Edit, ...], bindings: Mapping[str, Any]) -> None:
         if not script:
             return
+        traced: list[tuple[Any, Edit]] = []
         try:
             with self.graph.transaction(agent=self.agent or rule.agent or None):
-                ops = instantiate(script, bindings, self.graph)
-                self.graph.apply(ops)
+                traced = instantiate_traced(script, bindings, self.graph)
+                self.graph.apply(op for op, _ in traced)
         except DSRError as e:
-            raise FiringError(rule, phase, e) from e
+            # Point at the state element whose edit the DSR rejected.
+            mark = next((edit.element.mark for op, edit in reversed(traced)
+                         if op_element(op) == e.element and edit.element is not None), None)
+            raise FiringError(rule, phase, e, mark) from e
 
     # ---------------------------------------------------------- listeners --
 

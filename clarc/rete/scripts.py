@@ -120,24 +120,37 @@ def instantiate(edits: tuple[Edit, ...], bindings: Mapping[str, Any], graph: Any
     Deleting an edge that is already gone is a no-op; setting one that exists
     updates only the attributes the state names.
     """
+    return [op for op, _ in instantiate_traced(edits, bindings, graph)]
+
+
+def op_element(op: Op) -> str:
+    """How the DSR names the element an op is about (as in DSRError.element)."""
+    if isinstance(op, UpdateNode):
+        return f"node {op.name!r}"
+    return f"edge {op.src} -{op.label}-> {op.dst}"
+
+
+def instantiate_traced(edits: tuple[Edit, ...], bindings: Mapping[str, Any],
+                       graph: Any) -> list[tuple[Op, Edit]]:
+    """Like :func:`instantiate`, each op with the edit (and so the grammar line) it comes from."""
     def name(var: str) -> str:
         v = bindings[var]
         return v.name if isinstance(v, Node) else str(v)
 
-    ops: list[Op] = []
+    ops: list[tuple[Op, Edit]] = []
     for e in edits:
         attrs = {k: term_value(t, bindings) for k, t in e.attrs}
         if e.kind == "set_node":
-            ops.append(UpdateNode(name(e.src), attrs))
+            ops.append((UpdateNode(name(e.src), attrs), e))
             continue
         src, dst = name(e.src), name(e.dst)
         exists = graph.get_edge(src, dst, e.label) is not None
         if e.kind == "delete_edge":
             if exists:
-                ops.append(DeleteEdge(src, dst, e.label))
+                ops.append((DeleteEdge(src, dst, e.label), e))
         elif exists:
             if attrs:
-                ops.append(UpdateEdge(src, dst, e.label, attrs))
+                ops.append((UpdateEdge(src, dst, e.label, attrs), e))
         else:
-            ops.append(SetEdge(src, dst, e.label, attrs))
+            ops.append((SetEdge(src, dst, e.label, attrs), e))
     return ops
