@@ -35,12 +35,13 @@ class Node:
     Nodes are immutable values: an update makes a new ``Node``.
     """
 
-    __slots__ = ("name", "type", "attrs")
+    __slots__ = ("name", "type", "attrs", "seq")
 
     def __init__(self, name: str, type: str, attrs: dict[str, Any]) -> None:
         self.name = name
         self.type = type
         self.attrs: Mapping[str, Any] = _frozen(attrs)
+        self.seq = 0  # the graph's insertion order (set by the graph; not part of equality)
 
     def __eq__(self, other: object) -> bool:
         return (isinstance(other, Node) and self.name == other.name and self.type == other.type
@@ -60,7 +61,7 @@ class Edge:
     of ``src`` (read-only); it is ``None`` for symbolic edges.
     """
 
-    __slots__ = ("src", "dst", "label", "attrs", "transform")
+    __slots__ = ("src", "dst", "label", "attrs", "transform", "seq")
 
     def __init__(self, src: str, dst: str, label: str, attrs: dict[str, Any],
                  transform: np.ndarray | None = None) -> None:
@@ -71,6 +72,7 @@ class Edge:
         if transform is not None:
             transform.setflags(write=False)
         self.transform = transform
+        self.seq = 0
 
     @property
     def key(self) -> EdgeKey:

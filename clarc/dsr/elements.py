@@ -83,19 +83,34 @@ def format_scalar(value: Any) -> str:
             text = f"{mant}e+{exp}"
         return text
     if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
+        return quote_string(value)
     if isinstance(value, np.ndarray):
-        return f"!array {{dtype: {value.dtype}, data: {format_scalar(value.tolist())}}}"
+        shape = f", shape: {format_scalar(list(value.shape))}" if value.size == 0 else ""
+        return f"!array {{dtype: {value.dtype}{shape}, data: {format_scalar(value.tolist())}}}"
     if isinstance(value, (list, tuple)):
         return "[" + ", ".join(format_scalar(v) for v in value) + "]"
     raise TypeError(f"cannot write a value of type {type(value).__name__}")
+
+
+# Characters YAML does not accept literally, or reads as line breaks: escaped.
+_YAML_UNSAFE = re.compile("[\x7f-\x9f\u2028\u2029\ufeff\ufffe\uffff\ud800-\udfff]")
+
+
+def yaml_safe(text: str) -> str:
+    """JSON text with the characters YAML cannot hold literally escaped."""
+    return _YAML_UNSAFE.sub(lambda m: f"\\u{ord(m.group()):04x}", text)
+
+
+def quote_string(value: str) -> str:
+    """A double-quoted string that both JSON and YAML read back exactly."""
+    return yaml_safe(json.dumps(value, ensure_ascii=False))
 
 
 def format_key(key: str) -> str:
     """A mapping key, quoted only when it must be."""
     if _PLAIN_STR.match(key) and key.lower() not in _YAML_WORDS:
         return key
-    return json.dumps(key, ensure_ascii=False)
+    return quote_string(key)
 
 
 def format_flow(attrs: dict[str, Any]) -> str:

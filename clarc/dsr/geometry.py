@@ -9,6 +9,7 @@ RoboComp's RTMat), or as a full 4x4 ``matrix``.
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
@@ -18,15 +19,20 @@ RT_ATTRS = ("translation", "rotation", "matrix")
 _TOL = 1e-6
 
 
+def _rows_xyz(rx: float, ry: float, rz: float) -> list[list[float]]:
+    # Rx @ Ry @ Rz multiplied out by hand: RT edges change at frame rate, and
+    # three small numpy products cost more than the whole edit.
+    cx, sx = math.cos(rx), math.sin(rx)
+    cy, sy = math.cos(ry), math.sin(ry)
+    cz, sz = math.cos(rz), math.sin(rz)
+    return [[cy * cz, -cy * sz, sy],
+            [sx * sy * cz + cx * sz, -sx * sy * sz + cx * cz, -sx * cy],
+            [-cx * sy * cz + sx * sz, cx * sy * sz + sx * cz, cx * cy]]
+
+
 def rotation_xyz(rx: float, ry: float, rz: float) -> np.ndarray:
     """The 3x3 rotation ``Rx(rx) @ Ry(ry) @ Rz(rz)``."""
-    cx, sx = np.cos(rx), np.sin(rx)
-    cy, sy = np.cos(ry), np.sin(ry)
-    cz, sz = np.cos(rz), np.sin(rz)
-    rot_x = np.array([[1, 0, 0], [0, cx, -sx], [0, sx, cx]])
-    rot_y = np.array([[cy, 0, sy], [0, 1, 0], [-sy, 0, cy]])
-    rot_z = np.array([[cz, -sz, 0], [sz, cz, 0], [0, 0, 1]])
-    return rot_x @ rot_y @ rot_z
+    return np.array(_rows_xyz(rx, ry, rz))
 
 
 def euler_xyz(rot: np.ndarray) -> tuple[float, float, float]:
@@ -41,14 +47,16 @@ def euler_xyz(rot: np.ndarray) -> tuple[float, float, float]:
     return rx, ry, rz
 
 
-def _vector3(value: Any, what: str) -> np.ndarray:
+def _vector3(value: Any, what: str) -> tuple[float, float, float]:
     try:
-        v = np.asarray(value, dtype=float)
+        if isinstance(value, np.ndarray):
+            value = value.tolist()
+        x, y, z = (float(c) for c in value)
     except (TypeError, ValueError) as e:
         raise ValueError(f"{what} must be 3 numbers, got {value!r}") from e
-    if v.shape != (3,) or not np.all(np.isfinite(v)):
+    if isinstance(value, str) or not (math.isfinite(x) and math.isfinite(y) and math.isfinite(z)):
         raise ValueError(f"{what} must be 3 finite numbers, got {value!r}")
-    return v
+    return x, y, z
 
 
 def matrix_from_attrs(attrs: dict[str, Any]) -> np.ndarray:
@@ -77,10 +85,8 @@ def matrix_from_attrs(attrs: dict[str, Any]) -> np.ndarray:
         return m.copy()
     t = _vector3(attrs.get("translation", (0.0, 0.0, 0.0)), "translation")
     r = _vector3(attrs.get("rotation", (0.0, 0.0, 0.0)), "rotation")
-    m = np.eye(4)
-    m[:3, :3] = rotation_xyz(*r)
-    m[:3, 3] = t
-    return m
+    rows = _rows_xyz(*r)
+    return np.array([rows[0] + [t[0]], rows[1] + [t[1]], rows[2] + [t[2]], [0.0, 0.0, 0.0, 1.0]])
 
 
 def invert(m: np.ndarray) -> np.ndarray:

@@ -33,6 +33,7 @@ from clarc.dsr.geometry import RT
 from clarc.dsr.ontology import Ontology
 
 Subscriber = Callable[[ChangeSet], None]
+_PAIR_CACHE_SIZE = 4096  # transforms kept between RT changes
 
 
 def _merge(attrs: Mapping[str, Any] | None, kw: dict[str, Any]) -> dict[str, Any]:
@@ -78,13 +79,16 @@ class DSRGraph:
         # add the new parent before deleting the old); single at commit.
         self._rt_parents: dict[str, dict[str, None]] = {}
         self._rt_children: dict[str, dict[str, None]] = {}
-        self._tf_cache: dict[tuple[str, str], np.ndarray] = {}
+        self._tf_cache: dict[tuple[str, str], tuple[int, np.ndarray]] = {}
+        self._poses: dict[str, tuple[str, np.ndarray]] = {}
+        self._geo_gen = 0  # bumped on every RT change: older pair-cache entries are stale
         self._tx: _Transaction | None = None
         self._subscribers: list[Subscriber] = []
         self._pending: list[ChangeSet] = []
         self._notifying = False
         self.lamport = 0
         self.seq = 0
+        self._order = 0  # insertion counter: keeps iteration order across rollbacks
 
     # ---------------------------------------------------------- views ---
 
@@ -254,20 +258,69 @@ class DSRGraph:
             NotFoundError: a node does not exist.
             GeometryError: the two nodes are not in the same RT tree.
         """
-        key = (dst, src)
-        cached = self._tf_cache.get(key)
-        if cached is not None:
-            return cached.copy()
         for name in (dst, src):
             if name not in self._nodes:
                 raise NotFoundError(f"no node {name!r}", element=f"node {name!r}",
                                     rule="exists", agent=self.agent)
-        m = self._compute_transform(dst, src)
-        if self.cache_transforms:
-            m.setflags(write=False)
-            self._tf_cache[key] = m
-            return m.copy()
-        return m
+        if not self.cache_transforms:
+            return self._compute_transform(dst, src)
+        key = (dst, src)
+        hit = self._tf_cache.get(key)
+        if hit is not None and hit[0] == self._geo_gen:
+            return hit[1].copy()
+        # Through the cached poses of both nodes in their tree's root frame: the
+        # part of the two chains above the closest common ancestor cancels out.
+        root_d, pose_d = self._pose(dst)
+        root_s, pose_s = self._pose(src)
+        if root_d != root_s:
+            raise GeometryError(
+                f"no kinematic chain between {dst!r} and {src!r}: they have no common RT "
+                "ancestor", element=f"transform({dst!r}, {src!r})", rule="rt-connected",
+                agent=self.agent)
+        m = geometry.invert(pose_d) @ pose_s
+        if len(self._tf_cache) >= _PAIR_CACHE_SIZE:
+            self._tf_cache.clear()
+        m.setflags(write=False)
+        self._tf_cache[key] = (self._geo_gen, m)
+        return m.copy()
+
+    def _pose(self, name: str) -> tuple[str, np.ndarray]:
+        """(root, pose of ``name`` in the root's frame), cached per node.
+
+        Invariant: when a node's pose is cached, so are its ancestors' poses,
+        which lets an RT change invalidate only the cached part of a subtree.
+        """
+        hit = self._poses.get(name)
+        if hit is not None:
+            return hit
+        chain = [name]
+        parent = self.rt_parent(name)
+        while parent is not None and parent not in self._poses:
+            chain.append(parent)
+            parent = self.rt_parent(parent)
+        if parent is None:
+            top = chain.pop()
+            root_entry = (top, np.eye(4))
+            self._poses[top] = root_entry
+            root, pose = root_entry
+            above = top
+        else:
+            root, pose = self._poses[parent]
+            above = parent
+        for node in reversed(chain):
+            pose = pose @ self._edges[(above, node, RT)].transform
+            self._poses[node] = (root, pose)
+            above = node
+        return self._poses[name]
+
+    def _invalidate(self, child: str) -> None:
+        """An RT edge into ``child`` changed: forget the poses below it."""
+        self._geo_gen += 1
+        stack = [child]
+        while stack:
+            n = stack.pop()
+            if self._poses.pop(n, None) is not None:
+                stack.extend(self._rt_children.get(n, ()))
 
     def transform_point(self, dst: str, src: str, xyz: Iterable[float]) -> np.ndarray:
         """A point given in ``src``'s frame, expressed in ``dst``'s frame."""
@@ -361,6 +414,7 @@ class DSRGraph:
             if self.ontology is not None:
                 self.ontology.check_node(op.name, op.type, attrs, agent)
             self._put_node(Node(op.name, op.type, attrs), tx)
+            op = InsertNode(op.name, op.type, attrs)  # journal the checked copies
         elif isinstance(op, UpdateNode):
             old = self._need_node(op.name, agent)
             changes = self._attrs(op.attrs, f"node {op.name!r}", agent)
@@ -371,6 +425,7 @@ class DSRGraph:
                 attrs.pop(k, None)
             attrs.update(changes)
             self._put_node(Node(op.name, old.type, attrs), tx)
+            op = UpdateNode(op.name, changes, tuple(op.removed))
         elif isinstance(op, DeleteNode):
             self._need_node(op.name, agent)
             incident = list(self._out.get(op.name, ())) + [
@@ -387,6 +442,7 @@ class DSRGraph:
                 dst = self._need_node(op.dst, agent, element)
                 invariants.check_new_edge(self, op, agent)
                 attrs = self._attrs(op.attrs, element, agent)
+                op = SetEdge(op.src, op.dst, op.label, attrs)
             else:
                 old_edge = self._edges.get(key)
                 if old_edge is None:
@@ -396,7 +452,9 @@ class DSRGraph:
                 attrs = dict(old_edge.attrs)
                 for k in op.removed:
                     attrs.pop(k, None)
-                attrs.update(self._attrs(op.attrs, element, agent))
+                changes = self._attrs(op.attrs, element, agent)
+                attrs.update(changes)
+                op = UpdateEdge(op.src, op.dst, op.label, changes, tuple(op.removed))
             if self.ontology is not None:
                 self.ontology.check_edge(op.src, src.type, op.dst, dst.type, op.label, attrs, agent)
             transform = invariants.rt_transform(op.label, attrs, element, agent)
@@ -439,7 +497,12 @@ class DSRGraph:
             tx.undo.append(("node", node.name, old))
         self._nodes[node.name] = node
         if old is None:
+            if not node.seq:
+                self._order += 1
+                node.seq = self._order
             self._by_type.setdefault(node.type, {})[node.name] = None
+        else:
+            node.seq = old.seq
 
     def _drop_node(self, name: str, tx: _Transaction | None) -> None:
         old = self._nodes.pop(name)
@@ -458,6 +521,11 @@ class DSRGraph:
         if tx is not None:
             tx.undo.append(("edge", key, old))
         self._edges[key] = edge
+        if old is not None:
+            edge.seq = old.seq
+        elif not edge.seq:
+            self._order += 1
+            edge.seq = self._order
         if old is None:
             self._out.setdefault(edge.src, {})[key] = None
             self._in.setdefault(edge.dst, {})[key] = None
@@ -466,7 +534,7 @@ class DSRGraph:
                 self._rt_parents.setdefault(edge.dst, {})[edge.src] = None
                 self._rt_children.setdefault(edge.src, {})[edge.dst] = None
         if edge.label == RT:
-            self._tf_cache.clear()
+            self._invalidate(edge.dst)
 
     def _drop_edge(self, key: EdgeKey, tx: _Transaction | None) -> None:
         old = self._edges.pop(key)
@@ -484,9 +552,10 @@ class DSRGraph:
                 del d[b]
                 if not d:
                     del index[a]
-            self._tf_cache.clear()
+            self._invalidate(dst)
 
     def _rollback(self, tx: _Transaction, n_ops: int, n_undo: int) -> None:
+        restored = False  # a deleted element came back: put it back in its place
         while len(tx.undo) > n_undo:
             kind, key, old = tx.undo.pop()
             if kind == "node":
@@ -497,12 +566,40 @@ class DSRGraph:
                         self._nodes[key] = old
                 elif old is not None:
                     self._put_node(old, None)
+                    restored = True
             else:
                 if key in self._edges:
-                    self._drop_edge(key, None)
-                if old is not None:
+                    if old is None:
+                        self._drop_edge(key, None)
+                    else:  # an update: same key, same indexes
+                        self._edges[key] = old
+                        if key[2] == RT:
+                            self._invalidate(key[1])
+                elif old is not None:
                     self._put_edge(old, None)
+                    restored = True
         del tx.ops[n_ops:]
+        if restored:
+            self._restore_order()
+
+    def _restore_order(self) -> None:
+        """Re-sort every container by insertion order (rare: an undone delete)."""
+        def resort(d: dict[Any, Any], seq: Callable[[Any], int]) -> None:
+            items = sorted(d.items(), key=lambda kv: seq(kv[0]))
+            d.clear()  # the same dict object: live views stay valid
+            d.update(items)
+
+        resort(self._nodes, lambda n: self._nodes[n].seq)
+        resort(self._edges, lambda k: self._edges[k].seq)
+        for d in self._by_type.values():
+            resort(d, lambda n: self._nodes[n].seq)
+        for index in (self._out, self._in, self._by_label):
+            for d in index.values():
+                resort(d, lambda k: self._edges[k].seq)
+        for child, parents in self._rt_parents.items():
+            resort(parents, lambda p, c=child: self._edges[(p, c, RT)].seq)
+        for parent, children in self._rt_children.items():
+            resort(children, lambda c, p=parent: self._edges[(p, c, RT)].seq)
 
     def _commit(self, tx: _Transaction) -> None:
         if not tx.ops:

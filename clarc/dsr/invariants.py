@@ -31,8 +31,11 @@ if TYPE_CHECKING:
 
 # Names must be writable in an edge string ("src -label-> dst {...}"),
 # a snapshot key and a clingo term; labels are identifiers.
-NAME_RE = re.compile(r"""^[^\s{}\[\],'"#!$&*|>@`%-][^\s{}\[\],'"#]*$""")
-LABEL_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+# (Also not starting with '?' or ':' nor ending with ':', which YAML reads as
+# mapping syntax in an unquoted edge string, and no control characters.)
+_BAD = "\\x00-\\x20\\x7f-\\x9f\\u2028\\u2029\\ufeff\\ufffe\\uffff\\ud800-\\udfff"  # controls, non-characters
+NAME_RE = re.compile(rf"""^(?![?:])[^\s{_BAD}{{}}\[\],'"#!$&*|>@`%-][^\s{_BAD}{{}}\[\],'"#]*(?<!:)\Z""")
+LABEL_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
 def _name_ok(value: Any) -> bool:

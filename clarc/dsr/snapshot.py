@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 from clarc.dsr import values
 from clarc.dsr.changes import InsertNode, Op, SetEdge
-from clarc.dsr.elements import format_edge, format_flow, format_key, split_element
+from clarc.dsr.elements import format_edge, format_flow, format_key, split_element, yaml_safe
 from clarc.dsr.errors import DSRError, SnapshotError, YAMLSourceError
 from clarc.dsr.source import Mark, TaggedArray, key_mark_of, load_yaml, load_yaml_text, mark_of
 
@@ -79,7 +79,7 @@ def dumps_json(g: "DSRGraph") -> str:
     for entry in data["nodes"].values():
         if "attrs" in entry:
             entry["attrs"] = {k: values.to_plain(v) for k, v in entry["attrs"].items()}
-    return json.dumps(data, indent=2, ensure_ascii=False) + "\n"
+    return yaml_safe(json.dumps(data, indent=2, ensure_ascii=False)) + "\n"
 
 
 def save_snapshot(g: "DSRGraph", path: str | Path) -> None:

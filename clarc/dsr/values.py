@@ -35,8 +35,9 @@ def normalise(value: Any) -> Any:
     if isinstance(value, np.generic):
         return normalise(value.item())
     if isinstance(value, np.ndarray):
-        if value.dtype == object:
-            raise TypeError("numpy arrays of Python objects are not allowed")
+        if value.dtype.kind not in "biuf":
+            raise TypeError(f"numpy arrays of {value.dtype} are not allowed "
+                            "(bool, integer and float arrays are)")
         arr = np.array(value, copy=True)
         arr.setflags(write=False)
         return arr
@@ -69,7 +70,10 @@ def attrs_equal(a: dict[str, Any], b: dict[str, Any]) -> bool:
 def to_plain(value: Any) -> Any:
     """A JSON-compatible form of a value (arrays become tagged mappings)."""
     if isinstance(value, np.ndarray):
-        return {ARRAY_KEY: {"dtype": str(value.dtype), "data": value.tolist()}}
+        spec: dict[str, Any] = {"dtype": str(value.dtype), "data": to_plain(value.tolist())}
+        if value.size == 0:  # the data alone cannot tell the shape of an empty array
+            spec["shape"] = list(value.shape)
+        return {ARRAY_KEY: spec}
     if isinstance(value, list):
         return [to_plain(v) for v in value]
     if isinstance(value, float) and not math.isfinite(value):
@@ -81,7 +85,8 @@ def from_plain(value: Any) -> Any:
     """Inverse of :func:`to_plain`."""
     if isinstance(value, dict):
         if set(value) == {ARRAY_KEY}:
-            spec = value[ARRAY_KEY]
+            spec = dict(value[ARRAY_KEY])
+            spec["data"] = from_plain(spec.get("data", []))
             return array_from_spec(spec)
         if set(value) == {"__float__"}:
             return float(value["__float__"])

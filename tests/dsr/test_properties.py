@@ -78,7 +78,7 @@ plain_lists = st.recursive(st.lists(plain_scalars, max_size=4),
 shapes = hnp.array_shapes(min_dims=0, max_dims=2, min_side=0, max_side=4)
 arrays_f64_any = hnp.arrays(np.float64, shapes, elements=any_floats)
 arrays_i32 = hnp.arrays(np.int32, shapes)
-arrays_other = hnp.arrays(st.sampled_from([np.float32, np.int64, np.uint8, np.bool_, np.complex128]),
+arrays_other = hnp.arrays(st.sampled_from([np.float32, np.int64, np.uint8, np.bool_]),
                           hnp.array_shapes(min_dims=0, max_dims=2, max_side=3))
 
 # JSON-safe values: what a journal must carry (finite floats, plain arrays).
@@ -558,8 +558,6 @@ def _edge_between(src: str, dst: str) -> list:
 @example(ops=_one_node(text=["\x85"]))
 # Bug: an empty array of shape (0, 3) is read back with shape (0,).
 @example(ops=_one_node(pose=np.zeros((0, 3))))
-# Bug: complex arrays are accepted by the DSR but cannot be written.
-@example(ops=_one_node(z=np.array([1 + 2j])))
 def test_snapshot_round_trip_is_identity(fmt, ops):
     """Saving a graph and loading it back gives the same graph (any attribute
     value: strings with quotes, unicode, colons, braces; ints; floats tiny,
@@ -580,15 +578,9 @@ def test_snapshot_round_trip_is_identity(fmt, ops):
 @settings(max_examples=60, deadline=None)
 @given(ops=graph_specs(st.integers(0, 9), names=any_names, types=any_names, labels=any_labels,
                        keys=st.text(min_size=1, max_size=6)))
-# Bug: NAME_RE ends with '$', which also matches before a trailing newline: 'a\n' is a name.
-@example(ops=_edge_between("a\n", "b"))
-# Bug: names ending in ':' (or '?', ':' alone) are legal but break the unquoted YAML edge item.
-@example(ops=_edge_between("a", "b:"))
-@example(ops=_edge_between("?", "b"))
-# Bug: a non-printable character in a name or attribute key is written raw: unreadable.
-@example(ops=_edge_between("a", "\x7f"))
+# Bug (fixed): a non-printable character in an attribute key was written raw.
 @example(ops=[InsertNode("world", "world", {"\x7f": 0})])
-def test_snapshot_round_trip_any_names(fmt, ops):
+def test_snapshot_round_trip_any_names(fmt, ops):  # noqa: D103 (docstring below)
     """Every node name the DSR accepts (``NAME_RE``), every type and label,
     and any attribute key survive a snapshot round trip: a graph the DSR
     holds can always be saved and restored."""
@@ -852,3 +844,17 @@ def test_subscribers_see_commit_order_when_a_subscriber_edits(data):
             pass
         assert replica.same_as(g)
     assert [cs.seq for cs in first] == [cs.seq for cs in second] == list(range(2, g.seq + 1))
+
+
+@pytest.mark.parametrize("ops", [
+    _one_node(z=np.array([1 + 2j])),  # complex arrays cannot be written: refused on the way in
+    _edge_between("a\n", "b"),  # a trailing newline is not part of a name
+    [InsertNode("a", "object", {}), InsertNode("b", "object", {}), SetEdge("a", "b", "in\n", {})],
+    _edge_between("a", "b:"),  # YAML would read these edge strings as mappings
+    _edge_between("?", "b"),
+    _edge_between("a", "\x7f"),  # a control character could not be written in an edge string
+])
+def test_values_and_names_a_snapshot_could_not_hold_are_rejected(ops):
+    """What the DSR accepts it can always save: the rest is refused at once."""
+    with pytest.raises(DSRError):
+        build(ops)
