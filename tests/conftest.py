@@ -30,3 +30,5 @@ def clarc_graph(ontology: Ontology) -> DSRGraph:
         g.insert_or_assign_edge("world", "person", "RT", translation=[1.2, 0, 0])
         g.insert_or_assign_edge("robot", "speaking", "is_not")
     return g
+
+pytest_plugins = ["pytester"]

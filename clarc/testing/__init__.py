@@ -1,0 +1,1 @@
+"""Rule tests: ``*.test.yaml`` files run against snapshot graphs (``clarc test``)."""
