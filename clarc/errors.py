@@ -20,7 +20,14 @@ __all__ = ["ClarcError", "DSRError", "ExprError", "GeometryError", "GrammarError
 
 
 class GrammarError(SourceError):
-    """A grammar (or a guard expression in it) is malformed: file:line:col."""
+    """A grammar (or a guard expression in it) is malformed: file:line:col.
+
+    ``code`` names the kind of problem (the linter's check ids:
+    ``yaml-syntax``, ``schema``, ``unbound-variable``, ``bad-duration``,
+    ``bad-expression``, ``state-invariant``, ``duplicate``).
+    """
+
+    code = "schema"
 
 
 class ExprError(ClarcError, ValueError):

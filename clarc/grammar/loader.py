@@ -51,15 +51,21 @@ class GrammarLoader:
 
     # ------------------------------------------------------------ errors --
 
-    def error(self, mark: Mark | None, message: str, hint: str = "") -> GrammarError:
+    def error(self, mark: Mark | None, message: str, hint: str = "",
+              code: str = "schema") -> GrammarError:
         err = GrammarError(message, file=self.source, line=mark.line if mark else 0,
                            column=mark.column if mark else 0, hint=hint)
+        err.code = code
         self.errors.append(err)
         return err
 
     def abort(self, mark: Mark | None, message: str, hint: str = "") -> _Abort:
         self.error(mark, message, hint)
         return _Abort()
+
+    def _expr_error(self, e: GrammarError) -> None:
+        e.code = "bad-expression"
+        self.errors.append(e)
 
     def check_keys(self, data: Any, allowed: set[str], what: str) -> None:
         for key in data:
@@ -74,8 +80,9 @@ class GrammarLoader:
         try:
             data = load_yaml(path)
         except YAMLSourceError as e:
-            self.errors.append(GrammarError(e.message, file=e.file, line=e.line, column=e.column,
-                                            hint=e.hint))
+            err = GrammarError(e.message, file=e.file, line=e.line, column=e.column, hint=e.hint)
+            err.code = "yaml-syntax"
+            self.errors.append(err)
             return None
         return self.load_data(data)
 
@@ -83,8 +90,9 @@ class GrammarLoader:
         try:
             data = load_yaml_text(text, self.source)
         except YAMLSourceError as e:
-            self.errors.append(GrammarError(e.message, file=e.file, line=e.line, column=e.column,
-                                            hint=e.hint))
+            err = GrammarError(e.message, file=e.file, line=e.line, column=e.column, hint=e.hint)
+            err.code = "yaml-syntax"
+            self.errors.append(err)
             return None
         return self.load_data(data)
 
@@ -115,7 +123,8 @@ class GrammarLoader:
                 continue
             if rule.name in seen:
                 self.error(rule.mark, f"duplicate rule name {rule.name!r} (first at line "
-                           f"{seen[rule.name].line})", hint="rule names are unique in a grammar")
+                           f"{seen[rule.name].line})", hint="rule names are unique in a grammar",
+                           code="duplicate")
                 continue
             seen[rule.name] = rule.mark or m
             rules.append(rule)
@@ -157,7 +166,7 @@ class GrammarLoader:
                 for_ = parse_duration(raw["for"])
             except ValueError as e:
                 self.error(mark_of(raw, "for", mark), f"'for': {e}",
-                           hint="write e.g. for: 8s, for: 1m30s, for: 500ms")
+                           hint="write e.g. for: 8s, for: 1m30s, for: 500ms", code="bad-duration")
         if for_ is not None and on is not None:
             self.error(mark_of(raw, "for", mark), "a rule cannot have both 'on' and 'for'",
                        hint="an event rule fires when the event arrives; use two rules")
@@ -203,7 +212,8 @@ class GrammarLoader:
         for i, item in enumerate(raw_not):
             im = mark_of(raw_not, i, mark)
             nots.append(self.not_pattern(item, im, nodes))
-        return Match(nodes, edges, where, tuple(nots), mark)
+        return Match(nodes, edges, where, tuple(nots), mark,
+                     mark_of(raw, "where", mark) if "where" in raw else None)
 
     def where(self, raw: dict[str, Any], mark: Mark) -> expr_mod.Expr | None:
         if "where" not in raw:
@@ -217,7 +227,7 @@ class GrammarLoader:
             return expr_mod.parse_expr(text, file=self.source, line=wm.line,
                                        column=wm.column)
         except GrammarError as e:
-            self.errors.append(e)
+            self._expr_error(e)
             return None
 
     def nodes(self, raw: Any, mark: Mark) -> dict[str, NodePattern]:
@@ -325,7 +335,8 @@ class GrammarLoader:
         for var in ends:
             if var not in node_vars:
                 self.error(mark, f"unknown node variable {var!r} in {what}{did_you_mean(var, node_vars)}",
-                           hint=f"declare it under match.nodes (e.g. {var}: status)")
+                           hint=f"declare it under match.nodes (e.g. {var}: status)",
+                           code="unbound-variable")
                 return None
         if parts.kind == "node":
             return NodeAttrs(parts.src, attrs, parts.negated, mark)
@@ -416,7 +427,7 @@ class GrammarLoader:
                 out[key] = expr_mod.parse_expr(text, file=self.source, line=mark.line,
                                                column=mark.column + offset)
             except GrammarError as e:
-                self.errors.append(e)
+                self._expr_error(e)
         return Call(name, out, result, mark)
 
     def event(self, raw: Any, mark: Mark) -> Call | None:
@@ -471,7 +482,8 @@ class GrammarLoader:
                     hint = "bind it in match or before (e.g. {key: $%s})" % var
                     if key == "after" and action is not None:
                         hint += f", or as the action's result: {action.name}(...) -> ${var}"
-                    self.error(el.mark, f"unbound variable ${var} in {key}", hint=hint)
+                    self.error(el.mark, f"unbound variable ${var} in {key}", hint=hint,
+                               code="unbound-variable")
         if action is not None:
             for k, e in action.args.items():
                 self._need(e.variables, known | event_vars, mark_of(raw, "action", mark),
@@ -483,13 +495,14 @@ class GrammarLoader:
                 if el.negated:
                     used = set().union(*(term_vars(t) for t in el.attrs.values())) if el.attrs else set()
                     for var in sorted(used - known):
-                        self.error(el.mark, f"variable ${var} is only used under '!': it can never be bound")
+                        self.error(el.mark, f"variable ${var} is only used under '!': it can never be bound",
+                                   code="unbound-variable")
 
     def _need(self, used: Iterable[str], known: set[str], mark: Mark | None, where: str,
               hint: str) -> None:
         for var in sorted(set(used) - known):
             self.error(mark, f"unbound variable ${var} in {where}{did_you_mean(var, known)}",
-                       hint=hint)
+                       hint=hint, code="unbound-variable")
 
     def check_states(self, match: Match, states: dict[str, State | None], raw: dict[str, Any],
                      mark: Mark) -> None:
@@ -502,7 +515,8 @@ class GrammarLoader:
             if first is not None:
                 self.error(e.mark, f"'{e.src} -{e.label}-> {e.dst}' is already in the pattern "
                            f"(line {first.mark.line if first.mark else '?'})",
-                           hint="an edge is unique between two nodes: list it once, with all its attributes")
+                           hint="an edge is unique between two nodes: list it once, with all its attributes",
+                           code="duplicate")
             lhs[key] = e  # type: ignore[index]
         for key in ("during", "after", "on_fail", "on_cancel"):
             st = states[key]
@@ -511,7 +525,7 @@ class GrammarLoader:
                 k = (el.src, el.dst, el.label) if isinstance(el, EdgePattern) else (el.var,)
                 if k in seen:
                     self.error(el.mark, f"'{el}' is listed twice in {key}",
-                               hint="list each element once, with all its attributes")
+                               hint="list each element once, with all its attributes", code="duplicate")
                 seen[k] = el
         before = states["before"]
         chain = [("before", before)]
@@ -524,7 +538,8 @@ class GrammarLoader:
             positive = [e for e in (*match.edges, *st.edges()) if not e.negated]
             for e in st.edges():
                 if e.src == e.dst:
-                    self.error(e.mark, f"'{e}' in {key} is a self-loop", hint="an edge joins two different nodes")
+                    self.error(e.mark, f"'{e}' in {key} is a self-loop", hint="an edge joins two different nodes",
+                               code="state-invariant")
             parents: dict[str, list[EdgePattern]] = {}
             for e in positive:
                 if e.label == RT:
@@ -535,13 +550,14 @@ class GrammarLoader:
                 if len(lst) > 1:
                     self.error(lst[-1].mark, f"{key} gives {child!r} a second RT parent "
                                f"({lst[0].src} and {lst[-1].src})",
-                               hint=f"remove '{lst[0]}' in the same state (leave it out of {key})")
+                               hint=f"remove '{lst[0]}' in the same state (leave it out of {key})",
+                               code="state-invariant")
             graph = {child: lst[0].src for child, lst in parents.items()}
             for start in graph:
                 if self._cycle(graph, start):
                     self.error(parents[start][0].mark, f"{key} makes RT edges form a cycle "
                                f"through {start!r}", hint="RT edges form a tree: each node has "
-                               "one RT parent and no node is its own ancestor")
+                               "one RT parent and no node is its own ancestor", code="state-invariant")
                     break
 
     @staticmethod

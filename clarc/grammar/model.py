@@ -133,6 +133,7 @@ class Match:
     where: Expr | None = None
     nots: tuple[NotPattern, ...] = ()
     mark: Mark | None = None
+    where_mark: Mark | None = None
 
 
 @dataclass(frozen=True)

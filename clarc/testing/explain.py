@@ -124,7 +124,7 @@ def explain(g: Any, rule: Rule) -> Explanation:
                 return [env] if guard.evaluate(env) else []
             except ExprError:
                 return []
-        step(f"guard where: {guard.text!r}", rule.match.mark, check)
+        step(f"guard where: {guard.text!r}", rule.match.where_mark or rule.match.mark, check)
     for e in negated:
         step(f"negation '{e}'", e.mark,
              lambda env, e=e: [] if _negated_edge_holds(g, e, env) else [env])

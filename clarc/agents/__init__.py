@@ -1,0 +1,1 @@
+"""Agents: the runtime (Algorithm 1 of CORTEX) and the CLARC agents' action handlers."""

@@ -1,0 +1,49 @@
+"""What each agent can do and hear: its actions and HAL events, with typed arguments.
+
+The linter checks grammars against this catalog (unknown action or event,
+wrong or missing arguments). An agent absent from the catalog is not
+checked. Argument types are those of the ontology (``str``, ``int``,
+``float``, ``number``, ``bool``, ``list``, ``any``); an argument whose name
+ends in ``?`` is optional.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class Signature:
+    name: str
+    args: dict[str, str] = field(default_factory=dict)
+    description: str = ""
+
+    def required(self) -> set[str]:
+        return {a for a in self.args if not a.endswith("?")}
+
+    def accepted(self) -> dict[str, str]:
+        return {a.rstrip("?"): t for a, t in self.args.items()}
+
+
+@dataclass(frozen=True)
+class AgentCatalog:
+    agent: str
+    actions: dict[str, Signature]
+    events: dict[str, Signature]
+
+
+def _sigs(*sigs: Signature) -> dict[str, Signature]:
+    return {s.name: s for s in sigs}
+
+
+CATALOG: dict[str, AgentCatalog] = {
+    "speech": AgentCatalog(
+        "speech",
+        actions=_sigs(Signature("say", {"text": "str", "lang?": "str"},
+                                "speak a sentence (TTS); ends when it has been said")),
+        events=_sigs(Signature("answer", {"value": "any", "confidence?": "float", "by?": "str"},
+                               "the recogniser heard one of the question's options"),
+                     Signature("unrecognised", {"text?": "str"}, "speech that matched no option"),
+                     Signature("silence", {}, "the recogniser heard nothing")),
+    ),
+}

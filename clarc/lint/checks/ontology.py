@@ -1,0 +1,205 @@
+"""Checks against the ontology (``rules/ontology.yaml``); off without one."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Iterator
+
+from clarc.dsr import values
+from clarc.dsr.geometry import RT, RT_ATTRS
+from clarc.dsr.ontology import did_you_mean
+from clarc.grammar.model import Const
+from clarc.lint.checks.base import Check
+from clarc.lint.checks.walk import STATES, edges, full_state, node_attrs, node_patterns, node_types
+from clarc.lint.diagnostics import Diagnostic
+
+if TYPE_CHECKING:
+    from clarc.lint.project import GrammarFile, LintContext
+
+
+class UnknownType(Check):
+    """A node pattern's type is not in the ontology.
+
+    Passing::
+
+        nodes: {robot: robot, speaking: status}
+
+    Failing::
+
+        nodes: {robot: robto}        # did you mean 'robot'?
+    """
+
+    code, name = "C201", "unknown-type"
+
+    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+        if ctx.ontology is None or gf.grammar is None:
+            return
+        for rule in gf.grammar.rules:
+            for p in node_patterns(rule):
+                if p.type is not None and p.type not in ctx.ontology.types:
+                    yield self.diag(p.mark, str(gf.path), f"unknown node type {p.type!r} for "
+                                    f"${p.var}{did_you_mean(p.type, ctx.ontology.types)}",
+                                    hint=f"declare it under 'types:' in {ctx.ontology.source}")
+
+
+class UnknownLabel(Check):
+    """An edge label is not in the ontology.
+
+    Passing::
+
+        before: ["robot -is_not-> speaking"]
+
+    Failing::
+
+        before: ["robot -isnot-> speaking"]     # did you mean 'is_not'?
+    """
+
+    code, name = "C202", "unknown-label"
+
+    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+        if ctx.ontology is None or gf.grammar is None:
+            return
+        for rule in gf.grammar.rules:
+            for _, e in edges(rule):
+                if e.label != RT and e.label not in ctx.ontology.labels:
+                    yield self.diag(e.mark, str(gf.path), f"unknown edge label {e.label!r}"
+                                    f"{did_you_mean(e.label, ctx.ontology.labels)}",
+                                    hint=f"declare it under 'labels:' in {ctx.ontology.source}")
+
+
+class UnknownAttribute(Check):
+    """An attribute the ontology does not declare for that type or label, or a
+    constant of the wrong type.
+
+    Passing::
+
+        edges: ["test -is_in-> part {text: $text}"]
+        after: ["person -got-> answer {value: 2}"]
+
+    Failing::
+
+        edges: ["test -is_in-> part {txet: $text}"]    # did you mean 'text'?
+        nodes: {r: {type: robot, attrs: {battery: full}}}   # battery is a float
+    """
+
+    code, name = "C203", "unknown-attribute"
+
+    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+        onto = ctx.ontology
+        if onto is None or gf.grammar is None:
+            return
+        file = str(gf.path)
+        for rule in gf.grammar.rules:
+            types = node_types(rule)
+            for _, e in edges(rule):
+                if e.label == RT:
+                    for k in e.attrs:
+                        if k not in RT_ATTRS:
+                            yield self.diag(e.mark, file, f"RT edges hold only {', '.join(RT_ATTRS)}, "
+                                            f"not {k!r}")
+                    continue
+                spec = onto.labels.get(e.label)
+                if spec is not None:
+                    yield from self._attrs(file, e.mark, f"label {e.label!r}", spec.attrs, spec.open,
+                                           e.attrs)
+            for p in node_patterns(rule):
+                spec = onto.types.get(p.type) if p.type else None
+                if spec is not None:
+                    yield from self._attrs(file, p.mark, f"type {p.type!r}", spec.attrs, spec.open,
+                                           p.attrs)
+            for _, na in node_attrs(rule):
+                t = types.get(na.var)
+                spec = onto.types.get(t) if t else None
+                if spec is not None:
+                    yield from self._attrs(file, na.mark, f"type {t!r}", spec.attrs, spec.open,
+                                           na.attrs)
+
+    def _attrs(self, file, mark, what, declared, open_, attrs) -> Iterator[Diagnostic]:  # type: ignore[no-untyped-def]
+        for k, term in attrs.items():
+            if k not in declared:
+                if not open_:
+                    known = ", ".join(sorted(declared)) or "none"
+                    yield self.diag(mark, file, f"{what} has no attribute {k!r}"
+                                    f"{did_you_mean(k, declared)} (declared: {known})",
+                                    hint="fix the name, or declare the attribute in the ontology")
+            elif isinstance(term, Const) and not values.conforms(term.value, declared[k]):
+                yield self.diag(mark, file, f"attribute {k!r} of {what} is {declared[k]}, "
+                                f"not {values.describe(term.value)} {term.value!r}")
+
+
+class EndpointTypes(Check):
+    """An edge between node types its label does not allow.
+
+    Passing::
+
+        nodes: {robot: robot, person: person}
+        before: ["robot -is_with-> person"]
+
+    Failing::
+
+        before: ["person -is_with-> robot"]     # is_with goes from a robot to a person
+    """
+
+    code, name = "C204", "endpoint-types"
+
+    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+        onto = ctx.ontology
+        if onto is None or gf.grammar is None:
+            return
+        for rule in gf.grammar.rules:
+            types = node_types(rule)
+            seen: set[tuple[str, str, str]] = set()
+            for _, e in edges(rule):
+                spec = onto.labels.get(e.label)
+                st, dt = types.get(e.src), types.get(e.dst)
+                if spec is None or st is None or dt is None or spec.allows(st, dt) or e.key in seen:
+                    continue
+                seen.add(e.key)
+                allowed = ", ".join(f"{s} -> {d}" for s, d in spec.between)
+                yield self.diag(e.mark, str(gf.path),
+                                f"'{e.label}' cannot go from a {st!r} (${e.src}) to a {dt!r} "
+                                f"(${e.dst})", hint=f"allowed: {allowed}")
+
+
+class ExclusiveGroup(Check):
+    """Two labels of an exclusive group between the same nodes in one state.
+
+    The ontology's exclusive groups (e.g. ``is | is_not | finish`` between a
+    robot and a status) allow one of them at a time; a state that lists two
+    (counting the ``match`` context) can never be published.
+
+    Passing::
+
+        before: ["robot -is_not-> speaking"]
+        during: ["robot -is-> speaking"]          # is_not is removed
+
+    Failing::
+
+        during: ["robot -is_not-> speaking", "robot -is-> speaking"]
+    """
+
+    code, name = "C205", "exclusive-group"
+
+    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+        onto = ctx.ontology
+        if onto is None or gf.grammar is None:
+            return
+        for rule in gf.grammar.rules:
+            types = node_types(rule)
+            for state in STATES:
+                if getattr(rule, state) is None:
+                    continue
+                held = full_state(rule, state)
+                by_pair: dict[tuple[str, str], list] = {}
+                for e in held:
+                    by_pair.setdefault((e.src, e.dst), []).append(e)
+                for (s, d), es in by_pair.items():
+                    for group in onto.exclusive:
+                        st, dt = types.get(s), types.get(d)
+                        if st is not None and dt is not None and not group.applies(st, dt):
+                            continue
+                        inside = [e for e in es if e.label in group.labels]
+                        if len(inside) > 1:
+                            yield self.diag(inside[-1].mark, str(gf.path),
+                                            f"{state} holds '{inside[0]}' and '{inside[-1]}' "
+                                            f"together: exclusive group {group.name} ({group})",
+                                            hint=f"leave one of them out of {state}")

@@ -1,0 +1,172 @@
+"""What a lint run looks at: the files given, classified, loaded once.
+
+Project-wide checks (write conflicts, rules nothing can enable) also see the
+project's other grammars and snapshots: those under the folder of the
+nearest ``pyproject.toml`` with ``[tool.clarc]`` (``grammars/``,
+``examples/`` and the rule tests' snapshots), so linting one file still
+knows what the other agents do.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from clarc.dsr import Ontology, find_ontology
+from clarc.dsr.errors import OntologyFileError, SourceError, YAMLSourceError
+from clarc.dsr.snapshot import from_snapshot
+from clarc.dsr.source import load_yaml
+from clarc.errors import GrammarError
+from clarc.grammar.loader import GrammarLoader
+from clarc.grammar.model import Grammar
+from clarc.testing.cases import RuleTestError, load_rule_tests
+
+YAML_SUFFIXES = (".yaml", ".yml", ".json")
+
+
+@dataclass
+class GrammarFile:
+    path: Path
+    grammar: Grammar | None
+    errors: list[GrammarError]
+
+
+@dataclass
+class SnapshotFile:
+    path: Path
+    labels: set[str]
+    error: SourceError | None = None
+    linted: bool = False  # given on the command line (its errors are reported)
+
+
+@dataclass
+class LintContext:
+    ontology: Ontology | None
+    ontology_error: SourceError | None = None
+    grammars: list[GrammarFile] = field(default_factory=list)  # the files being linted
+    project_grammars: list[GrammarFile] = field(default_factory=list)  # + the project's others
+    snapshots: list[SnapshotFile] = field(default_factory=list)
+    snapshot_labels: set[str] = field(default_factory=set)  # in any snapshot of the project
+    test_errors: list[RuleTestError] = field(default_factory=list)
+    other_errors: list[SourceError] = field(default_factory=list)
+    files: list[Path] = field(default_factory=list)
+
+
+def kind_of(path: Path, data: Any) -> str:
+    if path.name.endswith((".test.yaml", ".test.yml")):
+        return "test"
+    if isinstance(data, dict):
+        for key, kind in (("agent", "grammar"), ("ontology", "ontology"), ("dsr", "snapshot")):
+            if key in data:
+                return kind
+    return "other"
+
+
+def collect(paths: list[str]) -> list[Path]:
+    out: list[Path] = []
+    for p in map(Path, paths):
+        if p.is_dir():
+            out += sorted(f for f in p.rglob("*") if f.suffix in YAML_SUFFIXES and f.is_file())
+        else:
+            out.append(p)
+    return out
+
+
+def _load_grammar(path: Path) -> GrammarFile:
+    loader = GrammarLoader(str(path))
+    grammar = loader.load_file(path)
+    return GrammarFile(path, grammar, loader.errors)
+
+
+def _snapshot_labels(path: Path, data: Any, ontology: Ontology | None = None,
+                     linted: bool = False) -> SnapshotFile:
+    try:
+        g = from_snapshot(data, source=str(path), ontology=ontology)
+    except SourceError as e:
+        return SnapshotFile(path, set(), e, linted)
+    return SnapshotFile(path, {e.label for e in g.edges.values()}, None, linted)
+
+
+def build_context(paths: list[str], ontology_path: str | None = None,
+                  no_ontology: bool = False) -> LintContext:
+    files = collect(paths)
+    ontology: Ontology | None = None
+    onto_error: SourceError | None = None
+    chosen: Path | None = None
+    if not no_ontology:
+        chosen = Path(ontology_path) if ontology_path else None
+        if chosen is None:
+            for f in files:
+                chosen = find_ontology(f)
+                if chosen is not None:
+                    break
+        if chosen is not None:
+            try:
+                ontology = Ontology.load(chosen)
+            except (OntologyFileError, YAMLSourceError) as e:
+                onto_error = e
+    ctx = LintContext(ontology, onto_error, files=files)
+    seen: set[Path] = set()
+    for f in files:
+        seen.add(f.resolve())
+        if not f.is_file():
+            ctx.other_errors.append(YAMLSourceError("no such file", file=str(f)))
+            continue
+        if f.name.endswith((".test.yaml", ".test.yml")):
+            try:
+                load_rule_tests(f)
+            except RuleTestError as e:
+                ctx.test_errors.append(e)
+            continue
+        try:
+            data = load_yaml(f)
+        except YAMLSourceError as e:
+            if f.parent.name == "grammars" or "agent:" in f.read_text(errors="replace"):
+                gf = _load_grammar(f)  # reports the syntax error as a grammar problem
+                ctx.grammars.append(gf)
+            else:
+                ctx.other_errors.append(e)
+            continue
+        kind = kind_of(f, data)
+        if kind == "grammar":
+            ctx.grammars.append(_load_grammar(f))
+        elif kind == "snapshot":
+            ctx.snapshots.append(_snapshot_labels(f, data, ontology, linted=True))
+        elif kind == "ontology" and (chosen is None or f.resolve() != chosen.resolve()):
+            try:
+                Ontology.load(f)
+            except (OntologyFileError, YAMLSourceError) as e:
+                ctx.other_errors.append(e)
+    ctx.project_grammars = list(ctx.grammars)
+    root = chosen.parent.parent if chosen is not None and chosen.parent.name == "rules" else None
+    if root is None:
+        for f in files:
+            found = find_ontology(f)
+            if found is not None:
+                root = found.parent.parent
+                break
+    if root is not None:
+        for f in sorted((root / "grammars").rglob("*.yaml")) if (root / "grammars").is_dir() else []:
+            if f.resolve() in seen or f.name.endswith(".test.yaml"):
+                continue
+            try:
+                data = load_yaml(f)
+            except YAMLSourceError:
+                continue
+            kind = kind_of(f, data)
+            if kind == "grammar":
+                gf = _load_grammar(f)
+                if gf.grammar is not None:
+                    ctx.project_grammars.append(gf)
+            elif kind == "snapshot":
+                ctx.snapshots.append(_snapshot_labels(f, data))
+        for f in sorted((root / "examples").rglob("*.yaml")) if (root / "examples").is_dir() else []:
+            if f.resolve() not in seen:
+                try:
+                    ctx.snapshots.append(_snapshot_labels(f, load_yaml(f)))
+                except YAMLSourceError:
+                    pass
+    for s in ctx.snapshots:
+        ctx.snapshot_labels |= s.labels
+    return ctx
