@@ -47,25 +47,32 @@ class WriteConflict(Check):
     code, name, severity, scope = "C401", "write-conflict", WARNING, "project"
 
     def check_project(self, ctx: "LintContext") -> Iterator[Diagnostic]:
-        first: dict[tuple[str, str, str], tuple[str, Rule, object]] = {}
-        linted = {gf.path.resolve() for gf in ctx.grammars}
+        writers: dict[tuple[str, str, str], list[tuple[str, Rule]]] = {}
         for gf in ctx.project_grammars:
             if gf.grammar is None:
                 continue
             for rule in gf.grammar.rules:
+                for label, st, dt, _ in writes(rule):
+                    lst = writers.setdefault((label, st, dt), [])
+                    if all(r is not rule for _, r in lst):
+                        lst.append((gf.grammar.agent, rule))
+        for gf in ctx.grammars:  # report at the linted files only
+            if gf.grammar is None:
+                continue
+            for rule in gf.grammar.rules:
+                done: set[tuple[str, str, str]] = set()
                 for label, st, dt, el in writes(rule):
                     key = (label, st, dt)
-                    if key not in first:
-                        first[key] = (gf.grammar.agent, rule, el)
+                    others = [(a, r) for a, r in writers.get(key, []) if a != gf.grammar.agent]
+                    if not others or key in done:
                         continue
-                    agent, other, _ = first[key]
-                    if agent == gf.grammar.agent or gf.path.resolve() not in linted:
-                        continue
+                    done.add(key)
+                    agent, other = others[0]
                     where = f"{other.mark.file}:{other.mark.line}" if other.mark else "?"
                     yield self.diag(getattr(el, "mark", None) or rule.mark, str(gf.path),
-                                    f"agents {agent!r} (rule {other.name!r}, {where}) and "
-                                    f"{gf.grammar.agent!r} (rule {rule.name!r}) both write "
-                                    f"'{label}' from {st} to {dt}",
+                                    f"agents {gf.grammar.agent!r} (rule {rule.name!r}) and {agent!r} "
+                                    f"(rule {other.name!r}, {where}) both write '{label}' from "
+                                    f"{st} to {dt}",
                                     hint="give the label one writer, or use another label")
 
 
