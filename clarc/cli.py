@@ -18,6 +18,7 @@ from clarc.errors import ClarcError
 # name -> (module, one-line help). Modules are imported when the parser is built.
 COMMANDS: dict[str, tuple[str, str]] = {
     "show": ("clarc.commands.show", "draw or print a DSR snapshot"),
+    "explain": ("clarc.commands.explain", "show rules' matches on a snapshot, and why not"),
     "lint": ("clarc.commands.lint", "check grammars, the ontology, snapshots and rule tests"),
     "test": ("clarc.commands.test", "run rule tests (*.test.yaml) against snapshots"),
 }

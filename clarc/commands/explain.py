@@ -1,0 +1,101 @@
+"""Show each rule's matches on a snapshot, and for rules that do not match, why not.
+
+For a rule that does not match, every element of its pattern is listed with
+how many partial matches reached it and got through; the first that none
+got through is why not. With --watch JOURNAL, the journal of a session is
+replayed and every change of the rules' matches is printed as JSON Lines.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+from clarc.commands.common import add_ontology_arguments, read_snapshot, resolve_ontology
+from clarc.dsr import DSRGraph, read_journal, values
+from clarc.errors import UsageError
+from clarc.grammar.loader import load_grammar
+from clarc.grammar.model import Rule
+from clarc.rete.matcher import Matcher
+from clarc.testing.explain import explain
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("grammar", help="grammar file")
+    p.add_argument("snapshot", nargs="?", help="snapshot file (not with --watch)")
+    p.add_argument("--rule", action="append", metavar="NAME", help="only this rule (repeatable)")
+    p.add_argument("--watch", metavar="JOURNAL", help="replay a session journal; print match changes")
+    add_ontology_arguments(p)
+
+
+def _rules(args: argparse.Namespace) -> list[Rule]:
+    if not Path(args.grammar).is_file():
+        raise UsageError(f"no such file: {args.grammar}")
+    g = load_grammar(args.grammar)
+    rules = list(g.rules)
+    if args.rule:
+        names = {r.name for r in rules}
+        for n in args.rule:
+            if n not in names:
+                raise UsageError(f"no rule {n!r} in {args.grammar} (rules: {', '.join(sorted(names))})")
+        rules = [r for r in rules if r.name in args.rule]
+    return rules
+
+
+def _plain(bindings: dict[str, Any]) -> dict[str, Any]:
+    return {k: values.to_plain(v) for k, v in bindings.items()}
+
+
+def run(args: argparse.Namespace) -> int:
+    rules = _rules(args)
+    if args.watch:
+        return _watch(args, rules)
+    if not args.snapshot:
+        raise UsageError("give a snapshot to explain the rules on (or --watch JOURNAL)")
+    g = read_snapshot(args, args.snapshot)
+    m = Matcher(rules, running=False)
+    m.attach(g)
+    for i, rule in enumerate(rules):
+        found = m.matches(i)
+        where = f"{rule.mark.file}:{rule.mark.line}" if rule.mark else ""
+        if found:
+            print(f"{rule.name} ({where}): {len(found)} match{'es' if len(found) != 1 else ''}")
+            for inst in found:
+                print("    " + ", ".join(f"${k} = {v!r}" for k, v in inst.names().items()))
+            if rule.on is not None:
+                print(f"    fires when event {rule.on} arrives")
+            elif rule.for_ is not None:
+                print(f"    fires once it has held for {rule.for_:g}s")
+            continue
+        ex = explain(g, rule)
+        print(f"{rule.name} ({where}): no match")
+        for s in ex.steps:
+            mark = f"{s.mark.line}:{s.mark.column}" if s.mark else "-"
+            flag = "  <- why not" if s is ex.failed else ""
+            print(f"    {mark:>7}  {s.what}: {s.reached} -> {s.passed}{flag}")
+    return 0
+
+
+def _watch(args: argparse.Namespace, rules: list[Rule]) -> int:
+    path = Path(args.watch)
+    if not path.is_file():
+        raise UsageError(f"no such journal: {args.watch}")
+    g = DSRGraph(agent="explain", ontology=resolve_ontology(args, path))
+    m = Matcher(rules, running=False)
+    m.attach(g)
+    out = sys.stdout
+
+    def show(changes: Any, cs: Any) -> None:
+        for ch in changes:
+            out.write(json.dumps({"seq": cs.seq if cs else 0, "time": cs.time if cs else None,
+                                  "agent": cs.agent if cs else None, "change": ch.kind,
+                                  "rule": ch.rule.name, "bindings": _plain(ch.match.names())})
+                      + "\n")
+
+    m.subscribe(show)
+    for cs in read_journal(path):
+        g.apply(cs)
+    return 0
