@@ -112,6 +112,19 @@ class UnknownAttribute(Check):
                 if spec is not None:
                     yield from self._attrs(file, na.mark, f"type {t!r}", spec.attrs, spec.open,
                                            na.attrs)
+            exprs = [(rule.match.where, rule.match.where_mark)] if rule.match.where else []
+            if rule.action is not None:
+                exprs += [(e, rule.action.mark) for e in rule.action.args.values()]
+            for expr, mark in exprs:
+                for var, attr in sorted(expr.attr_refs):
+                    t = types.get(var)
+                    spec = onto.types.get(t) if t else None
+                    if spec is None or spec.open or attr in spec.attrs or attr in ("name", "type"):
+                        continue
+                    yield self.diag(mark or rule.mark, file,
+                                    f"${var}.{attr}: type {t!r} has no attribute {attr!r}"
+                                    f"{did_you_mean(attr, list(spec.attrs) + ['name', 'type'])}",
+                                    hint="declared: " + (", ".join(sorted(spec.attrs)) or "none"))
 
     def _attrs(self, file, mark, what, declared, open_, attrs) -> Iterator[Diagnostic]:  # type: ignore[no-untyped-def]
         for k, term in attrs.items():

@@ -87,10 +87,29 @@ class UnusedVariable(Check):
                     yield self.diag(_mark_of_var(rule, var), str(gf.path),
                                     f"variable ${var} of rule {rule.name!r} is bound but never used",
                                     hint=f"use it, remove it, or call it $_{var}")
+            yield from self._unused_nodes(rule, uses, str(gf.path))
             if rule.action is not None and rule.action.result and uses[rule.action.result] == 0:
                 yield self.diag(rule.action.mark, str(gf.path),
                                 f"the result ${rule.action.result} of {rule.action.name} is never used",
                                 hint="use it in 'after', or drop '-> $...'")
+
+
+    def _unused_nodes(self, rule: Rule, uses: Counter[str], file: str) -> Iterator[Diagnostic]:
+        """Node variables no edge, state, guard or call mentions: a cross product."""
+        mentioned = set(uses)
+        for e in rule.match.edges:
+            mentioned |= {e.src, e.dst}
+        for np_ in rule.match.nots:
+            mentioned |= {x for e in np_.edges for x in (e.src, e.dst)}
+        for name in STATES:
+            st = getattr(rule, name)
+            for el in st.elements if st is not None else ():
+                mentioned |= {el.src, el.dst} if isinstance(el, EdgePattern) else {el.var}
+        for var, p in rule.match.nodes.items():
+            if var not in mentioned and not var.startswith("_"):
+                yield self.diag(p.mark, file, f"node variable ${var} of rule {rule.name!r} is used "
+                                "nowhere: each node of its type multiplies the matches",
+                                hint="connect it with an edge, or remove it")
 
 
 def _mark_of_var(rule: Rule, var: str):  # type: ignore[no-untyped-def]
