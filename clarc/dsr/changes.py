@@ -236,7 +236,7 @@ class Delta:
     new: Node | Edge | None
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class ChangeSet:
     """The atomic unit of change: ops made together by one agent."""
 

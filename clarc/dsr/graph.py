@@ -395,8 +395,20 @@ class DSRGraph:
 
     def _submit(self, op: Op) -> None:
         if self._tx is None:
-            with self.transaction():
-                self._submit(op)
+            # One edit outside a transaction: the same steps as transaction(),
+            # without the generator machinery (the common case of a single edit).
+            tx = _Transaction(self.agent)
+            self._tx = tx
+            self._last_committed = None
+            try:
+                self._apply_op(op, tx)
+                invariants.check_commit(self, tx.undo, tx.agent)
+            except BaseException:
+                self._rollback(tx, 0, 0)
+                self._tx = None
+                raise
+            self._tx = None
+            self._commit(tx)
             return
         tx = self._tx
         mark = (len(tx.ops), len(tx.undo))
