@@ -5,6 +5,7 @@ name -> ``module:Class``) and imported lazily; a profile
 (``hal/profiles/*.yaml``) chooses one per role.
 """
 
+from hal import catalog as _catalog  # noqa: F401  (fills the registry)
 from hal.base import (REGISTRY, BackendUnavailable, Device, DeviceError, Event, HALError,
                       backend_class, create, register)
 
