@@ -1,25 +1,65 @@
-# The Speech agent (DESIGN.md, "Grammars"): say what the test part asks, then
-# wait for the answer; an answer event or eight seconds of silence end the wait.
+# The Speech agent: says what the test part asks, then waits for the answer.
+# Its first three rules are DESIGN.md's; the others close the loop (a new
+# sentence makes the robot ready to speak again; a question said is an answer
+# awaited; a sentence changed mid-way is said anew).
 agent: speech
 rules:
   - name: start_speaking
-    match:                                   # context: holds in all three states
-      nodes: {robot: robot, speaking: status, test: test, part: test_part}
+    description: say the sentence PELEA wrote into the test part
+    match:
+      nodes: {robot: robot, speaking: {type: status, name: speaking}, test: test, part: test_part}
       edges: ["test -is_in-> part {text: $text}"]
       where: "$text != ''"
     before: ["robot -is_not-> speaking"]
     during: ["robot -is-> speaking"]         # published before the action starts
     action: say(text=$text)
-    after:  ["robot -finish-> speaking"]     # published when the action ends
+    after:  ["robot -finish-> speaking", "part {spoken: $text}"]
+    on_cancel: ["robot -is_not-> speaking"]  # the sentence changed: ready to say the new one
+    on_fail: ["robot -finish-> speaking", "part {failed: $text}"]  # PELEA decides what next
+
+  - name: new_sentence
+    description: a sentence not yet said makes the robot ready to speak again
+    match:
+      nodes: {robot: robot, speaking: {type: status, name: speaking}, test: test, part: test_part}
+      edges: ["test -is_in-> part {text: $text}"]
+      where: "$text != '' and $text != $part.spoken and $text != $part.failed"
+    before: ["robot -finish-> speaking"]
+    after:  ["robot -is_not-> speaking"]
+
+  - name: await_answer
+    description: once a question has been said, wait for the patient's answer
+    match:
+      nodes:
+        robot: robot
+        speaking: {type: status, name: speaking}
+        person: person
+        answer: {type: status, name: answer}
+        test: test
+        part: {type: test_part, attrs: {kind: question}}
+      edges: ["test -is_in-> part {text: $text}", "robot -finish-> speaking"]
+      where: "$text == $part.spoken"
+      not: ["person -waiting-> answer", "person -got-> answer", "person -none-> answer"]
+    before: ["robot -is_with-> person"]
+    after: ["robot -is_with-> person", "person -waiting-> answer"]  # noqa: C401 (answers: voice, touch, tablet)
 
   - name: got_answer
+    description: the recogniser heard one of the options
     on: answer(value=$value)                 # a HAL event, not a DSR change
-    match: {nodes: {person: person, answer: status}}
-    before: ["person -waiting-> answer"]
-    after:  ["person -got-> answer {value: $value}"]
+    match: {nodes: {person: person, answer: {type: status, name: answer}}}
+    before: ["person -waiting-> answer"]  # noqa: C401 (answers: voice, touch, tablet)
+    after:  ["person -got-> answer {value: $value, by: 'voice'}"]  # noqa: C401 (answers: voice, touch, tablet)
 
   - name: no_answer
-    match: {nodes: {person: person, answer: status}}
-    before: ["person -waiting-> answer"]
+    description: eight seconds of silence
+    match: {nodes: {person: person, answer: {type: status, name: answer}}}
+    before: ["person -waiting-> answer"]  # noqa: C401 (answers: voice, touch, tablet)
     for: 8s                                  # the match must hold this long
     after:  ["person -none-> answer"]
+
+  - name: asks_for_help
+    description: the patient said "help" or asked for a repeat instead of answering
+    on: command(name=$what)
+    match:
+      nodes: {person: person, answer: {type: status, name: answer}, help: {type: status, name: help}}
+    before: ["person -waiting-> answer"]
+    after: ["person -waiting-> answer", "person -wants-> help {what: $what}"]

@@ -19,7 +19,8 @@ types:
     attrs: {name: str, battery: float, lang: str, state: str}
   person:
     description: The patient (or a relative standing in for them).
-    attrs: {name: str, id: str, role: str, distance: float, visible: bool, last_seen: float}
+    attrs: {name: str, id: str, role: str, distance: float, visible: bool, last_seen: float,
+            posture: str}
   clinician:
     description: The clinician who starts the session and validates its results.
     attrs: {name: str, id: str}
@@ -34,7 +35,7 @@ types:
             max_total: int, started: float, ended: float}
   test_part:
     description: What the test is doing now (a sentence, a question, its options).
-    attrs: {text: str, spoken: str, item: str, kind: str, options: list, tries: int}
+    attrs: {text: str, spoken: str, failed: str, item: str, kind: str, options: list, tries: int}
   item:
     description: One item of a protocol (a Barthel question) and its outcome.
     attrs: {id: str, order: int, text: str, status: str, option: int, score: int,

@@ -3,7 +3,8 @@
 Elements of the first state missing from the second are deleted, elements
 new in the second are inserted, elements in both whose attribute values
 differ are updated; ``!element`` in the second state deletes it. The
-``match`` context holds in every state, so it is part of both sides.
+``match`` context holds in every state (it is part of both sides) unless a
+state removes one of its edges explicitly with ``!``.
 """
 
 from __future__ import annotations
@@ -56,8 +57,9 @@ def diff(rule: Rule, prev: State | None, nxt: State | None) -> tuple[Edit, ...]:
         if key not in next_edges and key not in context:
             edits.append(Edit("delete_edge", e.src, e.dst, e.label, (), e))
     for e in nxt.edges():
-        if e.negated and e.key not in context:
+        if e.negated:  # explicit removal: also of a context edge ("the test moved on")
             edits.append(Edit("delete_edge", e.src, e.dst, e.label, (), e))
+            next_edges.pop(e.key, None)
     for key, e in next_edges.items():
         old = prev_edges.get(key)
         if old is None:

@@ -26,6 +26,9 @@ from clarc.testing.cases import Case, EdgeExpect, RuleTestFile, load_rule_tests
 from clarc.testing.explain import explain
 
 
+MAX_FIRINGS = 1000  # per case: a rule test that fires more has a rule that loops
+
+
 class ActionFailed(Exception):
     """Raised by the recording handler for actions listed under ``fail``."""
 
@@ -116,6 +119,7 @@ class Runner:
         g.clock = clock
         engine = Engine(g, grammars, clock=clock)
         result = CaseResult(tf.path, case, True)
+        self.runaway = False
         during: list[DSRGraph] = []
 
         def handler(f: Firing) -> Any:
@@ -152,21 +156,29 @@ class Runner:
                             f.complete(res)
                         except FiringError as err:
                             result.errors.append(err)
-                if len(result.fired) > 10_000:
-                    raise RuntimeError("more than 10000 firings: a rule re-enables itself?")
+                if len(result.fired) >= MAX_FIRINGS:
+                    names = sorted({n for n, _ in result.fired[-50:]})
+                    result.problems.append(
+                        f"stopped after {MAX_FIRINGS} firings: rules that re-enable themselves "
+                        f"({', '.join(names)}); clarc lint reports such rules (C302)")
+                    self.runaway = True
+                    return
 
         settle()
         for ev in case.events:
+            if self.runaway:
+                break
             engine.deliver(ev.name, ev.args)
             settle()
-        if case.advance:
+        if case.advance and not self.runaway:
             target = clock.now() + case.advance
             while (due := engine.next_due()) is not None and due <= target:
                 clock.set(max(due, clock.now()))
                 settle()
             clock.set(target)
             settle()
-        self._compare(result, case, g, during[0] if during else None, engine)
+        if not self.runaway:
+            self._compare(result, case, g, during[0] if during else None, engine)
         result.passed = not result.problems
         result.seconds = time.perf_counter() - t0
         return result

@@ -1,38 +1,63 @@
-# The rule tests of DESIGN.md, "Tools for rule authors", for the Speech agent.
 grammar: ../speech.yaml
 cases:
-  - name: speaks a new sentence
-    given: snapshots/question.yaml
+  - name: says the question, then waits for the answer
+    given: snapshots/item.yaml
     expect:
-      fires: [start_speaking]
+      fires: [start_speaking, await_answer]
       actions: [{say: {text: "Do you need help to eat?"}}]
       during: ["robot -is-> speaking", "!robot -is_not-> speaking"]
-      after:  ["robot -finish-> speaking"]
-  - name: stays quiet with nothing to say
-    given: snapshots/idle.yaml
-    expect: {fires: []}
-  - name: an answer arrives
+      after: ["robot -finish-> speaking", "part {spoken: 'Do you need help to eat?'}",
+              "person -waiting-> answer"]
+  - name: the same sentence is not said twice
+    given: snapshots/said.yaml
+    expect: {fires: [await_answer], not_fires: [start_speaking, new_sentence]}
+  - name: a voice answer ends the wait
     given: snapshots/waiting.yaml
-    events: ["answer(value=2)"]
+    events: ["answer(value=3)"]
     expect:
       fires: [got_answer]
-      after: ["person -got-> answer {value: 2}", "!person -waiting-> answer"]
-  - name: silence
+      after: ["person -got-> answer {value: 3, by: voice}", "!person -waiting-> answer"]
+  - name: eight seconds of silence
     given: snapshots/waiting.yaml
     advance: 8s
     expect: {fires: [no_answer], after: ["person -none-> answer"]}
-  - name: not yet silence
+  - name: seven seconds are not yet silence
     given: snapshots/waiting.yaml
     advance: 7s
     expect: {fires: [], after: ["person -waiting-> answer"]}
   - name: an answer before the timeout withdraws it
     given: snapshots/waiting.yaml
-    events: ["answer(value=3)"]
-    advance: 10s
+    events: ["answer(value=1)"]
+    advance: 20s
     expect: {fires: [got_answer], not_fires: [no_answer]}
-  - name: a failed utterance leaves the robot speaking-state as it was during
-    given: snapshots/question.yaml
+  - name: asking for help keeps the wait and says so
+    given: snapshots/waiting.yaml
+    events: ["command(name=help)"]
+    expect:
+      fires: [asks_for_help]
+      after: ["person -waiting-> answer", "person -wants-> help {what: help}"]
+  - name: a failed utterance is not taken as said, nor retried by itself
+    given: snapshots/item.yaml
     fail: [say]
     expect:
       fires: [start_speaking]
-      after: ["robot -is-> speaking", "!robot -finish-> speaking"]
+      after: ["robot -finish-> speaking", "part {failed: 'Do you need help to eat?'}",
+              "!person -waiting-> answer"]
+  - name: nothing is said without a patient to wait for
+    given:
+      dsr: 1
+      nodes:
+        robot: {type: robot}
+        person: {type: person}
+        speaking: {type: status}
+        answer: {type: status}
+        test: {type: test}
+        part: {type: test_part, attrs: {kind: question}}
+      edges: ["robot -is_not-> speaking", "test -is_in-> part {text: 'Hello'}"]
+    expect: {fires: [start_speaking], not_fires: [await_answer]}
+  - name: a new sentence is said in turn
+    given: snapshots/next_question.yaml
+    expect:
+      fires: [new_sentence, start_speaking, await_answer]
+      actions: [{say: {text: "Can you bathe alone?"}}]
+      after: ["person -waiting-> answer"]

@@ -12,10 +12,11 @@ from clarc.grammar.loader import GrammarLoader, load_grammar, loads_grammar
 from clarc.grammar.model import Const, Var
 
 ROOT = Path(__file__).resolve().parents[2]
+DESIGN = ROOT / "tests" / "data" / "design"  # DESIGN.md's examples, verbatim
 
 
 def test_design_grammar_loads_with_positions():
-    g = load_grammar(ROOT / "grammars" / "speech.yaml")
+    g = load_grammar(DESIGN / "speech.yaml")
     assert g.agent == "speech"
     start, got, silence = g.rules
     assert start.name == "start_speaking" and start.action.name == "say"
@@ -23,8 +24,8 @@ def test_design_grammar_loads_with_positions():
     assert str(start.match.where) == "$text != ''"
     assert got.on.name == "answer" and got.on.args == {"value": Var("value")}
     assert silence.for_ == 8.0
-    assert start.mark.file.endswith("speech.yaml") and start.mark.line == 5
-    assert start.before.elements[0].mark.line == 10
+    assert start.mark.file.endswith("speech.yaml") and start.mark.line == 4
+    assert start.before.elements[0].mark.line == 9
 
 
 def test_node_patterns_by_type_name_and_attrs():

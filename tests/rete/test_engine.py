@@ -12,7 +12,8 @@ from clarc.grammar.loader import load_grammar, loads_grammar
 from clarc.rete.engine import Engine, FiringError, Status
 
 ROOT = Path(__file__).resolve().parents[2]
-SPEECH = load_grammar(ROOT / "grammars" / "speech.yaml")
+DESIGN = ROOT / "tests" / "data" / "design"  # DESIGN.md's examples, verbatim
+SPEECH = load_grammar(DESIGN / "speech.yaml")
 
 SCENE = """\
 dsr: 1
@@ -213,7 +214,7 @@ rules:
 
 def test_preemption_when_the_sentence_changes_mid_action(ontology):
     grammar = loads_grammar(
-        (ROOT / "grammars" / "speech.yaml").read_text().replace(
+        (DESIGN / "speech.yaml").read_text().replace(
             '    after:  ["robot -finish-> speaking"]',
             '    after:  ["robot -finish-> speaking"]\n    on_cancel: ["robot -is_not-> speaking"]', 1))
     g = scene(ontology)

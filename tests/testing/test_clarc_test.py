@@ -12,14 +12,15 @@ from clarc.cli import main
 from clarc.testing.cases import RuleTestError, load_rule_tests
 
 ROOT = Path(__file__).resolve().parents[2]
-SPEECH_TESTS = ROOT / "grammars" / "tests" / "speech.test.yaml"
+DESIGN = ROOT / "tests" / "data" / "design"  # DESIGN.md's examples, verbatim
+SPEECH_TESTS = DESIGN / "tests" / "speech.test.yaml"
 
 
 @pytest.fixture
 def project(tmp_path: Path) -> Path:
     """A copy of the Speech grammar and its snapshots, to write tests beside."""
-    shutil.copy(ROOT / "grammars" / "speech.yaml", tmp_path / "speech.yaml")
-    shutil.copytree(ROOT / "grammars" / "tests" / "snapshots", tmp_path / "snapshots")
+    shutil.copy(DESIGN / "speech.yaml", tmp_path / "speech.yaml")
+    shutil.copytree(DESIGN / "tests" / "snapshots", tmp_path / "snapshots")
     # Found the way ruff finds its configuration: the ontology of the project.
     (tmp_path / "pyproject.toml").write_text(
         f'[tool.clarc]\nontology = "{(ROOT / "rules" / "ontology.yaml").as_posix()}"\n')

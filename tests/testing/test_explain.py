@@ -11,8 +11,9 @@ from clarc.grammar.loader import load_grammar
 from clarc.testing.explain import explain
 
 ROOT = Path(__file__).resolve().parents[2]
-SPEECH = ROOT / "grammars" / "speech.yaml"
-SNAPS = ROOT / "grammars" / "tests" / "snapshots"
+DESIGN = ROOT / "tests" / "data" / "design"  # DESIGN.md's examples, verbatim
+SPEECH = DESIGN / "speech.yaml"
+SNAPS = DESIGN / "tests" / "snapshots"
 
 
 def test_matches_and_why_not(capsys):

@@ -4,9 +4,8 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Iterator
 
-from clarc.grammar.model import Rule
+from clarc.grammar.model import Const, Rule
 from clarc.lint.checks.base import Check
-from clarc.lint.checks.walk import node_types
 from clarc.lint.diagnostics import WARNING, Diagnostic
 from clarc.rete.scripts import Scripts
 
@@ -14,16 +13,48 @@ if TYPE_CHECKING:
     from clarc.lint.project import LintContext
 
 
+def _endpoint(rule: Rule, var: str) -> str:
+    """A node variable as ``type``, with ``:name`` and ``{k=v}`` when the pattern fixes them."""
+    p = rule.match.nodes.get(var)
+    if p is None:
+        return "*"
+    text = p.type or "*"
+    if p.name:
+        text += f":{p.name}"
+    consts = sorted((k, t.value) for k, t in p.attrs.items() if isinstance(t, Const))
+    if consts:
+        text += "{" + ",".join(f"{k}={v}" for k, v in consts) + "}"
+    return text
+
+
+def _parts(e: str) -> tuple[str, str, dict[str, str]]:
+    head, _, attrs = e.partition("{")
+    t, _, name = head.partition(":")
+    pairs = dict(kv.split("=", 1) for kv in attrs.rstrip("}").split(",") if "=" in kv)
+    return t, name, pairs
+
+
+def _overlap(a: str, b: str) -> bool:
+    """Whether two endpoints can be the same node."""
+    ta, na, aa = _parts(a)
+    tb, nb, ab = _parts(b)
+    return ((ta == tb or "*" in (ta, tb)) and (not na or not nb or na == nb)
+            and all(ab[k] == v for k, v in aa.items() if k in ab))
+
+
 def writes(rule: Rule, kinds: tuple[str, ...] = ("set_edge", "delete_edge")
            ) -> list[tuple[str, str, str, object]]:
-    """(label, src type, dst type, element) for every edge the rule sets (or deletes)."""
-    types = node_types(rule)
+    """(label, src, dst, element) for every edge the rule sets (or deletes).
+
+    ``src`` and ``dst`` are the endpoints' types, with the node's name when
+    the pattern fixes it (``status:speaking``).
+    """
     s = Scripts.of(rule)
     out = []
     for script in (s.start, s.end, s.fail or (), s.cancel or ()):
         for edit in script:
             if edit.kind in kinds:
-                out.append((edit.label, types.get(edit.src) or "*", types.get(edit.dst) or "*",
+                out.append((edit.label, _endpoint(rule, edit.src), _endpoint(rule, edit.dst),
                             edit.element))
     return out
 
@@ -47,15 +78,13 @@ class WriteConflict(Check):
     code, name, severity, scope = "C401", "write-conflict", WARNING, "project"
 
     def check_project(self, ctx: "LintContext") -> Iterator[Diagnostic]:
-        writers: dict[tuple[str, str, str], list[tuple[str, Rule]]] = {}
+        writers: list[tuple[str, str, str, str, Rule]] = []  # label, src, dst, agent, rule
         for gf in ctx.project_grammars:
             if gf.grammar is None:
                 continue
             for rule in gf.grammar.rules:
                 for label, st, dt, _ in writes(rule):
-                    lst = writers.setdefault((label, st, dt), [])
-                    if all(r is not rule for _, r in lst):
-                        lst.append((gf.grammar.agent, rule))
+                    writers.append((label, st, dt, gf.grammar.agent, rule))
         for gf in ctx.grammars:  # report at the linted files only
             if gf.grammar is None:
                 continue
@@ -63,7 +92,9 @@ class WriteConflict(Check):
                 done: set[tuple[str, str, str]] = set()
                 for label, st, dt, el in writes(rule):
                     key = (label, st, dt)
-                    others = [(a, r) for a, r in writers.get(key, []) if a != gf.grammar.agent]
+                    others = [(a, r) for lb, s2, d2, a, r in writers
+                              if lb == label and a != gf.grammar.agent and _overlap(st, s2)
+                              and _overlap(dt, d2)]
                     if not others or key in done:
                         continue
                     done.add(key)

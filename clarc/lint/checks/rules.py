@@ -106,7 +106,8 @@ class UnusedVariable(Check):
             for el in st.elements if st is not None else ():
                 mentioned |= {el.src, el.dst} if isinstance(el, EdgePattern) else {el.var}
         for var, p in rule.match.nodes.items():
-            if var not in mentioned and not var.startswith("_"):
+            # A pattern fixing a name or attributes is a condition; a bare type is a product.
+            if var not in mentioned and not var.startswith("_") and not p.name and not p.attrs:
                 yield self.diag(p.mark, file, f"node variable ${var} of rule {rule.name!r} is used "
                                 "nowhere: each node of its type multiplies the matches",
                                 hint="connect it with an edge, or remove it")

@@ -1,0 +1,319 @@
+"""The agent runtime: Algorithm 1 of CORTEX, with no executive above the agents.
+
+Each :class:`Agent` has a grammar and action handlers. The
+:class:`Runtime` gives every agent its own matcher over the one shared DSR;
+after every change set each agent takes its activations, publishes the
+during-state *before* its action starts (so every other agent knows what is
+going on), runs the action, and publishes the after-state when it ends
+(``on_fail`` when it raises or reports failure). When the match of a
+running action stops holding, the action is cancelled and ``on_cancel``
+published. HAL events go to the agents that use the device and are matched
+against the DSR when delivered.
+
+Handlers are plain functions ``handler(ctx, **args) -> Outcome | None``:
+
+- ``None`` or :class:`Done`: the action ended at once;
+- :class:`After`: it ends after some (virtual or real) seconds;
+- :class:`InThread`: a blocking call (TTS, ASR) run off the scheduler's thread;
+- :class:`Waiting`: it ends when someone calls ``ctx.complete()``/``ctx.fail()``
+  (e.g. when the base reports ``arrived``).
+
+A handler that raises fails its firing only: it is logged and journalled
+with agent, rule and line, and the other agents go on.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from typing import Any, Callable, Mapping
+
+from clarc.agents.scheduler import Scheduler
+from clarc.dsr.changes import ChangeSet, Node
+from clarc.dsr.graph import DSRGraph
+from clarc.dsr.journal import JournalWriter
+from clarc.dsr import values
+from clarc.grammar.model import Grammar
+from clarc.rete.engine import Engine, Firing, FiringError, Status
+
+log = logging.getLogger("clarc.agents")
+
+
+@dataclass
+class Outcome:
+    """How an action goes on after its handler returned."""
+
+    cancel: Callable[[], None] | None = field(default=None, kw_only=True)
+
+
+@dataclass
+class Done(Outcome):
+    result: Any = None
+
+
+@dataclass
+class After(Outcome):
+    seconds: float = 0.0
+    result: Any = None
+
+
+@dataclass
+class InThread(Outcome):
+    fn: Callable[[], Any] = lambda: None
+
+
+@dataclass
+class Waiting(Outcome):
+    """Ends when the handler's context is told to complete or fail."""
+
+
+class ActionFailed(Exception):
+    """Raised by (or given to) an action that did not do what it should."""
+
+
+Handler = Callable[..., Outcome | None]
+
+
+@dataclass
+class Agent:
+    """A name, a grammar, the handlers of its actions, and the HAL roles it listens to."""
+
+    name: str
+    grammar: Grammar
+    handlers: dict[str, Handler] = field(default_factory=dict)
+    listens: tuple[str, ...] = ()  # device roles whose events this agent receives
+    devices: dict[str, Any] = field(default_factory=dict)  # role -> device, for the handlers
+    setup: Callable[["AgentRunner"], None] | None = None  # called once when the runtime starts
+
+
+class ActionContext:
+    """What a handler gets: the firing, the agent's devices, the clock, and a way to end."""
+
+    def __init__(self, runner: "AgentRunner", firing: Firing) -> None:
+        self.runner = runner
+        self.firing = firing
+        self.agent = runner.agent
+        self.devices = runner.agent.devices
+        self.scheduler = runner.runtime.scheduler
+        self.graph = runner.runtime.graph
+        self.outcome: Outcome | None = None
+
+    def now(self) -> float:
+        return self.scheduler.now()
+
+    def complete(self, result: Any = None) -> None:
+        self.runner.finish(self, result, None)
+
+    def fail(self, error: BaseException | str) -> None:
+        self.runner.finish(self, None, error if isinstance(error, BaseException) else ActionFailed(error))
+
+
+class AgentRunner:
+    """One agent at work: its engine, its running actions."""
+
+    def __init__(self, runtime: "Runtime", agent: Agent) -> None:
+        self.runtime = runtime
+        self.agent = agent
+        self.engine = Engine(runtime.graph, [agent.grammar], clock=runtime.scheduler.clock,
+                             agent=agent.name)
+        self.running: dict[int, ActionContext] = {}
+        self._pump_scheduled = False
+        self._timer_at: float | None = None
+        self._pumping = False
+        self.engine.on_preempt(self._preempted)
+
+    # ------------------------------------------------------------ pumping --
+
+    def wake(self) -> None:
+        """Look at the agenda soon (after the current change set is told to everyone)."""
+        if not self._pump_scheduled:
+            self._pump_scheduled = True
+            self.runtime.scheduler.soon(self.pump)
+
+    def pump(self) -> None:
+        self._pump_scheduled = False
+        if self._pumping:
+            return
+        self._pumping = True
+        try:
+            while (act := self.engine.next_activation()) is not None:
+                try:
+                    firing = self.engine.fire(act)
+                except FiringError as e:
+                    self.runtime.error(self.agent.name, e.rule, e.file, e.line, "firing", str(e),
+                                       act.bindings)
+                    continue
+                self.runtime.record(self.agent.name, firing, "start")
+                if firing.status is Status.RUNNING:
+                    self._start(firing)
+                else:
+                    self.runtime.record(self.agent.name, firing, "done")
+        finally:
+            self._pumping = False
+        due = self.engine.next_due()
+        if due is not None and due != self._timer_at:
+            self._timer_at = due
+            self.runtime.scheduler.at(due, self._timer)
+
+    def _timer(self) -> None:
+        self._timer_at = None
+        self.pump()
+
+    # ------------------------------------------------------------ actions --
+
+    def _start(self, firing: Firing) -> None:
+        ctx = ActionContext(self, firing)
+        self.running[id(firing)] = ctx
+        handler = self.agent.handlers.get(firing.action or "")
+        if handler is None:
+            self.finish(ctx, None, ActionFailed(f"agent {self.agent.name!r} has no handler for "
+                                                f"action {firing.action!r}"))
+            return
+        try:
+            outcome = handler(ctx, **firing.action_args)
+        except Exception as e:  # the action fails, the agent goes on
+            self.finish(ctx, None, e)
+            return
+        if outcome is None:
+            outcome = Done()
+        ctx.outcome = outcome
+        sched = self.runtime.scheduler
+        if isinstance(outcome, Done):
+            sched.soon(lambda: self.finish(ctx, outcome.result, None))
+        elif isinstance(outcome, After):
+            sched.after(outcome.seconds, lambda: self.finish(ctx, outcome.result, None))
+        elif isinstance(outcome, InThread):
+            sched.run_in_thread(outcome.fn, lambda r, e: self.finish(ctx, r, e))
+        # Waiting: the handler (or a device event) ends it through ctx
+
+    def finish(self, ctx: ActionContext, result: Any, error: BaseException | None) -> None:
+        firing = ctx.firing
+        if firing.status is not Status.RUNNING or self.running.pop(id(firing), None) is None:
+            return  # cancelled meanwhile: a late completion is dropped
+        try:
+            if error is None:
+                firing.complete(result)
+            else:
+                rule = firing.rule
+                log.warning("agent %s, rule %s (%s:%s): action %s failed: %s", self.agent.name,
+                            rule.name, rule.mark.file if rule.mark else "?",
+                            rule.mark.line if rule.mark else 0, firing.action, error)
+                firing.fail(error)
+        except FiringError as e:
+            self.runtime.error(self.agent.name, e.rule, e.file, e.line, "end", str(e), firing.bindings)
+            return
+        self.runtime.record(self.agent.name, firing, firing.status.value,
+                            error=str(error) if error else None, result=result)
+
+    def _preempted(self, firing: Firing) -> None:
+        # Told inside a DSR notification: act once the change set is everywhere.
+        self.runtime.scheduler.soon(lambda: self.cancel(firing))
+
+    def cancel(self, firing: Firing) -> None:
+        ctx = self.running.pop(id(firing), None)
+        if ctx is None or firing.status is not Status.RUNNING:
+            return
+        if ctx.outcome is not None and ctx.outcome.cancel is not None:
+            try:
+                ctx.outcome.cancel()
+            except Exception as e:  # a device that cannot stop must not stop the agent
+                log.warning("agent %s: cancelling %s failed: %s", self.agent.name, firing.action, e)
+        try:
+            firing.cancel()
+        except FiringError as e:
+            self.runtime.error(self.agent.name, e.rule, e.file, e.line, "cancel", str(e), firing.bindings)
+            return
+        self.runtime.record(self.agent.name, firing, "cancelled")
+
+    # ------------------------------------------------------------- events --
+
+    def deliver(self, name: str, args: Mapping[str, Any]) -> int:
+        made = self.engine.deliver(name, args)
+        self.wake()
+        return len(made)
+
+
+class Runtime:
+    """The agents of a robot over one DSR, one scheduler, one journal."""
+
+    def __init__(self, graph: DSRGraph, scheduler: Scheduler | None = None,
+                 journal: JournalWriter | None = None) -> None:
+        self.graph = graph
+        self.scheduler = scheduler or Scheduler()
+        self.journal = journal
+        self.runners: dict[str, AgentRunner] = {}
+        self.history: list[dict[str, Any]] = []  # firings and errors, also journalled
+        self._unsubscribe = graph.subscribe(self._changed)
+
+    def add(self, agent: Agent) -> AgentRunner:
+        runner = AgentRunner(self, agent)
+        self.runners[agent.name] = runner
+        if agent.setup is not None:
+            agent.setup(runner)
+        runner.wake()
+        return runner
+
+    def _changed(self, cs: ChangeSet) -> None:
+        for runner in self.runners.values():
+            runner.wake()
+
+    def deliver(self, agent: str, name: str, args: Mapping[str, Any] | None = None) -> int:
+        """A HAL event for one agent, matched now."""
+        return self.runners[agent].deliver(name, dict(args or {}))
+
+    def emit_to(self, role: str) -> Callable[[Any], None]:
+        """An event sink for a device of ``role``: its events reach the agents that listen."""
+        def sink(event: Any) -> None:
+            def deliver() -> None:
+                for runner in self.runners.values():
+                    if role in runner.agent.listens:
+                        runner.deliver(event.name, event.args)
+            self.scheduler.post(deliver)
+        return sink
+
+    def run(self, until: float | None = None) -> None:
+        self.scheduler.run(until)
+
+    # ---------------------------------------------------------- recording --
+
+    def record(self, agent: str, firing: Firing, phase: str, **extra: Any) -> None:
+        rule = firing.rule
+        rec = {"kind": "firing", "time": self.scheduler.now(), "agent": agent, "rule": rule.name,
+               "phase": phase, "file": rule.mark.file if rule.mark else None,
+               "line": rule.mark.line if rule.mark else None,
+               "bindings": {k: _plain(v) for k, v in firing.bindings.items()}}
+        if firing.action:
+            rec["action"] = {"name": firing.action,
+                             "args": {k: _plain(v) for k, v in firing.action_args.items()}}
+        rec.update({k: _plain(v) for k, v in extra.items() if v is not None})
+        self._write(rec)
+
+    def error(self, agent: str, rule: str, file: str, line: int, phase: str, message: str,
+              bindings: Mapping[str, Any]) -> None:
+        log.error("agent %s, rule %s (%s:%s), %s: %s", agent, rule, file, line, phase, message)
+        self._write({"kind": "error", "time": self.scheduler.now(), "agent": agent, "rule": rule,
+                     "file": file, "line": line, "phase": phase, "message": message,
+                     "bindings": {k: _plain(v) for k, v in bindings.items()}})
+
+    def _write(self, rec: dict[str, Any]) -> None:
+        self.history.append(rec)
+        if self.journal is not None:
+            self.journal.write_record(rec)
+
+    def firings(self, phase: str | None = None, agent: str | None = None) -> list[dict[str, Any]]:
+        return [r for r in self.history if r["kind"] == "firing"
+                and (phase is None or r["phase"] == phase) and (agent is None or r["agent"] == agent)]
+
+    def close(self) -> None:
+        self._unsubscribe()
+        for runner in self.runners.values():
+            runner.engine.matcher.detach()
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, Node):
+        return v.name
+    try:
+        return values.to_plain(v)
+    except Exception:  # a result that is not a DSR value: journal its text
+        return repr(v)
