@@ -26,7 +26,7 @@ _EDGE_RE = re.compile(
     rf"^\s*(?P<neg>!)?\s*(?P<src>{_NAME})\s+-(?P<label>[^\s>-][^\s>]*?)->\s+(?P<dst>{_NAME})"
     r"\s*(?P<attrs>\{.*\})?\s*$", re.S)
 _NODE_RE = re.compile(rf"^\s*(?P<neg>!)?\s*(?P<name>{_NAME})\s*(?P<attrs>\{{.*\}})\s*$", re.S)
-_PLAIN_STR = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
+_PLAIN_STR = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*\Z")
 _YAML_WORDS = {"true", "false", "yes", "no", "on", "off", "null", "y", "n"}
 
 

@@ -33,9 +33,9 @@ NODE_KEYS = {"type", "name", "attrs"}
 NOT_KEYS = {"nodes", "edges", "where"}
 STATE_KEYS = ("before", "during", "after", "on_fail", "on_cancel")
 
-_VAR = re.compile(r"^\$([A-Za-z_]\w*)(?:\.([A-Za-z_]\w*))?$")
+_VAR = re.compile(r"^\$([A-Za-z_]\w*)(?:\.([A-Za-z_]\w*))?\Z")
 _CALL = re.compile(r"^\s*([A-Za-z_]\w*)\s*\((.*)\)\s*(?:->\s*\$([A-Za-z_]\w*)\s*)?$", re.S)
-_IDENT = re.compile(r"^[A-Za-z_]\w*$")
+_IDENT = re.compile(r"^[A-Za-z_]\w*\Z")
 
 
 class _Abort(Exception):
