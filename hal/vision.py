@@ -1,0 +1,211 @@
+"""Person detection with OpenCV's Haar cascades (role ``vision``).
+
+:class:`HaarDetector` finds frontal faces, and upper bodies when no face is
+visible, and estimates where the person is with a pinhole camera model:
+the distance from the apparent width of the face, the bearing from its
+horizontal offset. :meth:`HaarDetector.observe` turns a stream of frames
+into debounced ``person_seen`` / ``person_lost`` events.
+
+The cascades ship with ``opencv-python(-headless)`` 4.x in
+``cv2.data.haarcascades``; OpenCV 5 drops them.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import cv2
+import numpy as np
+
+from hal.base import BackendUnavailable, Device
+from hal.camera import DEFAULT_HFOV_DEG, Frame, focal_px
+
+FACE_CASCADE = "haarcascade_frontalface_default.xml"
+UPPER_BODY_CASCADE = "haarcascade_upperbody.xml"
+
+
+@dataclass(frozen=True)
+class Detection:
+    """A person found in an image.
+
+    ``distance`` is metres from the camera (a pinhole estimate from the box's
+    width); ``bearing`` is radians from the optical axis, positive to the
+    left of the image centre (counter-clockwise seen from above, as in the
+    DSR's frames: x forward, y left, z up).
+    """
+
+    kind: Literal["face", "upper_body"]
+    box: tuple[int, int, int, int]  # x, y, w, h in pixels of the image given
+    distance: float
+    bearing: float
+
+    @property
+    def position(self) -> tuple[float, float]:
+        """``(forward, left)`` metres in the camera's frame (for an RT edge)."""
+        return (self.distance * math.cos(self.bearing), self.distance * math.sin(self.bearing))
+
+    @property
+    def area(self) -> int:
+        return self.box[2] * self.box[3]
+
+
+def load_cascade(name: str) -> cv2.CascadeClassifier:
+    """One of the Haar cascades shipped in ``cv2.data.haarcascades``.
+
+    Raises:
+        BackendUnavailable: this OpenCV does not ship the cascades (OpenCV 5).
+    """
+    folder = getattr(getattr(cv2, "data", None), "haarcascades", None)
+    path = Path(folder or "") / name
+    if not folder or not path.is_file():
+        raise BackendUnavailable(
+            f"vision backend 'haar' needs {name} from cv2.data.haarcascades, which OpenCV "
+            f"{cv2.__version__} lacks: opencv-python-headless<5 ships the Haar cascades")
+    cascade = cv2.CascadeClassifier(str(path))
+    if cascade.empty():
+        raise BackendUnavailable(f"vision backend 'haar': OpenCV cannot load {path}: reinstall "
+                                 f"opencv-python-headless<5, which ships the Haar cascades")
+    return cascade
+
+
+class HaarDetector(Device):
+    """Faces (and upper bodies as a fallback) with OpenCV's Haar cascades.
+
+    Args:
+        focal_px: focal length in pixels of the images given; None derives it
+            from ``hfov_deg`` and each image's width (554.3 for 640 px at 60°).
+        hfov_deg: the camera's horizontal field of view (degrees).
+        face_width_m: the real width of the face box the cascade draws.
+        upper_body_width_m: the real width of an upper-body box (head and
+            shoulders; a rough figure, so those distances are rough too).
+        upper_body: look for upper bodies when no face is found.
+        scale_factor, min_neighbors, min_face_px: ``detectMultiScale``
+            parameters for faces (larger ``min_neighbors``: fewer false alarms).
+        max_width: images wider than this are shrunk before detection (speed);
+            boxes are always in the pixels of the image given.
+        debounce: consecutive frames that must agree before :meth:`observe`
+            reports a change.
+        move_threshold_m: how far a seen person must move for ``person_moved``.
+
+    One detector per thread: OpenCV's cascades are not safe to share.
+    """
+
+    role = "vision"
+    supports = frozenset({"face", "upper_body", "distance", "bearing"})
+
+    def __init__(self, *, focal_px: float | None = None, hfov_deg: float = DEFAULT_HFOV_DEG,
+                 face_width_m: float = 0.15, upper_body_width_m: float = 0.95,
+                 upper_body: bool = True, scale_factor: float = 1.1, min_neighbors: int = 5,
+                 min_face_px: int = 24, max_width: int = 960, debounce: int = 3,
+                 move_threshold_m: float = 0.25, **kw: Any) -> None:
+        super().__init__(**kw)
+        if debounce < 1:
+            raise ValueError(f"debounce must be >= 1 frame, got {debounce}")
+        if focal_px is not None and focal_px <= 0:
+            raise ValueError(f"focal_px must be > 0, got {focal_px}")
+        self.focal_px = focal_px
+        self.hfov_deg = hfov_deg
+        self.face_width_m = face_width_m
+        self.upper_body_width_m = upper_body_width_m
+        self.scale_factor = scale_factor
+        self.min_neighbors = min_neighbors
+        self.min_face_px = min_face_px
+        self.max_width = max_width
+        self.debounce = debounce
+        self.move_threshold_m = move_threshold_m
+        self._face = load_cascade(FACE_CASCADE)
+        self._body = load_cascade(UPPER_BODY_CASCADE) if upper_body else None
+        if not upper_body:
+            self.supports = self.supports - {"upper_body"}
+        self._present = False  # the debounced state observe() reports
+        self._streak = 0  # consecutive frames disagreeing with it
+        self._reported: Detection | None = None  # the last position reported
+
+    # --- detection ---------------------------------------------------------
+
+    def detect(self, image: np.ndarray) -> list[Detection]:
+        """Faces in a BGR (or grey) image, largest first; upper bodies if there is no face."""
+        if image.ndim == 3:
+            gray = cv2.cvtColor(image, cv2.COLOR_BGR2GRAY)
+        else:
+            gray = image
+        h, w = gray.shape[:2]
+        shrink = min(1.0, self.max_width / w)
+        if shrink < 1.0:
+            gray = cv2.resize(gray, (round(w * shrink), round(h * shrink)),
+                              interpolation=cv2.INTER_AREA)
+        gray = cv2.equalizeHist(gray)
+        min_px = max(1, round(self.min_face_px * shrink))
+        boxes = self._face.detectMultiScale(gray, scaleFactor=self.scale_factor,
+                                            minNeighbors=self.min_neighbors,
+                                            minSize=(min_px, min_px))
+        kind: Literal["face", "upper_body"] = "face"
+        if len(boxes) == 0 and self._body is not None:
+            kind = "upper_body"
+            boxes = self._body.detectMultiScale(gray, scaleFactor=1.1, minNeighbors=3,
+                                                minSize=(2 * min_px, 2 * min_px))
+        found = [self._locate(kind, tuple(int(round(v / shrink)) for v in b), w) for b in boxes]
+        return sorted(found, key=lambda d: d.area, reverse=True)
+
+    def person(self, image: np.ndarray) -> Detection | None:
+        """The largest (so usually the nearest) detection, or None."""
+        found = self.detect(image)
+        return found[0] if found else None
+
+    def _locate(self, kind: Literal["face", "upper_body"], box: tuple[int, ...],
+                image_width: int) -> Detection:
+        x, y, bw, bh = box
+        f = self.focal_px or focal_px(image_width, self.hfov_deg)
+        real_width = self.face_width_m if kind == "face" else self.upper_body_width_m
+        depth = f * real_width / bw  # along the optical axis
+        bearing = -math.atan2(x + bw / 2 - image_width / 2, f)  # image right = negative
+        return Detection(kind, (x, y, bw, bh), depth / math.cos(bearing), bearing)
+
+    # --- events ------------------------------------------------------------
+
+    @property
+    def present(self) -> bool:
+        """Whether :meth:`observe` currently reports a person (debounced)."""
+        return self._present
+
+    def observe(self, frame: Frame | np.ndarray) -> Detection | None:
+        """Detect in one frame of a stream and report changes.
+
+        Emits ``person_seen(distance=, bearing=, kind=)`` once ``debounce``
+        consecutive frames show a person while none was reported, and
+        ``person_lost()`` once as many show nobody; while a person is seen,
+        ``person_moved(distance=, bearing=, kind=)`` when they moved more than
+        ``move_threshold_m`` from the last reported position. Returns this
+        frame's detection (not debounced).
+        """
+        image = frame.image if isinstance(frame, Frame) else frame
+        det = self.person(image)
+        if (det is not None) == self._present:
+            self._streak = 0
+            if det is not None and self._moved(det):
+                self._report("person_moved", det)
+            return det
+        self._streak += 1
+        if self._streak >= self.debounce:
+            self._streak = 0
+            self._present = det is not None
+            if det is not None:
+                self._report("person_seen", det)
+            else:
+                self._reported = None
+                self.emit("person_lost")
+        return det
+
+    def _moved(self, det: Detection) -> bool:
+        if self._reported is None:
+            return True
+        (x0, y0), (x1, y1) = self._reported.position, det.position
+        return math.hypot(x1 - x0, y1 - y0) > self.move_threshold_m
+
+    def _report(self, name: str, det: Detection) -> None:
+        self._reported = det
+        self.emit(name, distance=round(det.distance, 3), bearing=round(det.bearing, 4),
+                  kind=det.kind)

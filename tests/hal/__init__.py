@@ -1,0 +1,1 @@
+"""Tests of the hardware abstraction layer (hal/)."""
