@@ -81,8 +81,13 @@ class Device:
         """Where to report events (the agent's queue)."""
         self._emit = emit
 
-    def emit(self, name: str, **args: Any) -> Event:
-        ev = Event(self.role, name, args, self.clock.now())
+    def emit(self, name: str, /, **args: Any) -> Event:
+        """Report ``name(**args)`` now (``name`` is positional: an event may have a ``name`` argument)."""
+        return self.emit_at(self.clock.now(), name, **args)
+
+    def emit_at(self, t: float, name: str, /, **args: Any) -> Event:
+        """Report an event stamped with the time it happened (``t``), not when it is sent."""
+        ev = Event(self.role, name, args, t)
         if self._emit is not None:
             self._emit(ev)
         return ev
@@ -122,7 +127,10 @@ def backend_class(role: str, name: str) -> type[Device]:
     try:
         mod = importlib.import_module(module)
     except ImportError as e:
-        raise BackendUnavailable(f"{role} backend {name!r} needs {e.name or e}: "
+        missing = e.name or str(e)
+        if missing.startswith("hal"):  # our own module: a bug or a partial checkout, not a package
+            raise BackendUnavailable(f"{role} backend {name!r}: cannot import {missing} ({e})") from e
+        raise BackendUnavailable(f"{role} backend {name!r} needs {missing}: "
                                  f"pip install it, or choose another backend") from e
     return getattr(mod, cls)
 

@@ -1,0 +1,379 @@
+"""Profiles: which backend plays each role on this machine, and opening them.
+
+A profile is a YAML file::
+
+    profile: sim
+    description: everything simulated
+    roles:
+      tts:   {backend: espeak, options: {}, fallback: silent}
+      panel: {backend: sim, options: {latency: 0.05}}
+      base:  sim                      # short for {backend: sim}
+
+``fallback`` is a backend name (it gets the same options) or
+``{backend: name, options: {...}}``; it is used when the chosen backend
+raises :class:`~hal.base.BackendUnavailable` (a package, library or device
+missing here). :func:`load_profile` checks roles, backends and keys against
+the registry without importing any backend, and reports ``file:line``.
+:func:`open_devices` creates the devices.
+
+Devices that run on the clock (simulated ones, and any backend with
+``poll()`` and ``next_event_time()``, see :class:`Scheduled`) are polled
+together through :meth:`Devices.poll` and :meth:`Devices.next_event_time`.
+"""
+
+from __future__ import annotations
+
+import inspect
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
+
+import yaml
+
+from hal import catalog as _catalog  # noqa: F401  (fills the registry)
+from hal.base import (REGISTRY, BackendUnavailable, Clock, Device, Event, HALError, Sink,
+                      WallClock, backend_class)
+
+PROFILES = Path(__file__).resolve().parent / "profiles"
+"""Where :func:`load_profile` looks for a profile given by name."""
+
+_TOP_KEYS = ("profile", "description", "roles")
+_ROLE_KEYS = ("backend", "options", "fallback")
+_FALLBACK_KEYS = ("backend", "options")
+
+
+class ProfileError(HALError, ValueError):
+    """A profile that cannot be read or used; ``str()`` starts with ``file:line:`` when known."""
+
+    def __init__(self, message: str, file: str | None = None, line: int | None = None) -> None:
+        self.message, self.file, self.line = message, file, line
+        where = file or ""
+        if file and line:
+            where += f":{line}"
+        super().__init__(f"{where}: {message}" if where else message)
+
+
+@dataclass(frozen=True)
+class Backend:
+    """A backend chosen for a role, with its options, and where the profile says so."""
+
+    name: str
+    options: dict[str, Any] = field(default_factory=dict)
+    file: str | None = None
+    line: int | None = None
+
+
+@dataclass(frozen=True)
+class RoleConfig:
+    """A role's backend and its fallback."""
+
+    role: str
+    backend: Backend
+    fallback: Backend | None = None
+    where: str = ""
+
+
+@dataclass(frozen=True)
+class Profile:
+    """A validated profile: role -> :class:`RoleConfig`, in the file's order."""
+
+    name: str
+    roles: dict[str, RoleConfig]
+    description: str = ""
+    path: Path | None = None
+
+    def __getitem__(self, role: str) -> RoleConfig:
+        return self.roles[role]
+
+    def __contains__(self, role: object) -> bool:
+        return role in self.roles
+
+
+def available_profiles() -> list[str]:
+    """The names of the profiles in :data:`PROFILES`."""
+    return sorted(p.stem for p in PROFILES.glob("*.yaml"))
+
+
+def load_profile(path_or_name: str | Path) -> Profile:
+    """Read and check a profile: a file, or a name (``"sim"``) looked up in :data:`PROFILES`.
+
+    Raises:
+        ProfileError: no such profile, bad YAML, unknown role, backend or key.
+    """
+    path = Path(path_or_name)
+    if isinstance(path_or_name, str) and path.suffix == "" and len(path.parts) == 1:
+        path = PROFILES / f"{path_or_name}.yaml"
+        if not path.is_file():
+            raise ProfileError(f"no profile named {path_or_name!r} "
+                               f"(known: {', '.join(available_profiles()) or 'none'})")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise ProfileError(f"cannot read the profile: {e.strerror or e}", str(path)) from e
+    return parse_profile(text, str(path), path=path)
+
+
+def parse_profile(text: str, source: str = "<profile>", *, path: Path | None = None) -> Profile:
+    """Check a profile given as YAML text; ``source`` names it in errors."""
+    return _Parser(source).profile(text, path)
+
+
+class _Parser:
+    def __init__(self, source: str) -> None:
+        self.source = source
+        self._loader = yaml.SafeLoader("")
+
+    def error(self, message: str, node: yaml.Node | None) -> ProfileError:
+        line = node.start_mark.line + 1 if node is not None else None
+        return ProfileError(message, self.source, line)
+
+    def where(self, node: yaml.Node) -> str:
+        return f"{self.source}:{node.start_mark.line + 1}"
+
+    def value(self, node: yaml.Node) -> Any:
+        return self._loader.construct_object(node, deep=True)
+
+    def mapping(self, node: yaml.Node, what: str, keys: tuple[str, ...] | None
+                ) -> dict[str, tuple[yaml.Node, yaml.Node]]:
+        """A mapping node's entries (key -> (key node, value node)), checked."""
+        if not isinstance(node, yaml.MappingNode):
+            raise self.error(f"{what} must be a mapping", node)
+        out: dict[str, tuple[yaml.Node, yaml.Node]] = {}
+        for k, v in node.value:
+            key = self.value(k)
+            if not isinstance(key, str):
+                raise self.error(f"{what}: keys must be strings, not {key!r}", k)
+            if key in out:
+                raise self.error(f"{what}: {key!r} given twice "
+                                 f"(first on line {out[key][0].start_mark.line + 1})", k)
+            if keys is not None and key not in keys:
+                raise self.error(f"{what}: unknown key {key!r} (expected: {', '.join(keys)})", k)
+            out[key] = (k, v)
+        return out
+
+    def string(self, node: yaml.Node, what: str) -> str:
+        value = self.value(node)
+        if not isinstance(value, str) or not value:
+            raise self.error(f"{what} must be a non-empty string, not {value!r}", node)
+        return value
+
+    def profile(self, text: str, path: Path | None) -> Profile:
+        try:
+            root = yaml.compose(text, Loader=yaml.SafeLoader)
+        except yaml.MarkedYAMLError as e:
+            mark = e.problem_mark or e.context_mark
+            raise ProfileError(f"not valid YAML: {e.problem or e}", self.source,
+                               mark.line + 1 if mark else None) from e
+        if root is None:
+            raise ProfileError("the profile is empty (it needs a 'roles' mapping)", self.source)
+        top = self.mapping(root, "the profile", _TOP_KEYS)
+        if "roles" not in top:
+            raise self.error("the profile has no 'roles' mapping", root)
+        name = self.string(top["profile"][1], "'profile'") if "profile" in top else (
+            path.stem if path is not None else self.source)
+        description = self.value(top["description"][1]) if "description" in top else ""
+        if not isinstance(description, str):
+            raise self.error("'description' must be a string", top["description"][1])
+        roles: dict[str, RoleConfig] = {}
+        for role, (knode, vnode) in self.mapping(top["roles"][1], "roles", None).items():
+            if role not in REGISTRY:
+                raise self.error(f"unknown role {role!r} (known: {', '.join(sorted(REGISTRY))})",
+                                 knode)
+            roles[role] = self.role(role, knode, vnode)
+        return Profile(name, roles, description, path)
+
+    def role(self, role: str, knode: yaml.Node, node: yaml.Node) -> RoleConfig:
+        if isinstance(node, yaml.ScalarNode):  # `base: sim`
+            return RoleConfig(role, self.backend(role, node, None), None, self.where(knode))
+        entries = self.mapping(node, f"role {role!r}", _ROLE_KEYS)
+        if "backend" not in entries:
+            raise self.error(f"role {role!r} has no 'backend'", node)
+        options_node = entries["options"][1] if "options" in entries else None
+        backend = self.backend(role, entries["backend"][1], options_node)
+        fallback = None
+        if "fallback" in entries:
+            fnode = entries["fallback"][1]
+            if isinstance(fnode, yaml.ScalarNode):  # the same options as the backend
+                fallback = self.backend(role, fnode, options_node)
+            else:
+                fentries = self.mapping(fnode, f"role {role!r}: 'fallback'", _FALLBACK_KEYS)
+                if "backend" not in fentries:
+                    raise self.error(f"role {role!r}: the fallback has no 'backend'", fnode)
+                fallback = self.backend(role, fentries["backend"][1],
+                                        fentries["options"][1] if "options" in fentries else None)
+            if fallback.name == backend.name:
+                raise self.error(f"role {role!r}: the fallback is the backend itself", fnode)
+        return RoleConfig(role, backend, fallback, self.where(knode))
+
+    def backend(self, role: str, node: yaml.Node, options: yaml.Node | None) -> Backend:
+        name = self.string(node, f"role {role!r}: the backend")
+        if name not in REGISTRY.get(role, {}):
+            known = ", ".join(sorted(REGISTRY.get(role, {}))) or "none"
+            raise self.error(f"unknown {role} backend {name!r} (known: {known})", node)
+        opts: dict[str, Any] = {}
+        if options is not None:
+            value = self.value(options)
+            if value is not None:
+                if not isinstance(value, dict) or not all(isinstance(k, str) for k in value):
+                    raise self.error(f"role {role!r}: 'options' must be a mapping of names "
+                                     f"to values", options)
+                if {"clock", "emit"} & value.keys():
+                    raise self.error(f"role {role!r}: 'clock' and 'emit' are not options "
+                                     f"(the session gives them)", options)
+                opts = value
+        at = options if options is not None else node
+        return Backend(name, opts, self.source, at.start_mark.line + 1)
+
+
+@runtime_checkable
+class Scheduled(Protocol):
+    """A device that runs on the clock: it reports what is due when polled.
+
+    ``next_event_time()`` is the clock time of its next event (None: none
+    pending); ``poll()`` emits the events due by ``clock.now()`` and returns
+    them, stamped with the times they happened.
+    """
+
+    def next_event_time(self) -> float | None: ...
+
+    def poll(self) -> list[Event]: ...
+
+
+class Devices(Mapping[str, Device]):
+    """The devices of a session, by role (``devices["panel"]``), as opened by :func:`open_devices`.
+
+    Attributes:
+        profile: the profile they come from.
+        backends: role -> the backend actually used (the fallback's name if it was used).
+        notes: one line per fallback taken, saying why.
+    """
+
+    def __init__(self, profile: Profile, devices: dict[str, Device], backends: dict[str, str],
+                 notes: list[str]) -> None:
+        self.profile = profile
+        self.backends = backends
+        self.notes = notes
+        self._devices = devices
+        self._closed = False
+
+    def __getitem__(self, role: str) -> Device:
+        try:
+            return self._devices[role]
+        except KeyError:
+            raise KeyError(f"profile {self.profile.name!r} has no {role!r} device "
+                           f"(it has: {', '.join(self._devices) or 'none'})") from None
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._devices)
+
+    def __len__(self) -> int:
+        return len(self._devices)
+
+    @property
+    def scheduled(self) -> dict[str, Scheduled]:
+        """The devices that run on the clock (see :class:`Scheduled`), by role."""
+        return {r: d for r, d in self._devices.items() if isinstance(d, Scheduled)}
+
+    def next_event_time(self) -> float | None:
+        """The earliest next event of any device on the clock, or None when none is pending."""
+        times = [t for d in self.scheduled.values() if (t := d.next_event_time()) is not None]
+        return min(times, default=None)
+
+    def poll(self) -> list[Event]:
+        """Poll every device on the clock; the events due, sorted by time (each is also emitted).
+
+        Devices are polled earliest-due first, so the sink sees events in
+        time order when the clock is advanced one event time at a time.
+        """
+        due = sorted(self.scheduled.values(),
+                     key=lambda d: (t if (t := d.next_event_time()) is not None else float("inf")))
+        events = [ev for d in due for ev in d.poll()]
+        return sorted(events, key=lambda ev: ev.time)
+
+    def close(self) -> None:
+        """Close every device, the last opened first; closing twice does nothing."""
+        if self._closed:
+            return
+        self._closed = True
+        _close_all(list(self._devices.values()))
+
+    def __enter__(self) -> "Devices":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def open_devices(profile: Profile | str | Path, clock: Clock | None = None,
+                 emit: Sink | None = None, *,
+                 overrides: Mapping[str, Mapping[str, Any]] | None = None) -> Devices:
+    """Create the devices of ``profile``, each on ``clock`` and reporting to ``emit``.
+
+    A backend that raises :class:`~hal.base.BackendUnavailable` (when its
+    module is imported or when it is created) is replaced by the role's
+    fallback, and ``devices.notes`` says why. ``overrides`` adds or replaces
+    options per role (for the backend and its fallback), e.g. a scenario's
+    answers for a scripted recogniser.
+
+    Raises:
+        BackendUnavailable: a backend is unavailable and has no (usable) fallback.
+        ProfileError: options the backend does not take.
+    """
+    if not isinstance(profile, Profile):
+        profile = load_profile(profile)
+    clock = clock or WallClock()
+    overrides = overrides or {}
+    unknown = set(overrides) - set(profile.roles)
+    if unknown:
+        raise ProfileError(f"overrides for roles the profile does not have: "
+                           f"{', '.join(sorted(unknown))}", str(profile.path or profile.name))
+    devices: dict[str, Device] = {}
+    backends: dict[str, str] = {}
+    notes: list[str] = []
+    try:
+        for role, config in profile.roles.items():
+            extra = dict(overrides.get(role, {}))
+            try:
+                device = _create(role, config.backend, clock, emit, extra)
+                backends[role] = config.backend.name
+            except BackendUnavailable as e:
+                if config.fallback is None:
+                    raise BackendUnavailable(f"{config.where}: {e} (no fallback for {role!r} "
+                                             f"in profile {profile.name!r})") from e
+                try:
+                    device = _create(role, config.fallback, clock, emit, extra)
+                except BackendUnavailable as e2:
+                    raise BackendUnavailable(f"{config.where}: {e}; and its fallback: {e2}") from e2
+                backends[role] = config.fallback.name
+                notes.append(f"{role}: {config.backend.name} unavailable ({e}); "
+                             f"using {config.fallback.name}")
+            devices[role] = device
+    except BaseException:
+        _close_all(list(devices.values()))
+        raise
+    return Devices(profile, devices, backends, notes)
+
+
+def _create(role: str, backend: Backend, clock: Clock, emit: Sink | None,
+            extra: dict[str, Any]) -> Device:
+    cls = backend_class(role, backend.name)
+    options = {**backend.options, **extra}
+    try:
+        inspect.signature(cls).bind(clock=clock, emit=emit, **options)
+    except TypeError as e:
+        raise ProfileError(f"{role} backend {backend.name!r} does not take these options: {e}",
+                           backend.file, backend.line) from e
+    return cls(clock=clock, emit=emit, **options)
+
+
+def _close_all(devices: list[Device]) -> None:
+    """Close ``devices`` in reverse order; the first error is raised after trying them all."""
+    first: BaseException | None = None
+    for device in reversed(devices):
+        try:
+            device.close()
+        except Exception as e:  # one device failing to close must not leak the others
+            first = first or e
+    if first is not None:
+        raise first

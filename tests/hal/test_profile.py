@@ -1,0 +1,210 @@
+"""Profiles: loading, rejecting bad files with their line, opening devices with fallbacks."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from hal.base import REGISTRY, BackendUnavailable, Event, register
+from hal.body import SimBodyTracker
+from hal.drive import SimBase
+from hal.profile import Devices, ProfileError, load_profile, open_devices, parse_profile
+from hal.touch import SimPanel, SimTablet
+
+SIMULATED = """\
+profile: robot-sim
+roles:
+  panel:  {backend: sim, options: {latency: 0.0}}
+  tablet: {backend: sim}
+  base:   {backend: sim, options: {max_speed: 0.5}}
+  body:   sim
+"""
+
+
+class Clock:
+    def __init__(self, t: float = 0.0) -> None:
+        self.t = t
+
+    def now(self) -> float:
+        return self.t
+
+
+@pytest.fixture
+def ghost_backend():
+    """A panel backend whose module does not exist here (as when a package is missing)."""
+    register("panel", "ghost", "hal._no_such_module_for_tests:GhostPanel")
+    yield "ghost"
+    del REGISTRY["panel"]["ghost"]
+
+
+def write(tmp_path: Path, text: str) -> Path:
+    path = tmp_path / "profile.yaml"
+    path.write_text(text)
+    return path
+
+
+def rejects(tmp_path: Path, text: str, line: int, *words: str) -> ProfileError:
+    path = write(tmp_path, text)
+    with pytest.raises(ProfileError) as info:
+        load_profile(path)
+    err = info.value
+    assert (err.file, err.line) == (str(path), line), str(err)
+    assert str(err).startswith(f"{path}:{line}: ")
+    for word in words:
+        assert word in str(err)
+    return err
+
+
+@pytest.mark.parametrize("name", ["sim", "desktop"])
+def test_the_shipped_profiles_load(name: str) -> None:
+    profile = load_profile(name)
+    assert profile.name == name
+    assert set(profile.roles) == {"tts", "asr", "camera", "recorder", "vision", "panel", "tablet",
+                                  "base", "body"}
+    assert profile["tts"].backend.name == "espeak" and profile["tts"].fallback.name == "silent"
+    for role in ("panel", "tablet", "base", "body"):
+        assert profile[role].backend.name == "sim"
+
+
+def test_sim_is_simulated_and_desktop_uses_the_machine() -> None:
+    sim, desktop = load_profile("sim"), load_profile("desktop")
+    assert (sim["asr"].backend.name, sim["camera"].backend.name) == ("scripted", "synthetic")
+    assert (desktop["asr"].backend.name, desktop["camera"].backend.name) == ("pocketsphinx",
+                                                                             "opencv")
+    assert desktop["camera"].backend.options == {"source": 0}
+    assert desktop["camera"].fallback.name == "synthetic"
+    assert desktop["camera"].fallback.options == {}
+
+
+def test_a_profile_by_path_and_its_options(tmp_path: Path) -> None:
+    profile = load_profile(write(tmp_path, SIMULATED))
+    assert profile.name == "robot-sim"
+    assert list(profile.roles) == ["panel", "tablet", "base", "body"]
+    assert profile["base"].backend.options == {"max_speed": 0.5}
+    assert profile["body"].backend.name == "sim" and profile["body"].fallback is None
+    assert profile["base"].where == f"{tmp_path / 'profile.yaml'}:5"
+
+
+def test_an_unknown_profile_name_lists_the_known_ones() -> None:
+    with pytest.raises(ProfileError, match="no profile named 'nope'.*sim"):
+        load_profile("nope")
+
+
+def test_unknown_role(tmp_path: Path) -> None:
+    rejects(tmp_path, "roles:\n  panel: sim\n  teleporter: {backend: sim}\n", 3,
+            "unknown role 'teleporter'", "panel")
+
+
+def test_unknown_backend(tmp_path: Path) -> None:
+    rejects(tmp_path, "roles:\n  base: sim\n  panel:\n    backend: lcd\n", 4,
+            "unknown panel backend 'lcd'", "known: sim")
+
+
+def test_unknown_fallback(tmp_path: Path) -> None:
+    rejects(tmp_path, "roles:\n  tts: {backend: espeak,\n        fallback: mute}\n", 3,
+            "unknown tts backend 'mute'", "silent")
+
+
+def test_bad_keys(tmp_path: Path) -> None:
+    rejects(tmp_path, "roles:\n  panel:\n    backend: sim\n    option: {latency: 1}\n", 4,
+            "unknown key 'option'", "options")
+    rejects(tmp_path, "profile: x\nroles: {}\ndevices: {}\n", 3, "unknown key 'devices'")
+    rejects(tmp_path, "roles:\n  panel:\n    options: {}\n", 3, "no 'backend'")
+    rejects(tmp_path, "roles:\n  panel: sim\n  panel: sim\n", 3, "given twice", "line 2")
+    rejects(tmp_path, "roles:\n  panel: {backend: sim, options: [1, 2]}\n", 2, "'options'")
+    rejects(tmp_path, "roles:\n  base: {backend: sim,\n     fallback: sim}\n", 3, "itself")
+
+
+def test_bad_yaml_and_bad_shapes(tmp_path: Path) -> None:
+    rejects(tmp_path, "roles:\n  panel: {backend: sim\n  base: sim\n", 3, "not valid YAML")
+    rejects(tmp_path, "- panel\n", 1, "must be a mapping")
+    rejects(tmp_path, "profile: x\n", 1, "no 'roles'")
+    with pytest.raises(ProfileError, match="empty"):
+        parse_profile("")
+
+
+def test_open_devices_creates_each_role_on_the_clock() -> None:
+    clock, events = Clock(), []
+    with open_devices(parse_profile(SIMULATED), clock, events.append) as devices:
+        assert isinstance(devices, Devices)
+        assert isinstance(devices["panel"], SimPanel) and isinstance(devices["tablet"], SimTablet)
+        assert isinstance(devices["base"], SimBase) and isinstance(devices["body"], SimBodyTracker)
+        assert devices["base"].max_speed == 0.5 and devices["panel"].latency == 0.0
+        assert devices.backends == {"panel": "sim", "tablet": "sim", "base": "sim", "body": "sim"}
+        assert devices.notes == [] and set(devices.scheduled) == set(devices)
+        assert "camera" not in devices
+        with pytest.raises(KeyError, match="no 'camera' device"):
+            devices["camera"]
+
+
+def test_devices_are_polled_together_in_time_order() -> None:
+    clock, events = Clock(), []
+    devices = open_devices(parse_profile(SIMULATED), clock, events.append)
+    panel, base, body = devices["panel"], devices["base"], devices["body"]
+    assert devices.next_event_time() is None
+    panel.show("Feeding?", ["a", "b", "c"])
+    panel.press(3, at=2.5)
+    base.go_to(1.0, 0.0, 0.0)  # 2 s at 0.5 m/s, progress at 1 s
+    body.play([("sitting", 1.5), ("standing_up", 1.5)])
+    events.clear()
+    seen: list[Event] = []
+    while (t := devices.next_event_time()) is not None:
+        clock.t = t
+        seen += devices.poll()
+    assert [(e.source, e.name, e.time) for e in seen] == [
+        ("body", "phase", 0.0), ("body", "tracked", 0.0), ("base", "progress", 1.0),
+        ("body", "phase", 1.5), ("base", "arrived", 2.0), ("panel", "touched", 2.5),
+        ("body", "finished", 3.0)]
+    assert events == seen  # each was also emitted to the sink
+    devices.close()
+    devices.close()
+
+
+def test_an_unavailable_backend_falls_back(tmp_path: Path, ghost_backend: str) -> None:
+    path = write(tmp_path, "roles:\n  panel: {backend: ghost, options: {latency: 0.2},"
+                           " fallback: sim}\n")
+    devices = open_devices(load_profile(path), Clock())
+    assert isinstance(devices["panel"], SimPanel)
+    assert devices["panel"].latency == 0.2  # a fallback named alone gets the same options
+    assert devices.backends == {"panel": "sim"}
+    (note,) = devices.notes
+    assert note.startswith("panel: ghost unavailable") and "_no_such_module_for_tests" in note
+    assert note.endswith("using sim")
+
+
+def test_a_fallback_with_its_own_options(ghost_backend: str) -> None:
+    profile = parse_profile("roles:\n  panel:\n    backend: ghost\n    options: {colour: red}\n"
+                            "    fallback: {backend: sim, options: {latency: 0.3}}\n")
+    assert open_devices(profile, Clock())["panel"].latency == 0.3
+
+
+def test_an_unavailable_backend_without_fallback_fails_with_its_line(ghost_backend: str) -> None:
+    profile = parse_profile("roles:\n  base: sim\n  panel: ghost\n", "p.yaml")
+    with pytest.raises(BackendUnavailable, match=r"^p\.yaml:3: .*ghost.*no fallback"):
+        open_devices(profile, Clock())
+
+
+def test_options_a_backend_does_not_take_are_reported_with_their_line() -> None:
+    profile = parse_profile("roles:\n  base:\n    backend: sim\n    options: {top_speed: 2}\n",
+                            "p.yaml")
+    with pytest.raises(ProfileError, match=r"^p\.yaml:4: base backend 'sim' .*top_speed"):
+        open_devices(profile, Clock())
+
+
+def test_overrides_add_options() -> None:
+    devices = open_devices(parse_profile(SIMULATED), Clock(),
+                           overrides={"base": {"max_speed": 0.2}})
+    assert devices["base"].max_speed == 0.2
+    with pytest.raises(ProfileError, match="camera"):
+        open_devices(parse_profile(SIMULATED), Clock(), overrides={"camera": {}})
+
+
+def test_hal_does_not_import_clarc() -> None:
+    import subprocess
+    import sys
+
+    code = ("import sys, hal.profile, hal.touch, hal.drive, hal.body; "
+            "hal.profile.load_profile('sim'); "
+            "sys.exit(any(m == 'clarc' or m.startswith('clarc.') for m in sys.modules))")
+    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
