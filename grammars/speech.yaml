@@ -42,6 +42,15 @@ rules:
     before: ["robot -is_with-> person"]
     after: ["robot -is_with-> person", "person -waiting-> answer"]  # noqa: C401 (answers: voice, touch, tablet)
 
+  - name: listen
+    description: while the robot waits for an answer, the recogniser listens with the question's grammar
+    match:
+      nodes: {person: person, answer: {type: status, name: answer}, test: test,
+              part: {type: test_part, attrs: {kind: question}}}
+      edges: ["test -is_in-> part {options: $options}"]
+    before: ["person -waiting-> answer"]
+    action: listen(options=$options)     # its answer comes back as an event
+
   - name: got_answer
     description: the recogniser heard one of the options
     on: answer(value=$value)                 # a HAL event, not a DSR change

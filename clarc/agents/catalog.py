@@ -40,7 +40,9 @@ CATALOG: dict[str, AgentCatalog] = {
     "speech": AgentCatalog(
         "speech",
         actions=_sigs(Signature("say", {"text": "str", "lang?": "str"},
-                                "speak a sentence (TTS); ends when it has been said")),
+                                "speak a sentence (TTS); ends when it has been said"),
+                      Signature("listen", {"options": "list"},
+                                "recognise the answer with the question's grammar (ASR)")),
         events=_sigs(Signature("answer", {"value": "any", "confidence?": "float", "by?": "str"},
                                "the recogniser heard one of the question's options"),
                      Signature("command", {"name": "str"}, "help, repeat, or I don't know"),

@@ -84,6 +84,9 @@ class Agent:
     listens: tuple[str, ...] = ()  # device roles whose events this agent receives
     devices: dict[str, Any] = field(default_factory=dict)  # role -> device, for the handlers
     setup: Callable[["AgentRunner"], None] | None = None  # called once when the runtime starts
+    # Perception: sees every event of a listened device before the rules do
+    # (e.g. to write a pose into the DSR, or to end a running action).
+    on_event: Callable[["AgentRunner", Any], None] | None = None
 
 
 class ActionContext:
@@ -150,6 +153,7 @@ class AgentRunner:
                     self.runtime.record(self.agent.name, firing, "done")
         finally:
             self._pumping = False
+        self.runtime.rearm()
         due = self.engine.next_due()
         if due is not None and due != self._timer_at:
             self._timer_at = due
@@ -204,6 +208,7 @@ class AgentRunner:
             return
         self.runtime.record(self.agent.name, firing, firing.status.value,
                             error=str(error) if error else None, result=result)
+        self.runtime.rearm()
 
     def _preempted(self, firing: Firing) -> None:
         # Told inside a DSR notification: act once the change set is everywhere.
@@ -232,6 +237,18 @@ class AgentRunner:
         self.wake()
         return len(made)
 
+    def perceive(self, event: Any) -> None:
+        """A device event: the agent's perception first, then its ``on:`` rules."""
+        if self.agent.on_event is not None:
+            try:
+                self.agent.on_event(self, event)
+            except Exception as e:  # perception must not take the agent down
+                log.warning("agent %s: perceiving %s failed: %s", self.agent.name, event, e)
+        self.deliver(event.name, event.args)
+
+    def running_actions(self, name: str) -> list[ActionContext]:
+        return [c for c in self.running.values() if c.firing.action == name]
+
 
 class Runtime:
     """The agents of a robot over one DSR, one scheduler, one journal."""
@@ -243,6 +260,8 @@ class Runtime:
         self.journal = journal
         self.runners: dict[str, AgentRunner] = {}
         self.history: list[dict[str, Any]] = []  # firings and errors, also journalled
+        self._polled: list[Any] = []
+        self._poll_at: float | None = None
         self._unsubscribe = graph.subscribe(self._changed)
 
     def add(self, agent: Agent) -> AgentRunner:
@@ -267,9 +286,40 @@ class Runtime:
             def deliver() -> None:
                 for runner in self.runners.values():
                     if role in runner.agent.listens:
-                        runner.deliver(event.name, event.args)
+                        runner.perceive(event)
             self.scheduler.post(deliver)
         return sink
+
+    def attach_device(self, role: str, device: Any) -> None:
+        """Route a device's events to the agents listening to ``role``; poll it on time.
+
+        Simulated devices report ``next_event_time()`` and deliver with
+        ``poll()``: the runtime polls each when its next event is due.
+        """
+        device.connect(self.emit_to(role))
+        if hasattr(device, "next_event_time") and hasattr(device, "poll"):
+            self._polled.append(device)
+        self.rearm()
+
+    def rearm(self) -> None:
+        """Schedule the next device poll (call after anything that commands a device)."""
+        times = [t for d in self._polled if (t := d.next_event_time()) is not None]
+        if not times:
+            return
+        t = max(min(times), self.scheduler.now())
+        if self._poll_at is None or t < self._poll_at:
+            self._poll_at = t
+            self.scheduler.at(t, self._poll)
+
+    def _poll(self) -> None:
+        if self._poll_at is not None and self._poll_at > self.scheduler.now():
+            return  # superseded by an earlier poll
+        self._poll_at = None
+        for d in self._polled:
+            t = d.next_event_time()
+            if t is not None and t <= self.scheduler.now():
+                d.poll()
+        self.rearm()
 
     def run(self, until: float | None = None) -> None:
         self.scheduler.run(until)

@@ -1,0 +1,53 @@
+"""The Speech agent's actions: say a sentence (TTS), listen for the answer (ASR).
+
+In virtual time ``say`` synthesises the sentence to a WAV with the real TTS
+(when it is there) and the action lasts as long as that audio; in real
+time it speaks aloud in a worker thread and can be cancelled mid-sentence.
+``listen`` asks the recogniser for an answer with the question's grammar;
+its answer comes back as an event (``answer``, ``command``,
+``unrecognised``, ``silence``) that the grammar's ``on:`` rules match.
+"""
+
+from __future__ import annotations
+
+import itertools
+from pathlib import Path
+from typing import Any
+
+from clarc.agents.runtime import ActionContext, After, Agent, Done, InThread, Outcome
+from clarc.grammar.model import Grammar
+
+
+def make_speech(grammar: Grammar, tts: Any, asr: Any = None, *, lang: str = "en",
+                audio_dir: str | Path | None = None) -> Agent:
+    """The Speech agent over a TTS (and optionally an ASR) device."""
+    counter = itertools.count(1)
+    audio = Path(audio_dir) if audio_dir is not None else None
+
+    def say(ctx: ActionContext, text: str, lang_: str | None = None, **_: Any) -> Outcome:
+        language = lang_ or lang
+        if ctx.scheduler.virtual:
+            wav = None
+            if audio is not None:
+                audio.mkdir(parents=True, exist_ok=True)
+                wav = audio / f"say_{next(counter):03d}.wav"
+            speech = tts.synthesize(text, language, path=wav)
+            tts.emit("started", text=text)
+            return After(seconds=speech.duration, result=speech.duration)
+        return InThread(fn=lambda: tts.say(text, language).duration, cancel=tts.cancel)
+
+    def listen(ctx: ActionContext, options: list[Any] | None = None, **_: Any) -> Outcome:
+        if asr is None:
+            return Done()
+        from hal.asr import QuestionGrammar
+        grammar_ = QuestionGrammar([str(o) for o in (options or [])], lang=lang)
+        if ctx.scheduler.virtual:
+            rec = asr.listen(grammar_, timeout=8.0)
+            return After(seconds=float(getattr(rec, "after", 0.0) or 0.0), result=rec.kind)
+        return InThread(fn=lambda: asr.listen(grammar_, timeout=8.0).kind)
+
+    handlers = {"say": lambda ctx, text, lang=None: say(ctx, text, lang)}
+    if asr is not None:
+        handlers["listen"] = listen
+    devices = {"tts": tts} | ({"asr": asr} if asr is not None else {})
+    return Agent("speech", grammar, handlers, listens=("asr",), devices=devices)
