@@ -50,6 +50,7 @@ class Agenda:
         self._ready: list[tuple[tuple[int, int, int], int, Activation]] = []
         self._waiting: list[tuple[float, int, Activation]] = []
         self._by_key: dict[tuple[int, Any], Activation] = {}
+        self._events: dict[tuple[int, Any], list[Activation]] = {}  # event activations by match
         self._seq = itertools.count()
         self._live = 0
 
@@ -59,6 +60,8 @@ class Agenda:
     def add(self, act: Activation) -> None:
         if act.event is None:
             self._by_key[(act.rule_id, act.match.key)] = act
+        else:
+            self._events.setdefault((act.rule_id, act.match.key), []).append(act)
         self._live += 1
         if act.due is not None:
             heapq.heappush(self._waiting, (act.due, next(self._seq), act))
@@ -77,9 +80,8 @@ class Agenda:
 
     def withdraw_rule_events(self, rule_id: int, key: Any) -> None:
         """Event activations whose match disappeared before they fired."""
-        for _, _, act in self._ready:
-            if act.event is not None and act.rule_id == rule_id and act.match.key == key \
-                    and not act.withdrawn:
+        for act in self._events.pop((rule_id, key), ()):
+            if not act.withdrawn:
                 act.withdrawn = True
                 self._live -= 1
 
@@ -100,6 +102,12 @@ class Agenda:
             self._live -= 1
             if act.event is None:
                 self._by_key.pop((act.rule_id, act.match.key), None)
+            else:
+                pending = self._events.get((act.rule_id, act.match.key))
+                if pending is not None and act in pending:
+                    pending.remove(act)
+                    if not pending:
+                        del self._events[(act.rule_id, act.match.key)]
             return act
         return None
 

@@ -21,19 +21,8 @@ from clarc.errors import ExprError
 from clarc.grammar.expr import Expr
 from clarc.grammar.model import (Const, EdgePattern, NodeAttrs, NodePattern, NotPattern, Ref,
                                  Rule, Term, Var)
-from clarc.rete.network import (MISSING, AlphaMemory, BetaMemory, FilterNode, JoinNode,
+from clarc.rete.network import (MISSING, freeze, AlphaMemory, BetaMemory, FilterNode, JoinNode,
                                 NCCNode, NCCPartner, NegativeNode, Network, ProductionNode, Token)
-
-
-def freeze(v: Any) -> Any:
-    """A hashable, comparable stand-in for an attribute value."""
-    if isinstance(v, list):
-        return tuple(freeze(x) for x in v)
-    if hasattr(v, "tobytes") and hasattr(v, "dtype"):
-        return ("ndarray", str(v.dtype), v.shape, v.tobytes())
-    if isinstance(v, bool):
-        return ("bool", v)
-    return v
 
 
 @dataclass
@@ -121,8 +110,14 @@ class ChainBuilder:
         return None
 
     def _attr_binds(self, attrs: dict[str, Term], sig: list[Any], extract: list[Any],
-                    tests: list[Any], new_vars: list[str]) -> None:
-        """Variables in attribute positions: bind new ones, test bound ones."""
+                    tests: list[Any], new_vars: list[str],
+                    keys: tuple[list[int], list[str]] | None = None) -> None:
+        """Variables in attribute positions: bind new ones, test bound ones.
+
+        A bound attribute variable also joins by hash (``keys``: token
+        positions and WME fields); the equality test stays, for the DSR's
+        value semantics (``True`` is not ``1``).
+        """
         first_key: dict[str, str] = {}
         for k, t in attrs.items():
             if isinstance(t, Ref):
@@ -132,6 +127,9 @@ class ChainBuilder:
                 continue
             if t.name in self.layout.pos:
                 i = self.layout.pos[t.name]
+                if keys is not None and t.name not in self.layout.node_vars:
+                    keys[0].append(~i)
+                    keys[1].append(f"@{k}")
                 if t.name in self.layout.node_vars:
                     tests.append(lambda tok, w, i=i, k=k: w.attrs.get(k, MISSING) == tok.values[i])
                 else:
@@ -195,7 +193,7 @@ class ChainBuilder:
                 sig.append(("bind", fld))
                 new_vars.append(var)
                 new_nodes.add(var)
-        self._attr_binds(e.attrs, sig, extract, tests, new_vars)
+        self._attr_binds(e.attrs, sig, extract, tests, new_vars, (left, right))
         self._finish_join(alpha, tuple(left), tuple(right), extract, tests, sig, new_vars,
                           new_nodes, None)
         return [v for v in (e.src, e.dst) if v in new_nodes]
@@ -213,7 +211,7 @@ class ChainBuilder:
             sig.append(("bind", "name"))
             new_vars.append(p.var)
             new_nodes.add(p.var)
-        self._attr_binds(p.attrs, sig, extract, tests, new_vars)
+        self._attr_binds(p.attrs, sig, extract, tests, new_vars, (left, right))
         self._finish_join(alpha, tuple(left), tuple(right), extract, tests, sig, new_vars,
                           new_nodes, p.var)
 

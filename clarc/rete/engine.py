@@ -161,7 +161,8 @@ class Engine:
             key = ch.match.key
             if ch.kind == DISAPPEARED:
                 self.agenda.withdraw(rid, key)
-                self.agenda.withdraw_rule_events(rid, key)
+                if rule.on is not None:
+                    self.agenda.withdraw_rule_events(rid, key)
                 self.fired.discard((rid, key))
             elif ch.kind == APPEARED:
                 if rule.on is not None or (rid, key) in self.fired:

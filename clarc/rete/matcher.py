@@ -25,7 +25,8 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 
 from clarc.dsr.changes import ChangeSet, Edge, Node
 from clarc.grammar.model import Rule
-from clarc.rete.compiler import CompiledChain, bindings_of, compile_lhs, freeze
+from clarc.rete.compiler import CompiledChain, bindings_of, compile_lhs
+from clarc.rete.network import freeze
 from clarc.rete.network import Network, Token, wme_key
 
 APPEARED, UPDATED, DISAPPEARED = "appeared", "updated", "disappeared"
@@ -81,9 +82,9 @@ class Matcher:
         self.running_chains: dict[int, CompiledChain] = {}
         self._current: list[dict[tuple[Any, ...], MatchInstance]] = []
         self._running: dict[int, dict[tuple[Any, ...], MatchInstance]] = {}
-        # (rule id, match key) -> (instance before this change set, instance now)
+        # (rule id, match key) -> (instance before this change set, its token now)
         self._pending: dict[tuple[int, tuple[Any, ...]], tuple[MatchInstance | None,
-                                                                MatchInstance | None]] = {}
+                                                                Token | None]] = {}
         self._token_key: dict[tuple[int, Token], tuple[int, tuple[Any, ...]]] = {}
         self._listeners: list[Listener] = []
         self._by_name: dict[str, int] = {}
@@ -156,12 +157,19 @@ class Matcher:
                tuple(freeze(t.values[chain.layout.pos[v]]) for v in chain.attr_vars))
         return MatchInstance(self.rules[rid], key, bindings_of(chain, t), elements, rid)
 
+    def _key(self, rule_id: int, t: Token) -> tuple[Any, ...]:
+        rid = rule_id if rule_id >= 0 else -rule_id - 1
+        chain = self.chains[rid] if rule_id >= 0 else self.running_chains[rid]
+        pos = chain.layout.pos
+        return (tuple(wme_key(w) for w in t.wmes),
+                tuple(freeze(t.values[pos[v]]) for v in chain.attr_vars))
+
     def _on_add(self, rule_id: int, t: Token) -> None:
-        inst = self._instance(rule_id, t)
-        k = (rule_id, inst.key)
+        # Only the key now: the match object is built at publication, for net changes.
+        k = (rule_id, self._key(rule_id, t))
         self._token_key[(rule_id, t)] = k
-        old = self._pending[k][0] if k in self._pending else self._store(rule_id).get(inst.key)
-        self._pending[k] = (old, inst)
+        old = self._pending[k][0] if k in self._pending else self._store(rule_id).get(k[1])
+        self._pending[k] = (old, t)
 
     def _on_remove(self, rule_id: int, t: Token) -> None:
         k = self._token_key.pop((rule_id, t))
@@ -173,14 +181,15 @@ class Matcher:
             return self._current[rule_id]
         return self._running[-rule_id - 1]
 
-    def _flush(self) -> dict[tuple[int, tuple[Any, ...]], tuple[MatchInstance | None, MatchInstance | None]]:
+    def _flush(self) -> dict[tuple[int, tuple[Any, ...]], tuple[MatchInstance | None, Token | None]]:
         pending, self._pending = self._pending, {}
         return pending
 
     def _publish(self, cs: ChangeSet | None) -> list[MatchChange]:
         changes: list[MatchChange] = []
-        for (rule_id, key), (old, new) in self._flush().items():
+        for (rule_id, key), (old, token) in self._flush().items():
             store = self._store(rule_id)
+            new = self._instance(rule_id, token) if token is not None else None
             if new is None:
                 if old is not None:
                     del store[key]

@@ -14,7 +14,7 @@ from clarc.dsr import values
 from clarc.dsr.changes import Node
 from clarc.errors import ExprError
 from clarc.grammar.model import Const, EdgePattern, NodeAttrs, NodePattern, NotPattern, Rule, Term, Var
-from clarc.rete.compiler import freeze
+from clarc.rete.network import freeze
 
 
 def _lhs(rule: Rule) -> tuple[dict[str, NodePattern], list[EdgePattern], list[EdgePattern],

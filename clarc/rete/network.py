@@ -19,6 +19,8 @@ the partners with equal join values (node identity first).
 
 from __future__ import annotations
 
+import functools
+import operator
 from typing import Any, Callable, Iterable
 
 from clarc.dsr.changes import Edge, Node
@@ -34,8 +36,45 @@ def wme_key(w: WME) -> tuple[str, Key]:
     return ("n", w.name) if isinstance(w, Node) else ("e", w.key)
 
 
-def wme_field(w: WME, field: str) -> Any:
-    return getattr(w, field)
+def freeze(v: Any) -> Any:
+    """A hashable, comparable stand-in for an attribute value (join keys, match keys)."""
+    if isinstance(v, list):
+        return tuple(freeze(x) for x in v)
+    if hasattr(v, "tobytes") and hasattr(v, "dtype"):
+        return ("ndarray", str(v.dtype), v.shape, v.tobytes())
+    if isinstance(v, bool):
+        return ("bool", v)  # True == 1 in Python, not in the DSR
+    return v
+
+
+# Join keys. A WME field spec holds "src", "dst", "name" or "@attr" (an
+# attribute's value, frozen); a token spec holds positions in token.values,
+# ~i for a position whose value must be frozen (an attribute variable).
+@functools.lru_cache(maxsize=None)
+def right_getter(spec: FieldSpec) -> Callable[[WME], tuple[Any, ...]]:
+    parts: list[Callable[[WME], Any]] = []
+    for f in spec:
+        if f.startswith("@"):
+            parts.append(lambda w, k=f[1:]: freeze(w.attrs.get(k, MISSING)))
+        else:
+            parts.append(operator.attrgetter(f))
+    if len(parts) == 1:
+        only = parts[0]
+        return lambda w: (only(w),)
+    if len(parts) == 2:
+        a, b = parts
+        return lambda w: (a(w), b(w))
+    return lambda w: tuple(p(w) for p in parts)
+
+
+@functools.lru_cache(maxsize=None)
+def left_getter(spec: tuple[int, ...]) -> Callable[[tuple[Any, ...]], tuple[Any, ...]]:
+    if all(i >= 0 for i in spec):
+        if len(spec) == 1:
+            i0 = spec[0]
+            return lambda values: (values[i0],)
+        return operator.itemgetter(*spec) if len(spec) > 1 else (lambda values: ())  # type: ignore[return-value]
+    return lambda values: tuple(values[i] if i >= 0 else freeze(values[~i]) for i in spec)
 
 
 class Token:
@@ -80,8 +119,9 @@ class AlphaMemory:
     def add_index(self, spec: FieldSpec) -> None:
         if spec and spec not in self.indexes:
             index: dict[tuple[Any, ...], dict[Key, WME]] = {}
+            get = right_getter(spec)
             for k, w in self.items.items():
-                index.setdefault(tuple(getattr(w, f) for f in spec), {})[k] = w
+                index.setdefault(get(w), {})[k] = w
             self.indexes[spec] = index
 
     def lookup(self, spec: FieldSpec, key: tuple[Any, ...]) -> Iterable[WME]:
@@ -94,12 +134,12 @@ class AlphaMemory:
     def add(self, k: Key, w: WME) -> None:
         self.items[k] = w
         for spec, index in self.indexes.items():
-            index.setdefault(tuple(getattr(w, f) for f in spec), {})[k] = w
+            index.setdefault(right_getter(spec)(w), {})[k] = w
 
     def remove(self, k: Key) -> WME:
         w = self.items.pop(k)
         for spec, index in self.indexes.items():
-            ik = tuple(getattr(w, f) for f in spec)
+            ik = right_getter(spec)(w)
             bucket = index[ik]
             del bucket[k]
             if not bucket:
@@ -125,8 +165,9 @@ class BetaMemory:
     def add_index(self, spec: tuple[int, ...]) -> None:
         if spec and spec not in self.indexes:
             index: dict[tuple[Any, ...], dict[Token, None]] = {}
+            get = left_getter(spec)
             for t in self.tokens:
-                index.setdefault(tuple(t.values[i] for i in spec), {})[t] = None
+                index.setdefault(get(t.values), {})[t] = None
             self.indexes[spec] = index
 
     def lookup(self, spec: tuple[int, ...], key: tuple[Any, ...]) -> Iterable[Token]:
@@ -145,7 +186,7 @@ class BetaMemory:
             network.wme_tokens.setdefault(wme_key(wme), {})[t] = None
         self.tokens[t] = None
         for spec, index in self.indexes.items():
-            index.setdefault(tuple(values[i] for i in spec), {})[t] = None
+            index.setdefault(left_getter(spec)(values), {})[t] = None
         for child in self.children:
             child.left_activate(network, t)
         return t
@@ -153,7 +194,7 @@ class BetaMemory:
     def forget(self, network: "Network", t: Token) -> None:
         del self.tokens[t]
         for spec, index in self.indexes.items():
-            ik = tuple(t.values[i] for i in spec)
+            ik = left_getter(spec)(t.values)
             bucket = index[ik]
             del bucket[t]
             if not bucket:
@@ -181,6 +222,8 @@ class JoinNode:
         self.tests = tests
         self.output = output
         self.depth = parent.depth + 1
+        self._left = left_getter(left_key)
+        self._right = right_getter(right_key)
         parent.add_index(left_key)
         alpha.add_index(right_key)
 
@@ -197,12 +240,12 @@ class JoinNode:
         self.output.insert(network, t, w, t.values + tuple(new), t.wmes + (w,))
 
     def left_activate(self, network: "Network", t: Token) -> None:
-        key = tuple(t.values[i] for i in self.left_key)
+        key = self._left(t.values)
         for w in self.alpha.lookup(self.right_key, key):
             self._emit(network, t, w)
 
     def right_activate(self, network: "Network", w: WME) -> None:
-        key = tuple(getattr(w, f) for f in self.right_key)
+        key = self._right(w)
         for t in self.parent.lookup(self.left_key, key):
             self._emit(network, t, w)
 
@@ -244,6 +287,8 @@ class NegativeNode:
         self.depth = parent.depth + 1
         self.blockers: dict[Token, int] = {}
         self.passed: dict[Token, Token] = {}  # parent token -> its token in output
+        self._left = left_getter(left_key)
+        self._right = right_getter(right_key)
         parent.add_index(left_key)
         alpha.add_index(right_key)
 
@@ -251,14 +296,14 @@ class NegativeNode:
         return all(test(t, w) for test in self.tests)
 
     def left_activate(self, network: "Network", t: Token) -> None:
-        key = tuple(t.values[i] for i in self.left_key)
+        key = self._left(t.values)
         n = sum(1 for w in self.alpha.lookup(self.right_key, key) if self._matches(t, w))
         self.blockers[t] = n
         if n == 0:
             self.passed[t] = self.output.insert(network, t, None, t.values, t.wmes)
 
     def right_activate(self, network: "Network", w: WME) -> None:
-        key = tuple(getattr(w, f) for f in self.right_key)
+        key = self._right(w)
         for t in self.parent.lookup(self.left_key, key):
             if t in self.blockers and self._matches(t, w):
                 self.blockers[t] += 1
@@ -268,7 +313,7 @@ class NegativeNode:
                         network.remove_token(child)
 
     def right_retract(self, network: "Network", w: WME) -> None:
-        key = tuple(getattr(w, f) for f in self.right_key)
+        key = self._right(w)
         for t in self.parent.lookup(self.left_key, key):
             if t in self.blockers and not t.dead and self._matches(t, w):
                 self.blockers[t] -= 1
