@@ -287,7 +287,13 @@ class Runtime:
                 for runner in self.runners.values():
                     if role in runner.agent.listens:
                         runner.perceive(event)
-            self.scheduler.post(deliver)
+            t = getattr(event, "time", None)
+            if self.scheduler.virtual and t is not None and t > self.scheduler.now():
+                # A simulated device stamps what it will report later (a patient
+                # answering after 2 s): deliver it then, in virtual time.
+                self.scheduler.at(t, deliver)
+            else:
+                self.scheduler.post(deliver)
         return sink
 
     def attach_device(self, role: str, device: Any) -> None:

@@ -14,7 +14,7 @@ import itertools
 from pathlib import Path
 from typing import Any
 
-from clarc.agents.runtime import ActionContext, After, Agent, Done, InThread, Outcome
+from clarc.agents.runtime import ActionContext, After, Agent, AgentRunner, InThread, Outcome, Waiting
 from clarc.grammar.model import Grammar
 
 
@@ -37,17 +37,22 @@ def make_speech(grammar: Grammar, tts: Any, asr: Any = None, *, lang: str = "en"
         return InThread(fn=lambda: tts.say(text, language).duration, cancel=tts.cancel)
 
     def listen(ctx: ActionContext, options: list[Any] | None = None, **_: Any) -> Outcome:
-        if asr is None:
-            return Done()
+        # The action ends when the recogniser reports (see heard() below), so
+        # the answer's rules see a finished listen, not a pre-empted one.
         from hal.asr import QuestionGrammar
         grammar_ = QuestionGrammar([str(o) for o in (options or [])], lang=lang)
         if ctx.scheduler.virtual:
-            rec = asr.listen(grammar_, timeout=8.0)
-            return After(seconds=float(getattr(rec, "after", 0.0) or 0.0), result=rec.kind)
-        return InThread(fn=lambda: asr.listen(grammar_, timeout=8.0).kind)
+            asr.listen(grammar_, timeout=8.0)  # its event is stamped when it is heard
+            return Waiting()
+        return InThread(fn=lambda: str(asr.listen(grammar_, timeout=8.0).kind))
 
-    handlers = {"say": lambda ctx, text, lang=None: say(ctx, text, lang)}
+    def heard(runner: AgentRunner, event: Any) -> None:
+        if event.name in ("answer", "command", "unrecognised", "silence"):
+            for running in runner.running_actions("listen"):
+                running.complete(event.name)
+
+    handlers: dict[str, Any] = {"say": lambda ctx, text, lang=None: say(ctx, text, lang)}
     if asr is not None:
         handlers["listen"] = listen
     devices = {"tts": tts} | ({"asr": asr} if asr is not None else {})
-    return Agent("speech", grammar, handlers, listens=("asr",), devices=devices)
+    return Agent("speech", grammar, handlers, listens=("asr",), devices=devices, on_event=heard)

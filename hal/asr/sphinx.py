@@ -1,0 +1,190 @@
+"""pocketsphinx 5: offline, grammar-constrained recognition with its en-US model.
+
+Each question's grammar becomes a JSGF search (compiled once, then reused).
+Audio is brought to 16 kHz mono, checked for speech by energy (too little is
+``silence``), padded with 0.3 s and dithered: the acoustic model's
+normalization breaks down on digital silence, which synthesized speech
+(espeak-ng) is full of, and short words are then misheard.
+
+A JSGF search always finds *some* path through the grammar: speech outside
+it ("what is the weather like today") often comes out as one of its phrases
+("one"), padded with long "silences". So the confidence is the *coverage*:
+the time the recognized words take over the time the recording is loud
+(about 1.0 for a phrase of the grammar); below ``min_coverage`` the result
+is unrecognised. It catches long out-of-grammar speech, not a short word
+that sounds like a phrase ("yes" heard as "two").
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections import OrderedDict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hal.asr import (ASR, Kind, QuestionGrammar, Recognition, open_microphone, read_wav,
+                     speech_seconds)
+from hal.base import BackendUnavailable, Clock, DeviceError
+
+__all__ = ["PocketSphinxASR"]
+
+RATE = 16000
+_PAD = 0.3  # seconds of (dithered) silence around a recording
+_DITHER = 20.0  # noise std in 16-bit units (about -64 dBFS)
+_SEARCHES = 32  # compiled grammars kept
+
+
+class PocketSphinxASR(ASR):
+    """Grammar-constrained recognition with pocketsphinx's bundled en-US model.
+
+    Options:
+        lang: the model's language; only "en" unless ``hmm`` and ``dict``
+            point to another CMU Sphinx model.
+        hmm, dict: acoustic model directory and pronunciation dictionary.
+        silence_db: frames quieter than this (dBFS RMS) are not speech.
+        min_speech: seconds of speech below which a recording is silence.
+        min_coverage: share of the loud time the words must cover (0 disables).
+        max_speech: seconds an utterance may last once started (``listen``).
+
+    Raises:
+        BackendUnavailable: pocketsphinx is not installed, or no model for ``lang``.
+    """
+
+    supports = frozenset({"wav", "listen", "grammar"})
+
+    def __init__(self, *, clock: Clock | None = None, emit: Any = None, lang: str = "en",
+                 hmm: str | None = None, dict: str | None = None, silence_db: float = -40.0,
+                 min_speech: float = 0.1, min_coverage: float = 0.6,
+                 max_speech: float = 10.0, **options: Any) -> None:
+        super().__init__(clock=clock, emit=emit, **options)
+        try:
+            import pocketsphinx
+        except ImportError as e:
+            raise BackendUnavailable("asr backend 'pocketsphinx' needs pocketsphinx: "
+                                     "pip install pocketsphinx") from e
+        lang = lang.split("-")[0].lower()
+        if lang != "en" and (hmm is None or dict is None):
+            raise BackendUnavailable(
+                f"pocketsphinx ships only an en-US model: for {lang!r} download a CMU Sphinx "
+                f"acoustic model and dictionary and set hmm and dict, or use the vosk backend")
+        self.languages = frozenset({lang})
+        self.silence_db = float(silence_db)
+        self.min_speech = float(min_speech)
+        self.min_coverage = float(min_coverage)
+        self.max_speech = float(max_speech)
+        self._ps = pocketsphinx
+        try:
+            # Batch CMN (the mean over each whole utterance, which is always
+            # at hand): results depend on the recording alone, not on what
+            # was decoded before.
+            self._decoder = pocketsphinx.Decoder(
+                hmm=hmm or pocketsphinx.get_model_path("en-us/en-us"),
+                dict=dict or pocketsphinx.get_model_path("en-us/cmudict-en-us.dict"),
+                lm=None, samprate=RATE, cmn="batch", loglevel="FATAL")
+        except (RuntimeError, ValueError) as e:
+            raise BackendUnavailable(f"pocketsphinx could not load its model "
+                                     f"(hmm={hmm}, dict={dict}): {e}") from e
+        self._searches: OrderedDict[str, str] = OrderedDict()  # jsgf -> search name
+        self._count = 0
+        self._lock = threading.Lock()  # one utterance at a time per decoder
+
+    def knows(self, word: str) -> bool:
+        """Whether the pronunciation dictionary has ``word``."""
+        return self._decoder.lookup_word(word) is not None
+
+    # -- hooks ---------------------------------------------------------------
+
+    def _recognize_wav(self, path: Path, grammar: QuestionGrammar) -> Recognition:
+        samples = read_wav(path, RATE)
+        seconds = len(samples) / RATE
+        loud = speech_seconds(samples, RATE, self.silence_db)
+        if loud < self.min_speech:
+            return Recognition(Kind.SILENCE, after=round(seconds, 3))
+        with self._lock:
+            self._activate(grammar)
+            text, spoken = self._decode(_condition(samples))
+        return self._outcome(grammar, text, spoken / loud, seconds)
+
+    def _listen(self, grammar: QuestionGrammar, timeout: float) -> Recognition:
+        endpointer = self._ps.Endpointer(sample_rate=RATE)
+        block = endpointer.frame_bytes // 2
+        stream = open_microphone(RATE, block)
+        start = time.monotonic()
+        heard = bytearray()
+        with self._lock, stream:
+            self._activate(grammar)
+            while True:
+                buf, _ = stream.read(block)
+                speech = endpointer.process(bytes(buf))
+                elapsed = time.monotonic() - start
+                if speech is not None:
+                    heard += speech
+                    if not endpointer.in_speech:  # the utterance has ended
+                        break
+                if not heard and elapsed >= timeout:
+                    return Recognition(Kind.SILENCE, after=round(elapsed, 3))
+                if heard and elapsed >= timeout + self.max_speech:
+                    break
+            samples = np.frombuffer(bytes(heard), dtype=np.int16)
+            loud = max(speech_seconds(samples, RATE, self.silence_db), 1e-3)
+            text, spoken = self._decode(_condition(samples))
+        return self._outcome(grammar, text, spoken / loud, time.monotonic() - start)
+
+    # -- decoding ------------------------------------------------------------
+
+    def _activate(self, grammar: QuestionGrammar) -> None:
+        """Make the grammar's JSGF search current (compiled on first use)."""
+        jsgf = grammar.to_jsgf(vocabulary=self.knows)
+        name = self._searches.get(jsgf)
+        if name is None:
+            self._count += 1
+            name = f"q{self._count}"
+            try:
+                self._decoder.add_jsgf_string(name, jsgf)
+            except (ValueError, RuntimeError) as e:
+                raise DeviceError(f"pocketsphinx rejected the grammar of {grammar!r}: {e}"
+                                  ) from e
+            self._searches[jsgf] = name
+            if len(self._searches) > _SEARCHES:
+                _, old = self._searches.popitem(last=False)
+                self._decoder.remove_search(old)
+        else:
+            self._searches.move_to_end(jsgf)
+        self._decoder.activate_search(name)
+
+    def _decode(self, samples: np.ndarray) -> tuple[str, float]:
+        """The hypothesis and the seconds its words (not fillers) take."""
+        d = self._decoder
+        try:
+            d.start_utt()
+            d.process_raw(samples.tobytes(), full_utt=True)
+            d.end_utt()
+        except RuntimeError as e:
+            raise DeviceError(f"pocketsphinx failed to decode: {e}") from e
+        hyp = d.hyp()
+        if hyp is None or not hyp.hypstr.strip():
+            return "", 0.0
+        frames = sum(seg.end_frame - seg.start_frame + 1 for seg in (d.seg() or ())
+                     if not seg.word.startswith(("<", "[", "+")))
+        return hyp.hypstr, frames / 100.0  # 100 frames per second
+
+    def _outcome(self, grammar: QuestionGrammar, text: str, coverage: float,
+                 after: float) -> Recognition:
+        """No hypothesis, or words that explain too little of the speech, is
+        speech the grammar cannot match: unrecognised (silence is decided
+        before, by energy)."""
+        confidence = round(min(1.0, coverage), 3)
+        if not text or coverage < self.min_coverage:
+            return Recognition(Kind.UNRECOGNISED, None, text, confidence, round(after, 3))
+        return grammar.recognition(text, confidence, after=after, exact=True)
+
+
+def _condition(samples: np.ndarray) -> np.ndarray:
+    """Pad with silence and add a faint, reproducible noise floor."""
+    pad = np.zeros(int(_PAD * RATE))
+    x = np.concatenate([pad, samples.astype(np.float64), pad])
+    x += np.random.default_rng(0).normal(0.0, _DITHER, len(x))
+    return np.clip(np.round(x), -32768, 32767).astype(np.int16)

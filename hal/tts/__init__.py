@@ -1,0 +1,263 @@
+"""Text to speech: the interface every TTS backend implements.
+
+A TTS device does two things with a text. :meth:`TTS.synthesize` renders it
+(to a WAV file when asked) and reports how long it lasts, which is what
+virtual-time sessions use as the speaking time. :meth:`TTS.say` speaks it
+aloud now, blocking until it ends or :meth:`TTS.cancel` interrupts it, and
+reports ``started`` then ``finished`` or ``cancelled``.
+
+Backends override the hooks ``_synthesize``, ``_speak`` and ``_stop``;
+the public methods do the checks, the timing and the events.
+
+Example (the silent backend, on a simulated clock)::
+
+    >>> from hal.tts.silent import SilentTTS
+    >>> class Virtual:
+    ...     def now(self): return 0.0
+    ...     def advance(self, s): pass
+    >>> tts = SilentTTS(clock=Virtual())
+    >>> tts.say("Do you need help to eat?").duration
+    2.75
+"""
+
+from __future__ import annotations
+
+import re
+import threading
+import unicodedata
+import wave
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Mapping
+
+from hal.base import Clock, Device, DeviceError, WallClock
+
+__all__ = ["Speech", "TTS", "is_virtual", "write_silence", "wav_duration"]
+
+LANGUAGES = ("en", "es", "fr")
+
+_WORD = re.compile(r"\w+(?:['’]\w+)*")
+_COMMA = re.compile(r"[,;:—–]")
+_SENTENCE_END = re.compile(r"[.!?…]+")
+
+
+@dataclass(frozen=True)
+class Speech:
+    """An utterance as rendered or spoken.
+
+    Attributes:
+        text: what was said.
+        lang: the language it was said in ("en", "es", "fr").
+        duration: seconds of audio (for a cancelled ``say``: seconds spoken
+            before the cancel).
+        wav: the WAV file written, or None.
+        completed: False when :meth:`TTS.cancel` cut the utterance short.
+    """
+
+    text: str
+    lang: str
+    duration: float
+    wav: Path | None = None
+    completed: bool = True
+
+
+def is_virtual(clock: Clock) -> bool:
+    """Whether a clock is simulated (time moves only when the runtime says so).
+
+    A clock is taken as virtual when it can be advanced (``advance``), as
+    ``clarc.clock.VirtualClock`` can; :class:`hal.base.WallClock` and
+    ``clarc.clock.RealClock`` are real. A clock may state it outright with a
+    boolean ``virtual`` attribute.
+    """
+    flag = getattr(clock, "virtual", None)
+    if isinstance(flag, bool):
+        return flag
+    return not isinstance(clock, WallClock) and callable(getattr(clock, "advance", None))
+
+
+def primary_language(lang: str) -> str:
+    """``"en-US"`` / ``"es_ES"`` / ``"FR"`` -> ``"en"`` / ``"es"`` / ``"fr"``."""
+    return re.split(r"[-_]", lang.strip(), maxsplit=1)[0].lower()
+
+
+def wav_duration(path: str | Path) -> float:
+    """Seconds of audio in a WAV file."""
+    with wave.open(str(path), "rb") as w:
+        rate = w.getframerate()
+        return w.getnframes() / rate if rate else 0.0
+
+
+def write_silence(path: str | Path, seconds: float, rate: int = 16000) -> Path:
+    """Write ``seconds`` of digital silence as a 16-bit mono WAV."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with wave.open(str(path), "wb") as w:
+        w.setnchannels(1)
+        w.setsampwidth(2)
+        w.setframerate(rate)
+        w.writeframes(b"\x00\x00" * int(round(max(seconds, 0.0) * rate)))
+    return path
+
+
+class TTS(Device):
+    """A voice: renders and speaks texts in en, es and fr.
+
+    Options (keyword arguments, as in a profile):
+        voices: ``{lang: voice id}`` overriding the backend's defaults.
+        wpm: words per minute of :meth:`estimate`.
+        comma_pause, sentence_pause: seconds :meth:`estimate` adds for each
+            ``, ; :`` and each sentence end.
+
+    Events: ``started(text=...)``, then ``finished(text=..., duration=...)``
+    or ``cancelled(text=...)``.
+    """
+
+    role = "tts"
+    supports: frozenset[str] = frozenset({"speak", "synthesize", "estimate", "cancel"})
+    #: Default voice per language; backends replace it with their own ids.
+    default_voices: Mapping[str, str] = {lang: lang for lang in LANGUAGES}
+    default_wpm = 150.0
+
+    def __init__(self, *, clock: Clock | None = None, emit: Any = None,
+                 voices: Mapping[str, str] | None = None, wpm: float | None = None,
+                 comma_pause: float = 0.2, sentence_pause: float = 0.35,
+                 **options: Any) -> None:
+        super().__init__(clock=clock, emit=emit, **options)
+        self.voices: dict[str, str] = {**self.default_voices, **(voices or {})}
+        self.wpm = float(wpm if wpm is not None else self.default_wpm)
+        if self.wpm <= 0:
+            raise ValueError(f"wpm must be positive, not {wpm}")
+        self.comma_pause = float(comma_pause)
+        self.sentence_pause = float(sentence_pause)
+        self._cancel = threading.Event()
+        self._state = threading.Lock()  # guards _speaking against cancel()
+        self._speaking = False
+
+    # -- the public driver ---------------------------------------------------
+
+    def voice_for(self, lang: str) -> str:
+        """The backend's voice id for a language.
+
+        Raises:
+            DeviceError: no voice for that language.
+        """
+        key = primary_language(lang)
+        try:
+            return self.voices[key]
+        except KeyError:
+            known = ", ".join(sorted(self.voices)) or "none"
+            raise DeviceError(f"{type(self).__name__} has no voice for language {lang!r} "
+                              f"(it speaks: {known}); add one with the 'voices' option"
+                              ) from None
+
+    def estimate(self, text: str, lang: str = "en") -> float:
+        """Seconds it takes to say ``text``: words at ``wpm`` plus pauses.
+
+        >>> TTS(wpm=120).estimate("One, two. Three")
+        2.05
+        """
+        self.voice_for(lang)
+        words = len(_WORD.findall(text))
+        if not words:
+            return 0.0
+        seconds = (words * 60.0 / self.wpm + len(_COMMA.findall(text)) * self.comma_pause
+                   + len(_SENTENCE_END.findall(text)) * self.sentence_pause)
+        return round(seconds, 3)
+
+    def synthesize(self, text: str, lang: str = "en",
+                   path: str | Path | None = None) -> Speech:
+        """Render ``text``; write a 16-bit mono WAV to ``path`` if given.
+
+        Returns:
+            The speech with the duration of the rendered audio (the speaking
+            time a virtual-time session should use) and the WAV written.
+        """
+        voice = self.voice_for(lang)
+        target = Path(path) if path is not None else None
+        if target is not None:
+            target.parent.mkdir(parents=True, exist_ok=True)
+        duration, wav = self._synthesize(_clean(text), voice, lang, target)
+        return Speech(text, primary_language(lang), round(duration, 3), wav)
+
+    def say(self, text: str, lang: str = "en") -> Speech:
+        """Speak ``text`` now; return when it has been said or was cancelled.
+
+        On a virtual clock this does not wait: the speech's duration is
+        what the runtime advances the clock by.
+
+        Raises:
+            DeviceError: the voice is unknown or the audio output failed.
+        """
+        voice = self.voice_for(lang)
+        self._check_output()
+        with self._state:
+            self._cancel.clear()
+            self._speaking = True
+        self.emit("started", text=text)
+        try:
+            duration = self._speak(_clean(text), voice, lang)
+        except BaseException:
+            with self._state:
+                self._speaking = False
+            raise
+        with self._state:
+            self._speaking = False
+            cancelled = self._cancel.is_set()
+        duration = round(duration, 3)
+        if cancelled:
+            self.emit("cancelled", text=text)
+        else:
+            self.emit("finished", text=text, duration=duration)
+        return Speech(text, primary_language(lang), duration, None, not cancelled)
+
+    def cancel(self) -> None:
+        """Stop the utterance being said (from any thread); no-op when silent."""
+        with self._state:
+            if not self._speaking:
+                return
+            self._cancel.set()
+        self._stop()
+
+    @property
+    def speaking(self) -> bool:
+        """Whether :meth:`say` is in progress."""
+        return self._speaking
+
+    # -- hooks ---------------------------------------------------------------
+
+    def _synthesize(self, text: str, voice: str, lang: str,
+                    path: Path | None) -> tuple[float, Path | None]:
+        """Render; return (seconds, WAV written or None)."""
+        raise NotImplementedError
+
+    def _check_output(self) -> None:
+        """Raise :class:`DeviceError` if :meth:`say` cannot produce sound here
+        (called before ``started`` is emitted)."""
+
+    def _speak(self, text: str, voice: str, lang: str) -> float:
+        """Say it aloud; return the seconds spoken. Return early when cancelled."""
+        raise NotImplementedError
+
+    def _stop(self) -> None:
+        """Interrupt :meth:`_speak` (called from another thread)."""
+
+    # -- helpers for backends ----------------------------------------------------
+
+    def _wait(self, seconds: float) -> float:
+        """Let ``seconds`` of speech pass on the clock; return how many passed.
+
+        Real clock: blocks, returning early on :meth:`cancel`. Virtual clock:
+        returns at once (the runtime advances time by the speech's duration).
+        """
+        if self._cancel.is_set():
+            return 0.0
+        if is_virtual(self.clock):
+            return seconds
+        start = self.clock.now()
+        self._cancel.wait(seconds)
+        return min(seconds, max(0.0, self.clock.now() - start))
+
+
+def _clean(text: str) -> str:
+    """NFC and single spaces: what backends receive."""
+    return " ".join(unicodedata.normalize("NFC", text).split())

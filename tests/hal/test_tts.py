@@ -1,0 +1,226 @@
+"""Text to speech: the estimate model, the silent backend's timing and events,
+cancelling mid-sentence, and espeak-ng's real voices (skipped without it)."""
+
+from __future__ import annotations
+
+import shutil
+import threading
+import time
+import wave
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import hal
+from hal.base import BackendUnavailable, DeviceError, Event, WallClock
+from hal.tts import TTS, Speech, is_virtual, wav_duration
+from hal.tts.silent import SilentTTS
+
+TEN_WORDS = "Do you need any help to eat your meals every day?"
+
+
+class VirtualClock:
+    """Moves only when told to (like clarc.clock.VirtualClock)."""
+
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def now(self) -> float:
+        return self.t
+
+    def advance(self, seconds: float) -> None:
+        self.t += seconds
+
+
+def names(events: list[Event]) -> list[str]:
+    return [e.name for e in events]
+
+
+def read_samples(path: Path) -> tuple[np.ndarray, int, int, int]:
+    with wave.open(str(path), "rb") as w:
+        data = np.frombuffer(w.readframes(w.getnframes()), dtype=np.int16)
+        return data, w.getframerate(), w.getnchannels(), w.getsampwidth()
+
+
+# -- the interface: estimate and voices ------------------------------------------
+
+def test_estimate_counts_words_at_wpm_and_pauses_for_punctuation() -> None:
+    tts = SilentTTS(wpm=120)
+    assert tts.estimate("one two three") == pytest.approx(1.5)
+    assert tts.estimate("One, two. Three") == pytest.approx(1.5 + 0.2 + 0.35)
+    assert SilentTTS(wpm=240).estimate("one two three") == pytest.approx(0.75)
+    assert tts.estimate("") == 0.0
+    assert 2.0 < SilentTTS().estimate(TEN_WORDS) < 6.0
+    with pytest.raises(ValueError, match="wpm"):
+        SilentTTS(wpm=0)
+
+
+def test_voices_for_en_es_fr_and_a_clear_error_otherwise() -> None:
+    tts = SilentTTS(voices={"en": "narrator"})
+    assert tts.voice_for("en") == "narrator"
+    assert tts.voice_for("es-ES") == "es" and tts.voice_for("FR") == "fr"
+    with pytest.raises(DeviceError, match=r"no voice for language 'de'.*en, es, fr"):
+        tts.voice_for("de")
+    with pytest.raises(DeviceError):
+        tts.say("Hallo", "de")
+
+
+def test_virtual_and_real_clocks_are_told_apart() -> None:
+    assert is_virtual(VirtualClock())
+    assert not is_virtual(WallClock())
+
+    class Declared:
+        virtual = True
+
+        def now(self) -> float:
+            return 0.0
+
+    assert is_virtual(Declared())
+
+
+# -- the silent backend ------------------------------------------------------------
+
+def test_silent_say_on_a_virtual_clock_returns_at_once_with_the_events() -> None:
+    events: list[Event] = []
+    clock = VirtualClock()
+    tts = hal.create("tts", "silent", clock=clock, emit=events.append)
+    start = time.monotonic()
+    speech = tts.say(TEN_WORDS)
+    assert time.monotonic() - start < 0.1
+    assert speech == Speech(TEN_WORDS, "en", tts.estimate(TEN_WORDS), None, True)
+    assert names(events) == ["started", "finished"]
+    assert events[0].args == {"text": TEN_WORDS}
+    assert events[1].args == {"text": TEN_WORDS, "duration": speech.duration}
+
+
+def test_silent_say_on_a_real_clock_takes_the_estimated_time() -> None:
+    tts = SilentTTS(wpm=600)  # 0.1 s a word
+    start = time.monotonic()
+    speech = tts.say("one two three")
+    assert 0.25 <= time.monotonic() - start < 1.0
+    assert speech.completed and speech.duration == pytest.approx(0.3)
+
+
+def test_cancel_stops_say_mid_sentence() -> None:
+    events: list[Event] = []
+    tts = SilentTTS(emit=events.append)  # real clock: ~4 s for ten words
+    threading.Timer(0.2, tts.cancel).start()
+    start = time.monotonic()
+    speech = tts.say(TEN_WORDS)
+    assert time.monotonic() - start < 1.0
+    assert not speech.completed and 0.1 < speech.duration < 1.0
+    assert names(events) == ["started", "cancelled"]
+    assert events[1].args == {"text": TEN_WORDS}
+    assert not tts.speaking
+
+
+def test_cancel_when_idle_does_not_cut_the_next_utterance() -> None:
+    tts = SilentTTS(wpm=600)
+    tts.cancel()
+    assert tts.say("one two").completed
+
+
+def test_silent_synthesize_writes_a_wav_of_silence_of_that_length(tmp_path: Path) -> None:
+    tts = SilentTTS()
+    assert tts.synthesize("one two three").wav is None
+    speech = tts.synthesize("one two three", "fr", tmp_path / "out" / "s.wav")
+    assert speech.wav == tmp_path / "out" / "s.wav" and speech.lang == "fr"
+    samples, rate, channels, width = read_samples(speech.wav)
+    assert (channels, width) == (1, 2)
+    assert len(samples) / rate == pytest.approx(speech.duration, abs=1e-3)
+    assert not samples.any()
+
+
+# -- espeak-ng ---------------------------------------------------------------------
+
+def espeak_or_skip(**options: object) -> TTS:
+    if shutil.which("espeak-ng") is None:
+        pytest.skip("espeak-ng is not installed (apt install espeak-ng)")
+    pytest.importorskip("pyttsx3")
+    from hal.tts.espeak import EspeakTTS
+    return EspeakTTS(**options)
+
+
+def test_espeak_synthesizes_a_sentence_of_plausible_length(tmp_path: Path) -> None:
+    tts = espeak_or_skip()
+    speech = tts.synthesize(TEN_WORDS, "en", tmp_path / "q.wav")
+    assert 1.5 < speech.duration < 6.0
+    samples, rate, channels, width = read_samples(tmp_path / "q.wav")
+    assert (channels, width) == (1, 2)
+    assert len(samples) / rate == pytest.approx(speech.duration, abs=1e-3)
+    assert np.abs(samples).max() > 1000  # there is sound in it
+    unsaved = tts.synthesize(TEN_WORDS)
+    assert unsaved.wav is None and unsaved.duration == pytest.approx(speech.duration, abs=0.1)
+
+
+@pytest.mark.parametrize("lang, text", [("es", "¿Necesita ayuda para comer?"),
+                                        ("fr", "Avez-vous besoin d'aide pour manger ?")])
+def test_espeak_speaks_spanish_and_french(tmp_path: Path, lang: str, text: str) -> None:
+    speech = espeak_or_skip().synthesize(text, lang, tmp_path / f"{lang}.wav")
+    assert speech.lang == lang and 0.8 < speech.duration < 5.0
+    samples, *_ = read_samples(tmp_path / f"{lang}.wav")
+    assert np.abs(samples).max() > 1000
+
+
+def test_espeak_rate_changes_the_duration() -> None:
+    slow = espeak_or_skip(rate=120).synthesize(TEN_WORDS).duration
+    fast = espeak_or_skip(rate=240).synthesize(TEN_WORDS).duration
+    again = espeak_or_skip(rate=120).synthesize(TEN_WORDS).duration
+    assert fast < 0.75 * slow
+    assert again == pytest.approx(slow, abs=0.1)
+    with pytest.raises(ValueError, match="80-450"):
+        espeak_or_skip(rate=10)
+
+
+def test_espeak_say_on_a_virtual_clock_takes_the_real_audio_duration() -> None:
+    events: list[Event] = []
+    tts = espeak_or_skip(clock=VirtualClock(), emit=events.append)
+    speech = tts.say(TEN_WORDS)
+    assert speech.duration == pytest.approx(tts.synthesize(TEN_WORDS).duration, abs=0.1)
+    assert names(events) == ["started", "finished"]
+
+
+def test_espeak_say_without_sound_can_be_cancelled_mid_sentence() -> None:
+    events: list[Event] = []
+    tts = espeak_or_skip(playback="none", emit=events.append)
+    threading.Timer(0.3, tts.cancel).start()
+    start = time.monotonic()
+    speech = tts.say(TEN_WORDS)
+    assert time.monotonic() - start < 1.5
+    assert not speech.completed
+    assert names(events) == ["started", "cancelled"]
+    assert tts.synthesize("two").duration > 0.2  # the engine still works after a cancel
+
+
+def test_espeak_say_needs_an_audio_output_or_says_how_to_do_without() -> None:
+    events: list[Event] = []
+    tts = espeak_or_skip(emit=events.append)
+    try:
+        tts._player()
+    except DeviceError:
+        with pytest.raises(DeviceError, match="playback: none"):
+            tts.say("two")
+        assert events == []  # nothing was started
+        return
+    # A machine with a sound device: speak for real.
+    speech = tts.say("two")
+    assert speech.completed and names(events) == ["started", "finished"]
+
+
+def test_espeak_missing_is_backend_unavailable(monkeypatch: pytest.MonkeyPatch) -> None:
+    pyttsx3 = pytest.importorskip("pyttsx3")
+    from hal.tts import espeak
+
+    def no_library(driver: str) -> None:
+        raise RuntimeError("This means you probably do not have eSpeak or eSpeak-ng installed!")
+
+    monkeypatch.setattr(pyttsx3, "init", no_library)
+    with pytest.raises(BackendUnavailable, match="apt install espeak-ng") as e:
+        espeak.EspeakTTS()
+    assert "\n" not in str(e.value)
+
+
+def test_wav_duration_reads_the_header(tmp_path: Path) -> None:
+    path = SilentTTS().synthesize("one two", path=tmp_path / "a.wav").wav
+    assert path is not None and wav_duration(path) == pytest.approx(0.8, abs=1e-3)
