@@ -1,0 +1,76 @@
+"""CogniDrive, Recorder and HMC with their simulated devices, in virtual time."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from clarc.agents.robot import build_robot
+from clarc.agents.scheduler import Scheduler
+from clarc.clock import VirtualClock
+from clarc.dsr import load_snapshot
+
+SNAPS = Path(__file__).resolve().parents[2] / "grammars" / "tests" / "snapshots"
+
+
+def robot_with(ontology, snapshot, devices_fn, tmp_path, **opts):
+    clock = VirtualClock()
+    g = load_snapshot(SNAPS / snapshot, ontology=ontology)
+    g.clock = clock.now
+    devices = devices_fn(clock)
+    rt = build_robot(g, devices, Scheduler(clock), out=tmp_path, **opts)
+    return rt, g, devices, clock
+
+
+def test_cognidrive_drives_to_the_place_and_keeps_the_robot_pose(ontology, tmp_path):
+    from hal.drive import SimBase
+    rt, g, devices, clock = robot_with(ontology, "go_to_room.yaml",
+                                       lambda c: {"base": SimBase(clock=c, max_speed=0.5)}, tmp_path)
+    rt.run(until=60.0)
+    assert g.get_edge("robot", "room1", "arrived") and not g.get_edge("robot", "room1", "go_to")
+    assert g.get_edge("robot", "moving", "is_not")
+    # The robot's RT in the world is where the base stopped: the place's pose.
+    assert np.allclose(g.transform_point("world", "robot", [0, 0, 0]), [3.0, 1.0, 0.0], atol=1e-6)
+    done = [r for r in rt.firings("done") if r["rule"] == "drive"]
+    assert done and done[0]["time"] > math.hypot(3.0, 1.0) / 0.5  # it took the drive's time
+
+
+def test_recorder_films_while_the_test_runs(ontology, tmp_path):
+    from hal.camera import SyntheticCamera
+    from hal.recorder import VideoRecorder
+    rt, g, devices, clock = robot_with(
+        ontology, "item.yaml",
+        lambda c: {"camera": SyntheticCamera(clock=c, face="drawn"), "recorder": VideoRecorder(clock=c)},
+        tmp_path, video_fps=4.0)
+    rt.run(until=5.0)
+    assert g.get_edge("robot", "recording", "is")
+    g.update_node("test", state="finished")
+    rt.run(until=6.0)
+    assert g.get_edge("robot", "recording", "finish")
+    video = tmp_path / "session.avi"
+    cap = cv2.VideoCapture(str(video))
+    frames = int(cap.get(cv2.CAP_PROP_FRAME_COUNT))
+    cap.release()
+    assert 15 <= frames <= 30  # about 5 s at 4 frames per second
+
+
+def test_hmc_turns_body_phases_into_the_posture(ontology, tmp_path):
+    from hal.body import SimBodyTracker
+    body_holder = {}
+
+    def devices(c):
+        body_holder["b"] = SimBodyTracker(clock=c)
+        return {"body": body_holder["b"]}
+    rt, g, devices_, clock = robot_with(ontology, "item.yaml", devices, tmp_path)
+    body_holder["b"].play([("sitting", 1.0), ("standing_up", 1.5), ("walking_away", 3.0),
+                           ("turning", 1.0), ("walking_back", 3.0), ("sitting_down", 1.5)])
+    rt.rearm()
+    rt.run(until=2.0)
+    assert g.get_node("person").attrs["posture"] == "standing_up"
+    rt.run(until=20.0)
+    assert g.get_node("person").attrs["posture"] == "sitting_down"
+    assert body_holder["b"].elapsed_test_time() == pytest.approx(10.0)
