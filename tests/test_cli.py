@@ -46,3 +46,26 @@ def test_ontology_is_found_from_pyproject(tmp_path, capsys):
     onto = Path(__file__).resolve().parents[1] / "rules" / "ontology.yaml"
     assert main(["show", str(snap), "--ontology", str(onto)]) == 2
     assert "did you mean 'robot'" in capsys.readouterr().err
+
+
+def test_replay_rebuilds_a_session_at_an_instant(tmp_path, capsys):
+    from clarc.dsr import DSRGraph, JournalWriter, load_snapshot
+
+    t = [0.0]
+    g = DSRGraph(agent="speech", clock=lambda: t[0])
+    journal = tmp_path / "journal.jsonl"
+    with JournalWriter(journal).attach(g):
+        g.insert_node("robot", "robot")
+        g.insert_node("speaking", "status")
+        g.insert_or_assign_edge("robot", "speaking", "is_not")
+        t[0] = 90.0
+        with g.transaction():
+            g.delete_edge("robot", "speaking", "is_not")
+            g.insert_or_assign_edge("robot", "speaking", "is")
+    assert main(["replay", str(journal), "--at", "1m", "--no-ontology"]) == 0
+    assert "robot -is_not-> speaking" in capsys.readouterr().out
+    out = tmp_path / "end.yaml"
+    assert main(["replay", str(journal), "-o", str(out), "--no-ontology"]) == 0
+    assert load_snapshot(out).get_edge("robot", "speaking", "is") is not None
+    assert main(["replay", str(journal), "--at", "soon"]) == 2
+    assert main(["replay", str(tmp_path / "none.jsonl")]) == 2
