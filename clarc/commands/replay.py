@@ -1,8 +1,9 @@
 """Rebuild the DSR of a past session from its journal, at any instant.
 
 Without -o the graph is printed; -o writes a snapshot (.yaml, .json) or a
-picture (.png, .svg, .pdf, .dot). --at is in the journal's time (seconds,
-or a duration such as 4m30s); without it, the end of the session.
+picture (.png, .svg, .pdf, .dot). --at is the session's time (seconds, or a
+duration such as 4m30s): virtual-time journals count from 0, wall-clock ones
+from their first change set; without --at, the end of the session.
 """
 
 from __future__ import annotations
