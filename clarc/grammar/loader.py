@@ -19,7 +19,7 @@ from clarc.dsr.errors import YAMLSourceError
 from clarc.dsr.geometry import RT
 from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark, PosDict, PosList, key_mark_of, load_yaml, load_yaml_text, mark_of
-from clarc.errors import GrammarError
+from clarc.errors import ExprError, GrammarError
 from clarc.grammar import expr as expr_mod
 from clarc.grammar.durations import parse_duration
 from clarc.grammar.model import (Call, Const, EdgePattern, Element, Grammar, Match, NodeAttrs,
@@ -447,7 +447,7 @@ class GrammarLoader:
                 if e.variables:
                     raise ValueError
                 out[key] = Const(values.normalise(e.evaluate({})))
-            except (GrammarError, ValueError, TypeError, Exception):
+            except (GrammarError, ExprError, ValueError, TypeError):
                 self.error(am, f"event argument {key}={text} must be a $variable or a constant",
                            hint=f"e.g. {name}({key}=$value) or {name}({key}=2)")
         return Call(name, out, None, mark)
