@@ -35,6 +35,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from hal.base import BackendUnavailable, Device, DeviceError, HALError
+from hal.tts import is_virtual
 
 __all__ = ["ASR", "GrammarError", "Kind", "QuestionGrammar", "Recognition", "normalize",
            "read_wav", "speech_seconds"]
@@ -179,12 +180,14 @@ class QuestionGrammar:
     command phrase that is also an option's wording belongs to the option.
 
     Raises:
-        GrammarError: unknown language or command, or nothing to recognize.
+        GrammarError: unknown language or command, or options given as one text.
     """
 
     def __init__(self, options: Sequence[str | Sequence[str]], lang: str = "en", *,
                  numbers: bool = True, ordinals: bool = False,
                  commands: Mapping[str, Iterable[str]] | None = None) -> None:
+        if isinstance(options, str):
+            raise GrammarError(f"options is a list of option texts, not one text: {options!r}")
         lang = lang.split("-")[0].split("_")[0].lower()
         if lang not in LANGUAGES:
             raise GrammarError(f"no grammar wordings for language {lang!r} "
@@ -352,10 +355,12 @@ class ASR(Device):
     def report(self, rec: Recognition) -> Recognition:
         """Emit the event for a recognition and return it.
 
-        The event is stamped with when it is heard: ``rec.after`` seconds
-        from now (a scripted patient on a virtual clock answers later).
+        The event is stamped with when it is heard. On a virtual clock that
+        is ``rec.after`` seconds from now (``listen`` returned at once: a
+        scripted patient answers later); on a real clock ``listen`` has
+        already taken that time, so it is now.
         """
-        t = self.clock.now() + float(rec.after or 0.0)
+        t = self.clock.now() + (float(rec.after or 0.0) if is_virtual(self.clock) else 0.0)
         if rec.kind is Kind.ANSWER:
             self.emit_at(t, "answer", value=rec.value, text=rec.text, confidence=rec.confidence)
         elif rec.kind is Kind.COMMAND:

@@ -193,7 +193,7 @@ class TTS(Device):
         with self._state:
             self._cancel.clear()
             self._speaking = True
-        self.emit("started", text=text)
+        start = self.emit("started", text=text).time
         try:
             duration = self._speak(_clean(text), voice, lang)
         except BaseException:
@@ -204,10 +204,13 @@ class TTS(Device):
             self._speaking = False
             cancelled = self._cancel.is_set()
         duration = round(duration, 3)
+        # On a virtual clock say() returned at once: the end is stamped when
+        # it will be, as the runtime advances time by the duration.
+        end = start + duration if is_virtual(self.clock) else self.clock.now()
         if cancelled:
-            self.emit("cancelled", text=text)
+            self.emit_at(end, "cancelled", text=text)
         else:
-            self.emit("finished", text=text, duration=duration)
+            self.emit_at(end, "finished", text=text, duration=duration)
         return Speech(text, primary_language(lang), duration, None, not cancelled)
 
     def cancel(self) -> None:

@@ -81,7 +81,6 @@ class EspeakTTS(TTS):
         self.volume = float(volume)
         self.playback = playback
         self._engine = _load_engine()
-        self._synthesizing = False
         with _ENGINE_LOCK:
             known = {v.id.lower() for v in self._engine.getProperty("voices")}
         missing = {lang: v for lang, v in self.voices.items() if v.lower() not in known}
@@ -117,11 +116,11 @@ class EspeakTTS(TTS):
                 return self._wait(seconds)
             return self._play(wav, seconds)
 
-    def _stop(self) -> None:
-        # Interrupt synthesis if it is running (the playback loops watch the
-        # cancel event themselves).
-        if self._synthesizing:
-            self._engine.stop()
+    # No _stop hook: the playback loops watch the cancel event, and synthesis
+    # (some 50 times faster than speech) is left to finish. pyttsx3's
+    # engine.stop() from another thread races with the driver's loop: a stop
+    # that lands as an utterance ends leaves the driver "stopping", and the
+    # next utterance is cancelled at its start.
 
     # -- synthesis -----------------------------------------------------------
 
@@ -149,17 +148,10 @@ class EspeakTTS(TTS):
             tokens = [engine.connect("finished-utterance", finished),
                       engine.connect("error", failed)]
             try:
-                engine.setProperty("voice", voice)
-                engine.setProperty("rate", self.rate)
-                engine.setProperty("volume", self.volume)
-                # espeak queues parameter changes for its own thread, and every
-                # runAndWait starts with a stop() that cancels whatever is queued
-                # or running: wait until the changes are in effect and espeak idle.
-                _wait_applied({"RATE": self.rate, "VOLUME": int(round(self.volume * 100))})
+                _configure(engine, voice, self.rate, self.volume)
                 # The driver prints "Audio saved to ..." from espeak's thread.
                 with contextlib.redirect_stdout(io.StringIO()):
                     engine.save_to_file(text, str(path))
-                    self._synthesizing = True
                     engine.runAndWait()
                     # runAndWait may return before the audio is complete (its
                     # first call does): the callback is the real end.
@@ -169,7 +161,6 @@ class EspeakTTS(TTS):
                 # its own utterance. Let it go idle first.
                 _wait_idle()
             finally:
-                self._synthesizing = False
                 for token in tokens:
                     engine.disconnect(token)
         if "error" in outcome:
@@ -276,17 +267,38 @@ def _wait_idle(timeout: float = 2.0) -> None:
         time.sleep(0.002)
 
 
-def _wait_applied(values: dict[str, int], timeout: float = 2.0) -> None:
-    """Until espeak's current parameters are ``values``, then until it is idle."""
+def _configure(engine: Any, voice: str, rate: int, volume: float,
+               timeout: float = 2.0) -> None:
+    """Set the voice, rate and volume; return once espeak uses them and is idle.
+
+    espeak runs parameter changes on its own thread, in order, and every
+    ``runAndWait`` begins with a ``stop()`` that cancels whatever is still
+    queued or running there (a change, and with it the next utterance).
+    Changes left over from elsewhere (a new pyttsx3 engine queues rate 200)
+    could also land after ours. So: queue the volume, then a rate one off
+    the target as a barrier, wait until espeak reports it (everything before
+    has run), set the rate itself, wait for it, then until espeak is idle.
+    Through the driver, not the engine, which queues properties while busy.
+    """
     from pyttsx3.drivers import _espeak
 
+    driver = engine.proxy._driver
     # pyttsx3's GetParameter binding drops the "current" argument: call the
-    # library directly (current=1: the value in effect, not the default).
+    # library (current=1: the value in effect, not the default).
     current = _espeak.dll.espeak_GetParameter
     deadline = time.monotonic() + timeout
-    while (any(current(getattr(_espeak, name), 1) != value for name, value in values.items())
-           and time.monotonic() < deadline):
-        time.sleep(0.002)
+
+    def settle(value: int) -> None:
+        while current(_espeak.RATE, 1) != value and time.monotonic() < deadline:
+            time.sleep(0.001)
+
+    driver.setProperty("voice", voice)  # synchronous in espeak
+    driver.setProperty("volume", volume)
+    barrier = rate + 1 if rate < 450 else rate - 1
+    driver.setProperty("rate", barrier)
+    settle(barrier)
+    driver.setProperty("rate", rate)
+    settle(rate)
     _wait_idle(max(0.0, deadline - time.monotonic()) + 0.5)
 
 

@@ -194,6 +194,19 @@ def test_scripted_delays_are_reported_not_slept_on_a_virtual_clock() -> None:
     assert (silence.kind, silence.after) == (Kind.SILENCE, 8.0)
 
 
+def test_events_are_stamped_when_heard() -> None:
+    clock = VirtualClock()
+    clock.t = 100.0
+    asr, events = scripted({"answer": 3, "after": 2.0}, {"silent": True}, clock=clock)
+    asr.listen(QuestionGrammar(FEEDING), 8.0)
+    asr.listen(QuestionGrammar(FEEDING), 8.0)
+    assert [(e.name, e.time) for e in events] == [("answer", 102.0), ("silence", 108.0)]
+    real = hal.base.WallClock()
+    asr, events = scripted({"answer": 1, "after": 0.1}, clock=real)
+    asr.listen(QuestionGrammar(FEEDING), 5.0)
+    assert events[0].time == pytest.approx(real.now(), abs=0.05)  # not 0.1 s later again
+
+
 def test_a_late_answer_comes_during_the_second_asking() -> None:
     clock = VirtualClock()
     asr, events = scripted({"answer": 1, "after": 14}, clock=clock)

@@ -3,6 +3,7 @@ cancelling mid-sentence, and espeak-ng's real voices (skipped without it)."""
 
 from __future__ import annotations
 
+import gc
 import shutil
 import threading
 import time
@@ -92,6 +93,7 @@ def test_silent_say_on_a_virtual_clock_returns_at_once_with_the_events() -> None
     assert names(events) == ["started", "finished"]
     assert events[0].args == {"text": TEN_WORDS}
     assert events[1].args == {"text": TEN_WORDS, "duration": speech.duration}
+    assert events[1].time == pytest.approx(events[0].time + speech.duration)  # when it will end
 
 
 def test_silent_say_on_a_real_clock_takes_the_estimated_time() -> None:
@@ -171,6 +173,15 @@ def test_espeak_rate_changes_the_duration() -> None:
     assert again == pytest.approx(slow, abs=0.1)
     with pytest.raises(ValueError, match="80-450"):
         espeak_or_skip(rate=10)
+
+
+def test_espeak_rate_holds_when_pyttsx3_makes_a_new_engine() -> None:
+    first = espeak_or_skip(rate=120)
+    expected = first.synthesize(TEN_WORDS).duration
+    del first
+    gc.collect()  # pyttsx3 keeps engines weakly: the next one starts from its defaults
+    assert espeak_or_skip(rate=120).synthesize(TEN_WORDS).duration == pytest.approx(
+        expected, abs=0.1)
 
 
 def test_espeak_say_on_a_virtual_clock_takes_the_real_audio_duration() -> None:
