@@ -50,6 +50,19 @@ class FiringError(ClarcError, RuntimeError):
         self.code = getattr(cause, "rule", "") or type(cause).__name__
         super().__init__(f"{self.file}:{self.line}: rule {rule.name!r} ({phase}): {cause}")
 
+    @property
+    def codes(self) -> set[str]:
+        """Every name the rejection answers to: the broken rule's id
+        (``exclusive-group``), the error class (``OntologyError``) and its kind
+        (``ontology``, ``invariant``, ``not-found``, ``geometry``)."""
+        kinds = {"OntologyError": "ontology", "InvariantError": "invariant",
+                 "NotFoundError": "not-found", "GeometryError": "geometry"}
+        names = {self.code, type(self.cause).__name__}
+        for klass in type(self.cause).__mro__:
+            if klass.__name__ in kinds:
+                names |= {klass.__name__, kinds[klass.__name__]}
+        return names
+
 
 class Status(Enum):
     """Where a firing is in its life."""

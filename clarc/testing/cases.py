@@ -15,7 +15,8 @@
           actions: [{say: {text: "Do you need help to eat?"}}]
           during: ["robot -is-> speaking", "!robot -is_not-> speaking"]
           after:  ["robot -finish-> speaking"]
-          error: exclusive-group            # a firing is rejected with this code
+          error: exclusive-group            # a firing is rejected: its code (or
+                                            # OntologyError / ontology / true for any)
 
 Paths are relative to the test file. Every problem is a
 :class:`~clarc.errors.GrammarError`-like :class:`RuleTestError` with file:line:col.
@@ -256,6 +257,8 @@ class _Reader:
         error = x.get("error")
         if isinstance(error, dict):
             error = error.get("code")
+        if error is True:  # any rejection
+            error = "any"
         if error is not None and not isinstance(error, str):
             raise self.fail(mark_of(x, "error", mark), "'error' is an error code, e.g. exclusive-group")
         return Expect(fires, [str(n) for n in not_fires], actions,

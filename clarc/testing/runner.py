@@ -224,7 +224,8 @@ class Runner:
         r.problems += self._holds(g, x.after, "after")
         codes = [e.code for e in r.errors]
         if x.error is not None:
-            if x.error not in codes:
+            wanted = str(x.error)
+            if not any(wanted == "any" or wanted in e.codes for e in r.errors):
                 r.problems.append(f"error: expected a firing rejected with {x.error!r}, "
                                   f"got {codes or 'none'}")
         elif r.errors:

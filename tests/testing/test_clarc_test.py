@@ -93,6 +93,14 @@ cases:
 """)
     assert main(["test", str(p), "-k", "rejected"]) == 0
     assert "1 passed, 0 failed" in capsys.readouterr().out
+    for other in ("OntologyError", "ontology", "true"):  # the same rejection, by class, kind, or any
+        p.write_text(p.read_text().replace("error: exclusive-group", f"error: {other}")
+                     .replace("error: OntologyError", f"error: {other}").replace("error: ontology", f"error: {other}"))
+        assert main(["test", str(p), "-k", "rejected"]) == 0, other
+    p.write_text(p.read_text().replace("error: true", "error: rt-acyclic"))
+    assert main(["test", str(p), "-k", "rejected"]) == 1
+    p.write_text(p.read_text().replace("error: rt-acyclic", "error: exclusive-group"))
+    capsys.readouterr()
     # Both grammars match the question, but start_speaking (first in file order)
     # fires first and takes is_not away: double's match is gone before it fires.
     assert main(["test", str(p), "-k", "bindings"]) == 0
