@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import contextlib
 import time
+from pathlib import Path
 from types import MappingProxyType
 from typing import Any, Callable, Iterable, Iterator, Mapping
 
@@ -58,15 +59,17 @@ class DSRGraph:
 
     Args:
         agent: the author stamped on change sets made through this handle.
-        ontology: checked on every change; ``None`` runs the graph generic.
+        ontology: checked on every change (an :class:`Ontology` or the path of an
+            ontology file); ``None`` runs the graph generic.
         clock: the time stamped on change sets (wall or simulated seconds).
         cache_transforms: keep computed transforms until an RT edge changes.
     """
 
-    def __init__(self, agent: str = "clarc", ontology: Ontology | None = None,
+    def __init__(self, agent: str = "clarc", ontology: Ontology | str | Path | None = None,
                  clock: Callable[[], float] = time.time, cache_transforms: bool = True) -> None:
         self.agent = agent
-        self.ontology = ontology
+        # An ontology object, or the path of an ontology file.
+        self.ontology = Ontology.load(ontology) if isinstance(ontology, (str, Path)) else ontology
         self.clock = clock
         self.cache_transforms = cache_transforms
         self._nodes: dict[str, Node] = {}

@@ -216,7 +216,10 @@ def from_snapshot(data: Any, *, agent: str = "clarc", ontology: "Ontology | None
                   source: str = "<snapshot>") -> "DSRGraph":
     """Build a graph from snapshot data (as :func:`to_snapshot` or a file gives)."""
     from clarc.dsr.graph import DSRGraph
+    from clarc.dsr.ontology import Ontology
 
+    if isinstance(ontology, (str, Path)):
+        ontology = Ontology.load(ontology)
     reader = _Reader(source)
     ops, marks = reader.read(data)
     g = DSRGraph(agent=agent, ontology=ontology)

@@ -273,3 +273,11 @@ def test_to_networkx():
     assert nxg.nodes["robot"]["type"] == "robot" and nxg.nodes["robot"]["battery"] == 0.8
     assert nxg.has_edge("robot", "person", key="is_with")
     assert nxg.edges["world", "robot", "RT"]["translation"] == [1, 0, 0]
+
+
+def test_the_ontology_may_be_given_as_a_path():
+    from pathlib import Path
+    onto = Path(__file__).resolve().parents[2] / "rules" / "ontology.yaml"
+    g = DSRGraph(ontology=str(onto))
+    with pytest.raises(OntologyError, match="robto"):
+        g.insert_node("r", "robto")
