@@ -35,13 +35,14 @@ class Node:
     Nodes are immutable values: an update makes a new ``Node``.
     """
 
-    __slots__ = ("name", "type", "attrs", "seq")
+    __slots__ = ("name", "type", "attrs", "seq", "wkey")
 
     def __init__(self, name: str, type: str, attrs: dict[str, Any]) -> None:
         self.name = name
         self.type = type
         self.attrs: Mapping[str, Any] = _frozen(attrs)
         self.seq = 0  # the graph's insertion order (set by the graph; not part of equality)
+        self.wkey = ("n", name)  # identity among all elements (the matcher's WME key)
 
     def __eq__(self, other: object) -> bool:
         return (isinstance(other, Node) and self.name == other.name and self.type == other.type
@@ -61,7 +62,7 @@ class Edge:
     of ``src`` (read-only); it is ``None`` for symbolic edges.
     """
 
-    __slots__ = ("src", "dst", "label", "attrs", "transform", "seq")
+    __slots__ = ("src", "dst", "label", "attrs", "transform", "seq", "key", "wkey")
 
     def __init__(self, src: str, dst: str, label: str, attrs: dict[str, Any],
                  transform: np.ndarray | None = None) -> None:
@@ -73,10 +74,8 @@ class Edge:
             transform.setflags(write=False)
         self.transform = transform
         self.seq = 0
-
-    @property
-    def key(self) -> EdgeKey:
-        return (self.src, self.dst, self.label)
+        self.key: EdgeKey = (src, dst, label)
+        self.wkey = ("e", self.key)
 
     def __eq__(self, other: object) -> bool:
         return (isinstance(other, Edge) and self.key == other.key

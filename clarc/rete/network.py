@@ -33,7 +33,7 @@ FieldSpec = tuple[str, ...]  # WME fields making an index key: "name", "src", "d
 
 
 def wme_key(w: WME) -> tuple[str, Key]:
-    return ("n", w.name) if isinstance(w, Node) else ("e", w.key)
+    return w.wkey  # type: ignore[no-any-return]  # precomputed by Node / Edge
 
 
 def freeze(v: Any) -> Any:
