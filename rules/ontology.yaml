@@ -32,7 +32,8 @@ types:
   test:
     description: A CGA test being administered (a protocol run).
     attrs: {protocol: str, lang: str, state: str, current: str, total: int,
-            max_total: int, started: float, ended: float}
+            max_total: int, started: float, ended: float, greeted: bool, introduced: bool,
+            goodbye: bool, stored: bool, notified: bool}
   test_part:
     description: What the test is doing now (a sentence, a question, its options).
     attrs: {text: str, spoken: str, failed: str, item: str, kind: str, options: list, tries: int}

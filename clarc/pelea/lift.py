@@ -1,0 +1,45 @@
+"""LowToHigh: the DSR as clingo facts ``node/2``, ``edge/3``, ``attr/3``.
+
+Names, types, labels and string values become clingo strings; ints stay
+numbers; booleans become the constants ``true``/``false``; floats and other
+values are not lifted (the planning model does not reason on them), nor are
+RT edges.
+
+>>> from clarc.dsr import DSRGraph
+>>> g = DSRGraph()
+>>> _ = g.insert_node("feeding", "item", order=1, status="pending")
+>>> facts(g)
+['node("feeding","item").', 'attr("feeding","order",1).', 'attr("feeding","status","pending").']
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+from clarc.dsr.geometry import RT
+
+
+def term(value: Any) -> str | None:
+    """A clingo term for a DSR value, or ``None`` when it is not lifted."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    return None
+
+
+def facts(g: Any) -> list[str]:
+    """The graph as facts, in the graph's order (deterministic)."""
+    out = []
+    for n in g.nodes.values():
+        out.append(f"node({term(n.name)},{term(n.type)}).")
+        for k, v in n.attrs.items():
+            t = term(v)
+            if t is not None:
+                out.append(f"attr({term(n.name)},{term(k)},{t}).")
+    for e in g.edges.values():
+        if e.label != RT:
+            out.append(f"edge({term(e.src)},{term(e.dst)},{term(e.label)}).")
+    return out

@@ -1,0 +1,142 @@
+"""Decision Support: plans for the CGA test with clingo's multi-shot solving.
+
+The lifted state (:mod:`clarc.pelea.lift` + ``asp/lift.lp``) and the domain
+(``asp/cga.lp``) are grounded once (``base``); then step ``t`` and its check
+are added for t = 1, 2, ... with the external ``query(t)`` switched on only
+for the horizon being tried (as clingo's ``examples/clingo/multishot/inc.py``
+does), starting at a lower bound computed from the state. Each (re)plan uses
+a fresh ``Control``. Solving runs asynchronously with a time limit.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import clingo
+
+from clarc.errors import ClarcError
+from clarc.pelea.lift import facts
+
+ASP = Path(__file__).resolve().parents[2] / "asp"
+
+
+class PlanningError(ClarcError, RuntimeError):
+    """No plan: the domain is unsatisfiable from this state, malformed, or out of time."""
+
+
+@dataclass(frozen=True)
+class Step:
+    t: int
+    name: str
+    args: tuple[str, ...] = ()
+
+    def __str__(self) -> str:
+        return f"{self.name}({', '.join(self.args)})" if self.args else self.name
+
+    def to_json(self) -> dict[str, Any]:
+        return {"t": self.t, "action": self.name, "args": list(self.args)}
+
+
+@dataclass(frozen=True)
+class Plan:
+    steps: tuple[Step, ...]
+    horizon: int
+    seconds: float
+    stats: dict[str, Any] = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return len(self.steps)
+
+    def names(self) -> list[str]:
+        return [str(s) for s in self.steps]
+
+
+def _lower_bound(ctl: clingo.Control) -> int:
+    """Steps any plan needs from the lifted state: ask + record per item not
+    asked yet, record per item asked once, and the phases still to do."""
+    atoms = ctl.symbolic_atoms
+    items = {s.symbol.arguments[0] for s in atoms.by_signature("item", 2)}
+    done = {s.symbol.arguments[0] for s in atoms.by_signature("done0", 1)}
+    asked = {s.symbol.arguments[0] for s in atoms.by_signature("tries0", 2)
+             if s.symbol.arguments[1].number > 0}
+    flags = {s.symbol.arguments[0].string for s in atoms.by_signature("flag0", 1)}
+    todo = items - done
+    phases = sum(f not in flags for f in ("greeted", "introduced", "goodbye", "stored", "notified"))
+    return max(1, 2 * len(todo - asked) + len(todo & asked) + phases)
+
+
+def plan(g: Any, *, old: Plan | None = None, max_horizon: int = 200, timeout: float = 10.0,
+         asp_dir: Path = ASP) -> Plan:
+    """Plan from the DSR ``g`` until the goals hold.
+
+    Args:
+        old: the previous plan; the new one keeps as much of it as it can.
+
+    Raises:
+        PlanningError: unsatisfiable up to ``max_horizon``, malformed, or timed out;
+            the message names the goals that could not be reached.
+    """
+    t0 = time.perf_counter()
+    lifted = facts(g)
+    ctl = clingo.Control(["--warn=none", "--opt-strategy=usc"])
+    try:
+        ctl.load(str(asp_dir / "lift.lp"))
+        ctl.load(str(asp_dir / "cga.lp"))
+    except RuntimeError as e:
+        raise PlanningError(f"the planning domain in {asp_dir} does not load: {e}") from e
+    program = "\n".join(lifted)
+    if old is not None:
+        program += "\n" + "\n".join(f"old({_term(s)},{s.t})." for s in old.steps)
+    ctl.add("base", [], program)
+    ctl.ground([("base", [])])
+    start = min(_lower_bound(ctl), max_horizon)
+    grounded = 0
+    deadline = t0 + timeout
+    best: list[clingo.Symbol] | None = None
+    for t in range(1, max_horizon + 1):
+        while grounded < t:
+            grounded += 1
+            ctl.ground([("step", [clingo.Number(grounded)]), ("check", [clingo.Number(grounded)])])
+        if t < start:
+            continue
+        ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
+        found: list[list[clingo.Symbol]] = []
+        with ctl.solve(on_model=lambda m: found.append(m.symbols(atoms=True)), async_=True) as h:
+            if not h.wait(max(0.0, deadline - time.perf_counter())):
+                h.cancel()
+                raise PlanningError(f"no plan within {timeout:g} s (horizon {t} reached)")
+            result = h.get()
+        if result.satisfiable and found:
+            best = found[-1]  # the last model is the optimal one
+            return Plan(_steps(best), t, time.perf_counter() - t0,
+                        {"horizon_start": start, "models": len(found)})
+        ctl.release_external(clingo.Function("query", [clingo.Number(t)]))
+    raise PlanningError(f"no plan within {max_horizon} steps: {_unreachable(lifted, asp_dir)}")
+
+
+def _term(s: Step) -> str:
+    return f"{s.name}({','.join(s.args)})" if s.args else s.name
+
+
+def _steps(symbols: list[clingo.Symbol]) -> tuple[Step, ...]:
+    out = []
+    for sym in symbols:
+        if sym.name == "occurs" and len(sym.arguments) == 2:
+            action, t = sym.arguments
+            args = tuple(str(a).strip('"') for a in action.arguments)
+            out.append(Step(t.number, action.name, args))
+    return tuple(sorted(out, key=lambda s: s.t))
+
+
+def _unreachable(lifted: list[str], asp_dir: Path) -> str:
+    """Which goals fail: solve once with the goals as soft, to name them."""
+    ctl = clingo.Control(["--warn=none"])
+    ctl.load(str(asp_dir / "lift.lp"))
+    ctl.add("base", [], "\n".join(lifted))
+    ctl.ground([("base", [])])
+    items = [str(s.symbol.arguments[0]) for s in ctl.symbolic_atoms.by_signature("item", 2)]
+    return ("the goals 'every item answered or skipped' and 'clinician notified' cannot be reached "
+            f"from this state (items: {', '.join(items) or 'none'})")

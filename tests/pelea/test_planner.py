@@ -1,0 +1,117 @@
+"""PELEA's Decision Support: plans from typical states, and each contingency's repair."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from clarc.cli import main
+from clarc.dsr import DSRGraph, save_snapshot
+from clarc.pelea.lift import facts
+from clarc.pelea.planner import PlanningError, plan
+
+ROOT = Path(__file__).resolve().parents[2]
+ITEMS = ["feeding", "bathing", "grooming", "dressing", "bowels", "bladder", "toilet_use",
+         "transfers", "mobility", "stairs"]
+
+
+def barthel(ontology, answered: int = 0, **test_attrs) -> DSRGraph:
+    g = DSRGraph(ontology=ontology)
+    with g.transaction():
+        for n, t in [("world", "world"), ("robot", "robot"), ("person", "person"),
+                     ("answer", "status"), ("clinician", "clinician")]:
+            g.insert_node(n, t)
+        g.insert_node("test", "test", protocol="barthel", **test_attrs)
+        g.insert_or_assign_edge("robot", "person", "is_with")
+        for i, name in enumerate(ITEMS, 1):
+            done = i <= answered
+            g.insert_node(name, "item", id=name, order=i, status="answered" if done else "pending",
+                          tries=1 if done else 0)
+            g.insert_or_assign_edge("test", name, "has")
+    return g
+
+
+def test_a_fresh_start_plans_the_whole_test(ontology):
+    p = plan(barthel(ontology))
+    names = p.names()
+    assert names[:3] == ["greet", "introduce", "ask(feeding)"]
+    assert names[-3:] == ["goodbye", "store_results", "notify_clinician"]
+    asked = [s.args[0] for s in p.steps if s.name == "ask"]
+    assert asked == ITEMS  # every item, in the protocol's order
+    assert len(p) == 2 + 2 * len(ITEMS) + 3
+
+
+def test_mid_test_plans_only_the_rest_and_keeps_what_was_answered(ontology):
+    p = plan(barthel(ontology, answered=6, greeted=True, introduced=True))
+    asked = [s.args[0] for s in p.steps if s.name == "ask"]
+    assert asked == ITEMS[6:]
+    assert "greet" not in p.names() and "introduce" not in p.names()
+
+
+def current_silence(g: DSRGraph, item: str, tries: int) -> None:
+    g.update_node(item, tries=tries)
+    g.insert_or_assign_edge("test", item, "current")
+    g.insert_or_assign_edge("person", "answer", "none")
+
+
+def test_a_first_silence_repeats_the_options(ontology):
+    g = barthel(ontology, answered=4, greeted=True, introduced=True)
+    current_silence(g, "bowels", 1)
+    assert plan(g).names()[:2] == ["repeat_options(bowels)", "record_answer(bowels)"]
+
+
+def test_a_second_silence_skips_the_item(ontology):
+    g = barthel(ontology, answered=4, greeted=True, introduced=True)
+    current_silence(g, "bowels", 2)
+    assert plan(g).names()[:2] == ["skip_item(bowels)", "ask(bladder)"]
+
+
+def test_two_unanswered_items_call_the_clinician_first(ontology):
+    g = barthel(ontology, answered=2, greeted=True, introduced=True)
+    for item in ("grooming", "dressing"):
+        g.update_node(item, status="skipped", tries=2)
+    assert plan(g).names()[0] == "call_clinician"
+    g.insert_or_assign_edge("robot", "clinician", "calls")
+    assert plan(g).names()[0] == "ask(bowels)"
+
+
+def test_a_patient_out_of_view_is_called_back_first(ontology):
+    g = barthel(ontology, answered=3, greeted=True, introduced=True)
+    with g.transaction():
+        g.delete_edge("robot", "person", "is_with")
+        g.insert_or_assign_edge("robot", "person", "lost")
+    assert plan(g).names()[:2] == ["call_back", "ask(dressing)"]
+
+
+def test_the_end_of_the_test(ontology):
+    g = barthel(ontology, answered=10, greeted=True, introduced=True, goodbye=True)
+    assert plan(g).names() == ["store_results", "notify_clinician"]
+
+
+def test_no_plan_is_a_clear_error_not_a_hang(ontology, tmp_path):
+    with pytest.raises(PlanningError, match="cannot be reached"):
+        plan(barthel(ontology), max_horizon=5)
+    (tmp_path / "lift.lp").write_text("this is not ASP")
+    (tmp_path / "cga.lp").write_text("")
+    with pytest.raises(PlanningError, match="does not load"):
+        plan(barthel(ontology), asp_dir=tmp_path)
+
+
+def test_lifting_is_plain_facts(ontology):
+    lifted = facts(barthel(ontology, answered=1))
+    assert 'node("feeding","item").' in lifted and 'attr("feeding","status","answered").' in lifted
+    assert 'edge("robot","person","is_with").' in lifted
+
+
+def test_clarc_plan_on_a_snapshot(ontology, tmp_path, capsys):
+    snap = tmp_path / "mid.yaml"
+    save_snapshot(barthel(ontology, answered=8, greeted=True, introduced=True), snap)
+    onto = str(ROOT / "rules" / "ontology.yaml")
+    assert main(["plan", str(snap), "--ontology", onto]) == 0
+    out = capsys.readouterr().out
+    assert "ask(mobility)" in out and "notify_clinician" in out
+    assert main(["plan", str(snap), "--ontology", onto, "--json"]) == 0
+    import json
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["steps"][0] == {"t": 1, "action": "ask", "args": ["mobility"]}
