@@ -2,9 +2,9 @@
 
 A rule's left-hand side (``match`` + the positive elements of ``before``)
 becomes a chain of joins: edges first, in file order but always preferring
-one that shares a bound variable, each followed by the joins on its new
-endpoint nodes (node identity is the join key), then the nodes no edge
-reaches. Guards are placed as soon as their variables are bound; negations
+one that shares a bound variable, each joined in one step with the nodes
+of its newly bound endpoints (looked up by name in their alpha memories,
+see :class:`FoldedJoinNode`), then the nodes no edge reaches. Guards are placed as soon as their variables are bound; negations
 (``!a -l-> b`` in ``before``, ``match.not``) as soon as their outer
 variables are. Alpha memories, joins and filters are shared between rules
 whose chains start alike.
@@ -21,8 +21,9 @@ from clarc.errors import ExprError
 from clarc.grammar.expr import Expr
 from clarc.grammar.model import (Const, EdgePattern, NodeAttrs, NodePattern, NotPattern, Ref,
                                  Rule, Term, Var)
-from clarc.rete.network import (MISSING, freeze, AlphaMemory, BetaMemory, FilterNode, JoinNode,
-                                NCCNode, NCCPartner, NegativeNode, Network, ProductionNode, Token)
+from clarc.rete.network import (MISSING, freeze, AlphaMemory, BetaMemory, FilterNode,
+                                FoldedJoinNode, FoldRole, JoinNode, NCCNode, NCCPartner,
+                                NegativeNode, Network, ProductionNode, Token)
 
 
 @dataclass
@@ -111,12 +112,14 @@ class ChainBuilder:
 
     def _attr_binds(self, attrs: dict[str, Term], sig: list[Any], extract: list[Any],
                     tests: list[Any], new_vars: list[str],
-                    keys: tuple[list[int], list[str]] | None = None) -> None:
+                    keys: tuple[list[int], list[str]] | None = None,
+                    on_values: bool = False) -> None:
         """Variables in attribute positions: bind new ones, test bound ones.
 
         A bound attribute variable also joins by hash (``keys``: token
         positions and WME fields); the equality test stays, for the DSR's
-        value semantics (``True`` is not ``1``).
+        value semantics (``True`` is not ``1``). With ``on_values`` the tests
+        take the token's values so far instead of the token (folded nodes).
         """
         first_key: dict[str, str] = {}
         for k, t in attrs.items():
@@ -130,7 +133,13 @@ class ChainBuilder:
                 if keys is not None and t.name not in self.layout.node_vars:
                     keys[0].append(~i)
                     keys[1].append(f"@{k}")
-                if t.name in self.layout.node_vars:
+                if on_values:
+                    if t.name in self.layout.node_vars:
+                        tests.append(lambda vals, w, i=i, k=k: w.attrs.get(k, MISSING) == vals[i])
+                    else:
+                        tests.append(lambda vals, w, i=i, k=k: values.equal(
+                            w.attrs.get(k, MISSING), vals[i]))
+                elif t.name in self.layout.node_vars:
                     tests.append(lambda tok, w, i=i, k=k: w.attrs.get(k, MISSING) == tok.values[i])
                 else:
                     tests.append(lambda tok, w, i=i, k=k: values.equal(w.attrs.get(k, MISSING),
@@ -197,6 +206,79 @@ class ChainBuilder:
         self._finish_join(alpha, tuple(left), tuple(right), extract, tests, sig, new_vars,
                           new_nodes, None)
         return [v for v in (e.src, e.dst) if v in new_nodes]
+
+    def edge_folded(self, e: EdgePattern, node_pattern: Callable[[str], NodePattern]) -> None:
+        """Join an edge and, in the same step, the nodes of its new endpoints.
+
+        The same matches, token layout and tests as :meth:`edge` followed by
+        :meth:`node` on each new endpoint, but one token instead of up to
+        three (the endpoints' alpha memories are looked up by name).
+        """
+        lay = self.layout
+        positions = lay.node_positions()
+        alpha = self.edge_alpha(e.label, e.attrs)
+        left, right, extract, tests, sig, new_vars = [], [], [], [], [], []
+        new_nodes: set[str] = set()
+        for var, fld in ((e.src, "src"), (e.dst, "dst")):
+            if var in lay.pos:
+                left.append(lay.pos[var])
+                right.append(fld)
+            else:
+                extract.append(lambda w, fld=fld: getattr(w, fld))
+                sig.append(("bind", fld))
+                new_vars.append(var)
+                new_nodes.add(var)
+        self._attr_binds(e.attrs, sig, extract, tests, new_vars, (left, right))
+        n_new_nodes = [i for i, v in enumerate(new_vars) if v in new_nodes]
+        for v in new_vars:
+            lay.pos[v] = lay.n_values
+            lay.n_values += 1
+            if v in new_nodes:
+                lay.node_vars.add(v)
+        lay.n_wmes += 1
+        folds: list[Any] = []
+        fold_sig: list[Any] = []
+        for var, fld in ((e.src, "src"), (e.dst, "dst")):
+            if var not in new_nodes:
+                continue
+            p = node_pattern(var)
+            n_alpha = self.node_alpha(p)
+            n_extract: list[Any] = []
+            n_tests: list[Any] = []
+            n_sig: list[Any] = []
+            n_vars: list[str] = []
+            self._attr_binds(p.attrs, n_sig, n_extract, n_tests, n_vars, None, on_values=True)
+            for v in n_vars:
+                lay.pos[v] = lay.n_values
+                lay.n_values += 1
+            lay.node_wme[var] = lay.n_wmes
+            lay.n_wmes += 1
+            folds.append((fld, n_alpha, tuple(n_extract), tuple(n_tests)))
+            fold_sig.append((fld, id(n_alpha), tuple(n_sig)))
+        key = ("fjoin", id(self.memory), id(alpha), tuple(left), tuple(right), tuple(sig),
+               tuple(fold_sig))
+        found = self._output(key)
+        if found is not None:
+            self.memory = found[0]
+            return
+        if positions and n_new_nodes:
+            def distinct(tok: Token, w: Any, positions: tuple[int, ...] = positions,
+                         idx: list[int] = n_new_nodes, ex: list[Any] = extract) -> bool:
+                bound = {tok.values[i] for i in positions}
+                return all(ex[j](w) not in bound for j in idx)
+            tests = tests + [distinct]
+        out = BetaMemory(self.memory.depth + 1, ())
+        node = FoldedJoinNode(self.memory, alpha, tuple(left), tuple(right), tuple(extract),
+                              tuple(tests), tuple(folds), out)
+        self.net.shared[key] = node
+        by_alpha: dict[int, tuple[AlphaMemory, list[int]]] = {}
+        for i, f in enumerate(folds):
+            by_alpha.setdefault(id(f[1]), (f[1], []))[1].append(i)
+        for n_alpha, roles in by_alpha.values():
+            n_alpha.successors.append(FoldRole(node, tuple(roles)))
+            n_alpha.sort_successors()
+        self.net.attach(node, self.memory, alpha)
+        self.memory = out
 
     def node(self, p: NodePattern) -> None:
         """Join a node: on its name if an edge bound it, else as a cross product."""
@@ -315,8 +397,11 @@ def build_positive(b: ChainBuilder, nodes: dict[str, NodePattern], edges: list[E
         pick = next((e for e in remaining if e.src in b.layout.pos or e.dst in b.layout.pos),
                     remaining[0])
         remaining.remove(pick)
-        for var in b.edge(pick):
-            b.node(node_pattern(var))
+        if pick.src != pick.dst:
+            b.edge_folded(pick, node_pattern)
+        else:
+            for var in b.edge(pick):
+                b.node(node_pattern(var))
         place_guards()
     for var, p in nodes.items():
         if var not in b.layout.node_wme:

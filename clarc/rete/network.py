@@ -80,12 +80,12 @@ def left_getter(spec: tuple[int, ...]) -> Callable[[tuple[Any, ...]], tuple[Any,
 class Token:
     """A partial match; ``values`` by compile-time position, ``wmes`` in join order."""
 
-    __slots__ = ("parent", "wme", "values", "wmes", "memory", "children", "dead")
+    __slots__ = ("parent", "held", "values", "wmes", "memory", "children", "dead")
 
-    def __init__(self, parent: "Token | None", wme: WME | None, values: tuple[Any, ...],
+    def __init__(self, parent: "Token | None", held: tuple[WME, ...], values: tuple[Any, ...],
                  wmes: tuple[WME, ...], memory: "BetaMemory") -> None:
         self.parent = parent
-        self.wme = wme
+        self.held = held  # the WMEs this token adds to its parent's (it is removed with any)
         self.values = values
         self.wmes = wmes
         self.memory = memory
@@ -114,6 +114,7 @@ class AlphaMemory:
         self.test = test
         self.items: dict[Key, WME] = {}
         self.indexes: dict[FieldSpec, dict[tuple[Any, ...], dict[Key, WME]]] = {}
+        self._indexed: list[tuple[Callable[[WME], tuple[Any, ...]], dict[Any, dict[Key, WME]]]] = []
         self.successors: list[Any] = []  # join-like nodes, deepest first
 
     def add_index(self, spec: FieldSpec) -> None:
@@ -123,6 +124,7 @@ class AlphaMemory:
             for k, w in self.items.items():
                 index.setdefault(get(w), {})[k] = w
             self.indexes[spec] = index
+            self._indexed.append((get, index))
 
     def lookup(self, spec: FieldSpec, key: tuple[Any, ...]) -> Iterable[WME]:
         # A view, not a copy: alpha memories change only between activations.
@@ -133,13 +135,18 @@ class AlphaMemory:
 
     def add(self, k: Key, w: WME) -> None:
         self.items[k] = w
-        for spec, index in self.indexes.items():
-            index.setdefault(right_getter(spec)(w), {})[k] = w
+        for get, index in self._indexed:
+            ik = get(w)
+            bucket = index.get(ik)
+            if bucket is None:
+                index[ik] = {k: w}
+            else:
+                bucket[k] = w
 
     def remove(self, k: Key) -> WME:
         w = self.items.pop(k)
-        for spec, index in self.indexes.items():
-            ik = right_getter(spec)(w)
+        for get, index in self._indexed:
+            ik = get(w)
             bucket = index[ik]
             del bucket[k]
             if not bucket:
@@ -160,6 +167,8 @@ class BetaMemory:
         self.node_positions = node_positions  # positions holding node names (injectivity)
         self.tokens: dict[Token, None] = {}
         self.indexes: dict[tuple[int, ...], dict[tuple[Any, ...], dict[Token, None]]] = {}
+        self._indexed: list[tuple[Callable[[tuple[Any, ...]], tuple[Any, ...]],
+                                  dict[Any, dict[Token, None]]]] = []
         self.children: list[Any] = []
 
     def add_index(self, spec: tuple[int, ...]) -> None:
@@ -169,6 +178,7 @@ class BetaMemory:
             for t in self.tokens:
                 index.setdefault(get(t.values), {})[t] = None
             self.indexes[spec] = index
+            self._indexed.append((get, index))
 
     def lookup(self, spec: tuple[int, ...], key: tuple[Any, ...]) -> Iterable[Token]:
         # A view: activations only ever change memories below this one.
@@ -179,22 +189,39 @@ class BetaMemory:
 
     def insert(self, network: "Network", parent: Token | None, wme: WME | None,
                values: tuple[Any, ...], wmes: tuple[WME, ...]) -> Token:
-        t = Token(parent, wme, values, wmes, self)
+        if wme is None:
+            return self.insert_held(network, parent, (), values, wmes)
+        return self.insert_held(network, parent, (wme,), values, wmes)
+
+    def insert_held(self, network: "Network", parent: Token | None, held: tuple[WME, ...],
+                    values: tuple[Any, ...], wmes: tuple[WME, ...]) -> Token:
+        t = Token(parent, held, values, wmes, self)
         if parent is not None:
             parent.children[t] = None
-        if wme is not None:
-            network.wme_tokens.setdefault(wme_key(wme), {})[t] = None
+        wme_tokens = network.wme_tokens
+        for w in held:
+            k = w.wkey
+            holders = wme_tokens.get(k)
+            if holders is None:
+                wme_tokens[k] = {t: None}
+            else:
+                holders[t] = None
         self.tokens[t] = None
-        for spec, index in self.indexes.items():
-            index.setdefault(left_getter(spec)(values), {})[t] = None
+        for get, index in self._indexed:
+            ik = get(values)
+            bucket = index.get(ik)
+            if bucket is None:
+                index[ik] = {t: None}
+            else:
+                bucket[t] = None
         for child in self.children:
             child.left_activate(network, t)
         return t
 
     def forget(self, network: "Network", t: Token) -> None:
         del self.tokens[t]
-        for spec, index in self.indexes.items():
-            ik = left_getter(spec)(t.values)
+        for get, index in self._indexed:
+            ik = get(t.values)
             bucket = index[ik]
             del bucket[t]
             if not bucket:
@@ -254,6 +281,95 @@ class JoinNode:
 
     def token_removed(self, network: "Network", t: Token) -> None:
         """Nothing to do: the children of ``t`` are removed with it."""
+
+
+# A folded node's test: (token values so far, node) -> bool.
+FoldTest = Callable[[tuple[Any, ...], WME], bool]
+# A folded endpoint: (edge field, node alpha memory, extractors, tests).
+Fold = tuple[str, AlphaMemory, tuple[Extract, ...], tuple[FoldTest, ...]]
+
+
+class FoldedJoinNode(JoinNode):
+    """An edge join that also joins the edge's newly bound endpoint nodes.
+
+    Each folded endpoint (``src`` and/or ``dst``) is checked against its
+    node alpha memory by name, in the same step, so a token holds the edge
+    and 0-2 nodes (``wmes`` in that order) and is registered under each of
+    them. The node alpha memories feed the join through :class:`FoldRole`
+    (a node that arrives after its edges).
+    """
+
+    def __init__(self, parent: BetaMemory, alpha: AlphaMemory, left_key: tuple[int, ...],
+                 right_key: FieldSpec, extract: tuple[Extract, ...], tests: tuple[Test, ...],
+                 folds: tuple[Fold, ...], output: BetaMemory) -> None:
+        super().__init__(parent, alpha, left_key, right_key, extract, tests, output)
+        self.folds = folds
+        # The edge alpha memory's index on a folded endpoint is made when a
+        # node first arrives while the memory holds edges (node_activate).
+
+    def _emit(self, network: "Network", t: Token, w: WME) -> None:
+        new = []
+        for ex in self.extract:
+            v = ex(w)
+            if v is MISSING:
+                return
+            new.append(v)
+        for test in self.tests:
+            if not test(t, w):
+                return
+        values = t.values + tuple(new) if new else t.values
+        held: tuple[WME, ...] = (w,)
+        for fld, am, extract, tests in self.folds:
+            n = am.items.get(getattr(w, fld))
+            if n is None:
+                return
+            for test in tests:
+                if not test(values, n):
+                    return
+            if extract:
+                more = []
+                for ex in extract:
+                    v = ex(n)
+                    if v is MISSING:
+                        return
+                    more.append(v)
+                values = values + tuple(more)
+            held = held + (n,)
+        self.output.insert_held(network, t, held, values, t.wmes + held)
+
+    def node_activate(self, network: "Network", roles: tuple[int, ...], n: WME) -> None:
+        alpha = self.alpha
+        if not alpha.items or not self.parent.tokens:
+            return
+        name = n.name
+        done: list[str] = []
+        for i in roles:
+            fld = self.folds[i][0]
+            spec = (fld,)
+            if spec not in alpha.indexes:
+                alpha.add_index(spec)
+            for w in alpha.lookup(spec, (name,)):
+                # The same alpha memory in two roles (a loop edge): joined once.
+                if any(getattr(w, f) == name for f in done):
+                    continue
+                for t in self.parent.lookup(self.left_key, self._right(w)):
+                    self._emit(network, t, w)
+            done.append(fld)
+
+
+class FoldRole:
+    """A node alpha memory's entry into a folded join (the roles it fills there)."""
+
+    def __init__(self, join: FoldedJoinNode, roles: tuple[int, ...]) -> None:
+        self.join = join
+        self.roles = roles
+        self.depth = join.depth
+
+    def right_activate(self, network: "Network", w: WME) -> None:
+        self.join.node_activate(network, self.roles, w)
+
+    def right_retract(self, network: "Network", w: WME) -> None:
+        """Nothing to do: the tokens holding ``w`` are registered under it."""
 
 
 class FilterNode:
@@ -407,7 +523,7 @@ class Network:
 
     def __init__(self) -> None:
         self.root = BetaMemory(0, ())
-        self.root_token = Token(None, None, (), (), self.root)
+        self.root_token = Token(None, (), (), (), self.root)
         self.root.tokens[self.root_token] = None
         self.alpha: dict[Any, AlphaMemory] = {}
         self.alpha_by_type: dict[str | None, list[AlphaMemory]] = {}
@@ -415,6 +531,7 @@ class Network:
         self.wme_tokens: dict[tuple[str, Key], dict[Token, None]] = {}
         self.wme_alphas: dict[tuple[str, Key], list[AlphaMemory]] = {}
         self.shared: dict[Any, Any] = {}  # structural key -> node, for sharing between rules
+        self._node_candidates: dict[str | None, list[AlphaMemory]] = {}
 
     # ---------------------------------------------------------- building --
 
@@ -426,6 +543,7 @@ class Network:
             self.alpha[key] = am
             target = self.alpha_by_type if kind == "node" else self.alpha_by_label
             target.setdefault(selector, []).append(am)  # type: ignore[arg-type]
+            self._node_candidates.clear()
         return am
 
     def attach(self, node: Any, parent: BetaMemory, alpha: AlphaMemory | None = None) -> None:
@@ -442,7 +560,10 @@ class Network:
     def assert_wme(self, w: WME) -> None:
         k = wme_key(w)
         if isinstance(w, Node):
-            candidates = self.alpha_by_type.get(w.type, []) + self.alpha_by_type.get(None, [])
+            candidates = self._node_candidates.get(w.type)
+            if candidates is None:
+                candidates = self.alpha_by_type.get(w.type, []) + self.alpha_by_type.get(None, [])
+                self._node_candidates[w.type] = candidates
         else:
             candidates = self.alpha_by_label.get(w.label, [])
         for am in candidates:
@@ -477,8 +598,8 @@ class Network:
             x.memory.forget(self, x)
             if x.parent is not None and not x.parent.dead:
                 x.parent.children.pop(x, None)
-            if x.wme is not None:
-                k = wme_key(x.wme)
+            for w in x.held:
+                k = w.wkey
                 holders = self.wme_tokens.get(k)
                 if holders is not None:
                     holders.pop(x, None)
