@@ -46,4 +46,4 @@ def test_find_ontology_walks_up_like_ruff(tmp_path: Path):
     assert find_ontology(f) == tmp_path / "rules" / "o.yaml"
     other = tmp_path.parent / f"{tmp_path.name}-elsewhere"
     other.mkdir()
-    assert find_ontology(other) is None or "rules" in str(find_ontology(other))
+    assert find_ontology(other) is None  # no [tool.clarc] above it: generic

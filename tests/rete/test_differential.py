@@ -62,7 +62,7 @@ def rules(draw: st.DrawFn) -> str:
         lines.append(f"      where: \"$n0.v == {draw(st.integers(0, 2))} or $n{k - 1}.v == null\"")
     elif guard == "var" and attr_vars:
         lines.append(f"      where: \"${attr_vars[0]} > 0\"")
-    neg = draw(st.sampled_from(["", "edge", "ncc", "ncc_guard"])) if k > 1 or True else ""
+    neg = draw(st.sampled_from(["", "edge", "ncc", "ncc_guard"]))
     before = edges[split:]
     if neg == "edge" and k > 1:
         i, j = draw(st.sampled_from([(i, j) for i in range(k) for j in range(k) if i != j]))
