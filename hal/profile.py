@@ -32,7 +32,7 @@ from typing import Any, Protocol, runtime_checkable
 import yaml
 
 from hal import catalog as _catalog  # noqa: F401  (fills the registry)
-from hal.base import (REGISTRY, BackendUnavailable, Clock, Device, Event, HALError, Sink,
+from hal.base import (REGISTRY, BackendUnavailable, Clock, Device, DeviceError, Event, HALError, Sink,
                       WallClock, backend_class)
 
 PROFILES = Path(__file__).resolve().parent / "profiles"
@@ -337,7 +337,7 @@ def open_devices(profile: Profile | str | Path, clock: Clock | None = None,
             try:
                 device = _create(role, config.backend, clock, emit, extra)
                 backends[role] = config.backend.name
-            except BackendUnavailable as e:
+            except (BackendUnavailable, DeviceError) as e:  # a device that cannot open is not here
                 if config.fallback is None:
                     raise BackendUnavailable(f"{config.where}: {e} (no fallback for {role!r} "
                                              f"in profile {profile.name!r})") from e

@@ -208,3 +208,17 @@ def test_hal_does_not_import_clarc() -> None:
             "hal.profile.load_profile('sim'); "
             "sys.exit(any(m == 'clarc' or m.startswith('clarc.') for m in sys.modules))")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+
+
+def test_the_desktop_profile_opens_here_falling_back_where_a_device_is_missing() -> None:
+    """A camera that cannot be opened is a missing device: the profile's fallback is used."""
+    from hal.profile import open_devices
+    devices = open_devices("desktop")
+    try:
+        assert set(devices.backends) >= {"tts", "asr", "camera", "vision", "panel"}
+        if devices.backends["camera"] == "synthetic":  # no camera on this machine
+            assert any(n.startswith("camera: opencv unavailable") for n in devices.notes)
+        else:
+            assert devices.backends["camera"] == "opencv"
+    finally:
+        devices.close()
