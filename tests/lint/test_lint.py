@@ -99,6 +99,19 @@ def test_planted_mistake_is_reported_where_it_is(project, capsys, old, new, code
     assert status == (1 if any(d["severity"] == "error" for d in diags) else 0)
 
 
+def test_unknown_event(project, capsys):
+    f = project / "grammars" / "speech.yaml"
+    f.write_text(GOOD + """  - name: heard
+    on: anwser(value=$v)
+    match: {nodes: {person: person, answer: {type: status, name: answer}}}
+    before: ["person -waiting-> answer"]
+    after: ["person -got-> answer {value: $v}"]
+""")
+    status, diags = lint_json(capsys, "--select", "C304", str(f))
+    assert status == 1 and [(d["code"], d["line"]) for d in diags] == [("C304", 13)]
+    assert "did you mean 'answer'" in diags[0]["message"]
+
+
 def test_the_good_grammar_is_clean(project, capsys):
     f = project / "grammars" / "speech.yaml"
     f.write_text(GOOD)

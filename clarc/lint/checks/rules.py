@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Iterator
 
 from clarc.agents.catalog import CATALOG
 from clarc.dsr import values
+from clarc.dsr.ontology import did_you_mean
 from clarc.grammar.model import Const, EdgePattern, NodeAttrs, Ref, Rule, Var
 from clarc.lint.checks.base import Check
 from clarc.lint.checks.walk import STATES, full_state, node_types
@@ -269,7 +270,28 @@ class _CatalogCheck(Check):
         return CATALOG.get(gf.grammar.agent) if gf.grammar is not None else None
 
 
-class UnknownAction(_CatalogCheck):
+class _UnknownCall(_CatalogCheck):
+    """A call (``action`` or ``on``) whose name the agent's catalog does not have."""
+
+    field = "action"  # the rule's attribute holding the call
+    table = "actions"  # the catalog's table of known names
+    verb = "has no action"
+
+    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+        cat = self.catalog(gf)
+        if cat is None:
+            return
+        known = getattr(cat, self.table)
+        for rule in gf.grammar.rules:  # type: ignore[union-attr]
+            call = getattr(rule, self.field)
+            if call is not None and call.name not in known:
+                yield self.diag(call.mark, str(gf.path),
+                                f"agent {cat.agent!r} {self.verb} {call.name!r}"
+                                f"{did_you_mean(call.name, known)}",
+                                hint=f"its {self.table}: " + ", ".join(sorted(known)))
+
+
+class UnknownAction(_UnknownCall):
     """An action the agent does not declare (see ``clarc.agents.catalog``).
 
     Passing::
@@ -285,20 +307,8 @@ class UnknownAction(_CatalogCheck):
 
     code, name = "C303", "unknown-action"
 
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
-        cat = self.catalog(gf)
-        if cat is None:
-            return
-        from clarc.dsr.ontology import did_you_mean
-        for rule in gf.grammar.rules:  # type: ignore[union-attr]
-            if rule.action is not None and rule.action.name not in cat.actions:
-                yield self.diag(rule.action.mark, str(gf.path),
-                                f"agent {cat.agent!r} has no action {rule.action.name!r}"
-                                f"{did_you_mean(rule.action.name, cat.actions)}",
-                                hint="its actions: " + ", ".join(sorted(cat.actions)))
 
-
-class UnknownEvent(_CatalogCheck):
+class UnknownEvent(_UnknownCall):
     """An ``on:`` event the agent's devices never emit.
 
     Passing::
@@ -313,18 +323,7 @@ class UnknownEvent(_CatalogCheck):
     """
 
     code, name = "C304", "unknown-event"
-
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
-        cat = self.catalog(gf)
-        if cat is None:
-            return
-        from clarc.dsr.ontology import did_you_mean
-        for rule in gf.grammar.rules:  # type: ignore[union-attr]
-            if rule.on is not None and rule.on.name not in cat.events:
-                yield self.diag(rule.on.mark, str(gf.path),
-                                f"agent {cat.agent!r} hears no event {rule.on.name!r}"
-                                f"{did_you_mean(rule.on.name, cat.events)}",
-                                hint="its events: " + ", ".join(sorted(cat.events)))
+    field, table, verb = "on", "events", "hears no event"
 
 
 class WrongArguments(_CatalogCheck):
