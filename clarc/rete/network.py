@@ -254,17 +254,23 @@ class JoinNode:
         parent.add_index(left_key)
         alpha.add_index(right_key)
 
-    def _emit(self, network: "Network", t: Token, w: WME) -> None:
+    def _bind(self, t: Token, w: WME) -> tuple[Any, ...] | None:
+        """The token's values extended with what ``w`` binds, or None if the join fails."""
         new = []
         for ex in self.extract:
             v = ex(w)
             if v is MISSING:
-                return
+                return None
             new.append(v)
         for test in self.tests:
             if not test(t, w):
-                return
-        self.output.insert(network, t, w, t.values + tuple(new), t.wmes + (w,))
+                return None
+        return t.values + tuple(new) if new else t.values
+
+    def _emit(self, network: "Network", t: Token, w: WME) -> None:
+        values = self._bind(t, w)
+        if values is not None:
+            self.output.insert(network, t, w, values, t.wmes + (w,))
 
     def left_activate(self, network: "Network", t: Token) -> None:
         key = self._left(t.values)
@@ -308,16 +314,9 @@ class FoldedJoinNode(JoinNode):
         # node first arrives while the memory holds edges (node_activate).
 
     def _emit(self, network: "Network", t: Token, w: WME) -> None:
-        new = []
-        for ex in self.extract:
-            v = ex(w)
-            if v is MISSING:
-                return
-            new.append(v)
-        for test in self.tests:
-            if not test(t, w):
-                return
-        values = t.values + tuple(new) if new else t.values
+        values = self._bind(t, w)
+        if values is None:
+            return
         held: tuple[WME, ...] = (w,)
         for fld, am, extract, tests in self.folds:
             n = am.items.get(getattr(w, fld))
