@@ -3,17 +3,22 @@
 % query(t) is switched on for the horizon being tried).
 %
 % The rules of the test live here, not in Python:
-% - an item is asked, then (after a silence) its options are repeated by
-%   voice and shown on the touchscreen; a second silence skips it;
+% - an item is asked (question and options, said and shown on the panel);
+%   after a first silence its options are repeated by voice and on the
+%   touchscreen; a second silence skips it;
+% - a request for help is answered by describing the options (no try lost);
 % - after two unanswered (skipped) items the clinician is called;
-% - a patient out of view is called back before anything else is asked.
-% Planning is optimistic: after asking, the answer is expected; a deviation
-% (silence, patient lost) is seen by Monitoring and the plan is made again
-% from the observed state.
+% - a patient out of view is called back before anything else is said,
+%   and the question they missed is asked again (no try lost).
+% Planning is optimistic: after asking, an answer is expected (heard); a
+% deviation (silence, help, the patient lost, an agent failing) is seen by
+% Monitoring, which plans again from the observed state.
 
 #program base.
 #defined old/2.
+#defined heard0/1.
 #defined silenced0/1.
+#defined helped0/1.
 #defined called0/0.
 #defined present0/0.
 #defined skipped0/1.
@@ -28,41 +33,56 @@ holds(present,0)    :- present0.
 holds(called,0)     :- called0.
 holds(done(I),0)    :- done0(I).
 holds(skipped(I),0) :- skipped0(I).
+holds(heard(I),0)   :- heard0(I).
 holds(silenced(I),0):- silenced0(I).
+holds(helped(I),0)  :- helped0(I).
 holds(tries(I,N),0) :- tries0(I,N).
 holds(tries(I,0),0) :- item(I,_), not done0(I), not tries_known(I).
 tries_known(I)      :- tries0(I,_).
 
+% The items still to do, in the protocol's order: each is asked once the one
+% before it is done (linear in the items, not quadratic).
+todo(I,O)           :- item(I,O), not done0(I).
+rank(I,R)           :- todo(I,O), R = #count{ J : todo(J,P), P < O }.
+prev(J,I)           :- rank(J,R), rank(I,R+1).
+
 action(greet; introduce; call_back; call_clinician; goodbye; store_results; notify_clinician).
-action(ask(I); repeat_options(I); record_answer(I); skip_item(I)) :- item(I,_), not done0(I).
+action(ask(I); repeat_options(I); describe_options(I); repeat_question(I);
+       record_answer(I); skip_item(I)) :- todo(I,_).
+item_action(ask(I),I; repeat_options(I),I; describe_options(I),I; repeat_question(I),I;
+            record_answer(I),I; skip_item(I),I) :- todo(I,_).
+talks(greet; introduce; goodbye).
+talks(ask(I); repeat_options(I); describe_options(I); repeat_question(I); record_answer(I)) :- todo(I,_).
 
 #program step(t).
 1 { occurs(A,t) : action(A) } 1.
 
 % Preconditions (each a constraint on doing A at step t from the state at t-1).
-:- occurs(greet,t), not holds(present,t-1).
 :- occurs(greet,t), holds(greeted,t-1).
 :- occurs(introduce,t), not holds(greeted,t-1).
 :- occurs(introduce,t), holds(introduced,t-1).
 :- occurs(ask(I),t), not holds(introduced,t-1).
 :- occurs(ask(I),t), not holds(tries(I,0),t-1).
-:- occurs(ask(I),t), item(I,O), item(J,P), P < O, not holds(done(J),t-1).
+:- occurs(ask(I),t), prev(J,I), not holds(done(J),t-1).
+:- occurs(record_answer(I),t), not holds(heard(I),t-1).
 :- occurs(repeat_options(I),t), not holds(tries(I,1),t-1).
-:- occurs(record_answer(I),t), holds(tries(I,0),t-1).
-:- occurs(record_answer(I),t), holds(silenced(I),t-1).
+:- occurs(repeat_options(I),t), not holds(silenced(I),t-1).
+:- occurs(describe_options(I),t), not holds(helped(I),t-1).
+:- occurs(repeat_question(I),t), holds(tries(I,0),t-1).
+:- occurs(repeat_question(I),t), holds(heard(I),t-1).
+:- occurs(repeat_question(I),t), holds(silenced(I),t-1).
+:- occurs(repeat_question(I),t), holds(helped(I),t-1).
 :- occurs(skip_item(I),t), not holds(tries(I,2),t-1).
 :- occurs(skip_item(I),t), not holds(silenced(I),t-1).
-:- occurs(A,t), A = (ask(I);repeat_options(I);record_answer(I);skip_item(I)), holds(done(I),t-1).
+:- occurs(A,t), item_action(A,I), holds(done(I),t-1).
 % Talking to the patient needs the patient.
 :- occurs(A,t), talks(A), not holds(present,t-1).
-talks(greet; introduce; goodbye).
-talks(ask(I); repeat_options(I); record_answer(I)) :- item(I,_).
 :- occurs(call_back,t), holds(present,t-1).
 :- occurs(call_clinician,t), holds(called,t-1).
 :- occurs(call_clinician,t), #count{ I : holds(skipped(I),t-1) } < 2.
-% Two unanswered items: the clinician before anything else.
+% Two unanswered items: the clinician before anything else is said.
 :- occurs(A,t), talks(A), #count{ I : holds(skipped(I),t-1) } >= 2, not holds(called,t-1).
-:- occurs(goodbye,t), item(I,_), not holds(done(I),t-1).
+:- occurs(goodbye,t), todo(I,_), not holds(done(I),t-1).
 :- occurs(goodbye,t), holds(goodbye,t-1).
 :- occurs(store_results,t), not holds(goodbye,t-1).
 :- occurs(store_results,t), holds(stored,t-1).
@@ -74,6 +94,10 @@ holds(greeted,t)      :- occurs(greet,t).
 holds(introduced,t)   :- occurs(introduce,t).
 holds(tries(I,1),t)   :- occurs(ask(I),t).
 holds(tries(I,2),t)   :- occurs(repeat_options(I),t).
+holds(heard(I),t)     :- occurs(ask(I),t).
+holds(heard(I),t)     :- occurs(repeat_options(I),t).
+holds(heard(I),t)     :- occurs(describe_options(I),t).
+holds(heard(I),t)     :- occurs(repeat_question(I),t).
 holds(done(I),t)      :- occurs(record_answer(I),t).
 holds(done(I),t)      :- occurs(skip_item(I),t).
 holds(skipped(I),t)   :- occurs(skip_item(I),t).
@@ -89,13 +113,21 @@ changed(tries(I,N),t)   :- holds(tries(I,N),t-1), occurs(ask(I),t).
 changed(tries(I,N),t)   :- holds(tries(I,N),t-1), occurs(repeat_options(I),t).
 changed(silenced(I),t)  :- holds(silenced(I),t-1), occurs(repeat_options(I),t).
 changed(silenced(I),t)  :- holds(silenced(I),t-1), occurs(skip_item(I),t).
+changed(helped(I),t)    :- holds(helped(I),t-1), occurs(describe_options(I),t).
+% Nothing is done to a finished item: its fluents stop there.
+changed(tries(I,N),t)   :- holds(tries(I,N),t-1), holds(done(I),t).
+changed(heard(I),t)     :- holds(heard(I),t-1), holds(done(I),t).
+changed(silenced(I),t)  :- holds(silenced(I),t-1), holds(done(I),t).
+changed(helped(I),t)    :- holds(helped(I),t-1), holds(done(I),t).
 
-% Stability: when replanning, keep what the previous plan said (old/2 facts).
+% Fewest clinician calls first; then, when replanning, keep what the
+% previous plan said (old/2 facts). The horizon is already the shortest.
+:~ occurs(call_clinician,t). [1@3,t]
 :~ occurs(A,t), not old(A,t). [1@1,A,t]
 
 #program check(t).
 #external query(t).
 goal_missing(notified,t) :- query(t), not holds(notified,t).
-goal_missing(item(I),t)  :- query(t), item(I,_), not holds(done(I),t).
+goal_missing(item(I),t)  :- query(t), todo(I,_), not holds(done(I),t).
 goal_missing(clinician,t):- query(t), #count{ I : holds(skipped(I),t) } >= 2, not holds(called,t).
 :- goal_missing(_,t).

@@ -14,10 +14,13 @@ done0(I)         :- status(I,"skipped").
 skipped0(I)      :- status(I,"skipped").
 tries0(I,N)      :- item(I,_), not done0(I), attr(I,"tries",N), N <= 2.
 tries0(I,2)      :- item(I,_), not done0(I), attr(I,"tries",N), N > 2.
-current(I)       :- test(T), edge(T,I,"current"), item(I,_).
+current(I)       :- test(T), edge(T,I,"current"), item(I,_), not done0(I).
 
-% A silence on the item being asked: the patient did not answer it.
-silenced0(I)     :- current(I), not done0(I), node(P,"person"), edge(P,A,"none"), node(A,"status").
+% What the patient did on the item being asked: answered it (an answer is
+% there to record), stayed silent, or asked for help.
+heard0(I)        :- current(I), node(P,"person"), edge(P,A,"got"), node(A,"status").
+silenced0(I)     :- current(I), node(P,"person"), edge(P,A,"none"), node(A,"status").
+helped0(I)       :- current(I), node(P,"person"), edge(P,H,"wants"), node(H,"status").
 present0         :- node(R,"robot"), node(P,"person"), edge(R,P,"is_with").
 called0          :- node(R,"robot"), node(C,"clinician"), edge(R,C,"calls").
 flag0(F)         :- test(T), attr(T,F,true), flag(F).

@@ -33,14 +33,16 @@ types:
     description: A CGA test being administered (a protocol run).
     attrs: {protocol: str, lang: str, state: str, current: str, total: int,
             max_total: int, started: float, ended: float, greeted: bool, introduced: bool,
-            goodbye: bool, stored: bool, notified: bool}
+            goodbye: bool, stored: bool, notified: bool,
+            # what the robot says, in the session's language (from the protocol file)
+            greeting: str, intro: str, call_back: str, goodbye_text: str, notify_text: str}
   test_part:
     description: What the test is doing now (a sentence, a question, its options).
     attrs: {text: str, spoken: str, failed: str, item: str, kind: str, options: list, tries: int}
   item:
     description: One item of a protocol (a Barthel question) and its outcome.
     attrs: {id: str, order: int, text: str, status: str, option: int, score: int,
-            tries: int, by: str}
+            tries: int, by: str, options: list, repeat: str, describe: str, max_score: int}
   option:
     description: One answer option of an item.
     attrs: {index: int, text: str, score: int}

@@ -87,4 +87,13 @@ CATALOG: dict[str, AgentCatalog] = {
         actions={},
         events=_sigs(Signature("phase", {"name": "str"}, "a phase of the Get Up & Go test began")),
     ),
+    "pelea": AgentCatalog(
+        "pelea",
+        actions=_sigs(Signature("store", {"test": "any"},
+                                "store the test's results in the CGAmed store; returns the total"),
+                      Signature("notify", {"test": "any"},
+                                "send the clinician the message that results wait; returns it")),
+        events=_sigs(Signature("plan", {"action": "str", "item?": "any", "step?": "int"},
+                               "the High Level Executive's next plan action")),
+    ),
 }

@@ -351,6 +351,11 @@ class Runtime:
                      "file": file, "line": line, "phase": phase, "message": message,
                      "bindings": {k: _plain(v) for k, v in bindings.items()}})
 
+    def note(self, rec: dict[str, Any]) -> None:
+        """Journal a record of another kind (a plan, a session event), stamped now."""
+        self._write({"kind": rec.get("kind", "note"), "time": self.scheduler.now(),
+                     **{k: _plain(v) for k, v in rec.items() if k != "kind"}})
+
     def _write(self, rec: dict[str, Any]) -> None:
         self.history.append(rec)
         if self.journal is not None:

@@ -42,10 +42,18 @@ class Step:
 
 @dataclass(frozen=True)
 class Plan:
+    """The steps, and the state the plan expects before step 1 and after each step.
+
+    ``states[0]`` is the lifted state planned from; ``states[k]`` the fluents
+    expected once step ``k`` (1-based) has had its effects. Monitoring
+    compares what it observes with these.
+    """
+
     steps: tuple[Step, ...]
     horizon: int
     seconds: float
     stats: dict[str, Any] = field(default_factory=dict)
+    states: tuple[frozenset[str], ...] = ()
 
     def __len__(self) -> int:
         return len(self.steps)
@@ -81,12 +89,7 @@ def plan(g: Any, *, old: Plan | None = None, max_horizon: int = 200, timeout: fl
     """
     t0 = time.perf_counter()
     lifted = facts(g)
-    ctl = clingo.Control(["--warn=none", "--opt-strategy=usc"])
-    try:
-        ctl.load(str(asp_dir / "lift.lp"))
-        ctl.load(str(asp_dir / "cga.lp"))
-    except RuntimeError as e:
-        raise PlanningError(f"the planning domain in {asp_dir} does not load: {e}") from e
+    ctl = _control(asp_dir)
     program = "\n".join(lifted)
     if old is not None:
         program += "\n" + "\n".join(f"old({_term(s)},{s.t})." for s in old.steps)
@@ -112,7 +115,7 @@ def plan(g: Any, *, old: Plan | None = None, max_horizon: int = 200, timeout: fl
         if result.satisfiable and found:
             best = found[-1]  # the last model is the optimal one
             return Plan(_steps(best), t, time.perf_counter() - t0,
-                        {"horizon_start": start, "models": len(found)})
+                        {"horizon_start": start, "models": len(found)}, _states(best, t))
         ctl.release_external(clingo.Function("query", [clingo.Number(t)]))
     raise PlanningError(f"no plan within {max_horizon} steps: {_unreachable(lifted, asp_dir)}")
 
@@ -129,6 +132,35 @@ def _steps(symbols: list[clingo.Symbol]) -> tuple[Step, ...]:
             args = tuple(str(a).strip('"') for a in action.arguments)
             out.append(Step(t.number, action.name, args))
     return tuple(sorted(out, key=lambda s: s.t))
+
+
+def _states(symbols: list[clingo.Symbol], horizon: int) -> tuple[frozenset[str], ...]:
+    by_t: list[set[str]] = [set() for _ in range(horizon + 1)]
+    for sym in symbols:
+        if sym.name == "holds" and len(sym.arguments) == 2:
+            t = sym.arguments[1].number
+            if 0 <= t <= horizon:
+                by_t[t].add(str(sym.arguments[0]))
+    return tuple(frozenset(s) for s in by_t)
+
+
+def _control(asp_dir: Path) -> clingo.Control:
+    ctl = clingo.Control(["--warn=none", "--opt-strategy=usc"])
+    try:
+        ctl.load(str(asp_dir / "lift.lp"))
+        ctl.load(str(asp_dir / "cga.lp"))
+    except RuntimeError as e:
+        raise PlanningError(f"the planning domain in {asp_dir} does not load: {e}") from e
+    return ctl
+
+
+def observe(g: Any, *, asp_dir: Path = ASP) -> frozenset[str]:
+    """The fluents that hold in the DSR now (the planning model's state 0)."""
+    ctl = _control(asp_dir)
+    ctl.add("base", [], "\n".join(facts(g)))
+    ctl.ground([("base", [])])
+    return frozenset(str(a.symbol.arguments[0]) for a in ctl.symbolic_atoms.by_signature("holds", 2)
+                     if a.symbol.arguments[1].number == 0)
 
 
 def _unreachable(lifted: list[str], asp_dir: Path) -> str:

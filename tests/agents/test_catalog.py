@@ -6,6 +6,7 @@ from clarc.agents.catalog import CATALOG
 from clarc.agents.robot import build_agents
 from clarc.grammar.loader import load_grammar
 from clarc.agents.robot import GRAMMARS
+from clarc.pelea.executive import Executive
 
 
 class _Any:
@@ -18,6 +19,7 @@ def test_every_agent_handles_exactly_the_actions_the_catalog_declares():
     devices = {role: _Any() for role in ("tts", "asr", "panel", "tablet", "camera", "vision",
                                          "recorder", "base", "body")}
     agents = build_agents(devices, out="/tmp/unused")
+    agents.append(Executive(load_grammar(GRAMMARS / "pelea.yaml")).agent())  # PELEA needs no device
     assert {a.name for a in agents} == set(CATALOG)
     for agent in agents:
         assert set(agent.handlers) == set(CATALOG[agent.name].actions), agent.name

@@ -63,8 +63,9 @@ class WriteConflict(Check):
     """Two agents whose rules write the same label between the same types.
 
     CORTEX agents must not disturb each other's course of action: a label
-    between two kinds of node should have one writer. (Writing is adding or
-    removing an edge in a rule's states.)
+    between two kinds of node should have one writer. (Writing is adding an
+    edge in a rule's states; removing a token another agent wrote is
+    consuming it, the producer/consumer pattern, and is not a conflict.)
 
     Passing::
 
@@ -83,14 +84,14 @@ class WriteConflict(Check):
             if gf.grammar is None:
                 continue
             for rule in gf.grammar.rules:
-                for label, st, dt, _ in writes(rule):
+                for label, st, dt, _ in writes(rule, ("set_edge",)):
                     writers.append((label, st, dt, gf.grammar.agent, rule))
         for gf in ctx.grammars:  # report at the linted files only
             if gf.grammar is None:
                 continue
             for rule in gf.grammar.rules:
                 done: set[tuple[str, str, str]] = set()
-                for label, st, dt, el in writes(rule):
+                for label, st, dt, el in writes(rule, ("set_edge",)):
                     key = (label, st, dt)
                     others = [(a, r) for lb, s2, d2, a, r in writers
                               if lb == label and a != gf.grammar.agent and _overlap(st, s2)

@@ -1,0 +1,329 @@
+"""PELEA at work: the High Level Executive, HighToLow and Monitoring.
+
+PELEA never commands another agent. The executive takes the next action of
+the plan and delivers it to PELEA's own grammar (``grammars/pelea.yaml``) as
+the event ``plan(action=..., item=...)``; the rule for that action edits the
+DSR (HighToLow), and the other agents react to the DSR as always.
+
+Monitoring lifts the DSR after every relevant change set and compares the
+fluents it observes with the ones the plan expects:
+
+- the expected state after the action in flight: the action is done, the
+  next one goes out (its preconditions are those of the state the plan
+  assumed, so they hold);
+- a state on the way from the one before the action to the one after
+  (nothing expected lost, nothing unexpected gained): the action is still in
+  progress, until its timeout;
+- anything else (a silence, a request for help, the patient out of view, an
+  agent's failure, a timeout) is a deviation: plan again from the observed
+  state, keeping as much of the old plan as possible.
+
+The plan, its current step and its status are written into the DSR (a
+``plan`` node, ``test -follows-> plan``, one ``plan_action`` per step linked
+by ``step`` and ``next``) and every plan, step and replan is journalled.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+from clarc.agents.runtime import Agent, AgentRunner, Outcome, Done
+from clarc.dsr.changes import ChangeSet, UpdateNode
+from clarc.dsr.graph import DSRGraph
+from clarc.grammar.model import Grammar
+from clarc.pelea.planner import Plan, PlanningError, Step, observe, plan
+
+log = logging.getLogger("clarc.pelea")
+
+PLAN_AGENT = "pelea.plan"  # the executive's own edits (the plan node), not HighToLow's
+# Seconds an action may take before Monitoring calls it a deviation.
+TIMEOUTS: dict[str, float] = {
+    "greet": 60.0, "introduce": 120.0, "goodbye": 60.0, "call_back": 30.0,
+    "ask": 120.0, "repeat_options": 120.0, "describe_options": 150.0, "repeat_question": 120.0,
+    "record_answer": 10.0, "skip_item": 10.0, "call_clinician": 10.0,
+    "store_results": 30.0, "notify_clinician": 30.0,
+}
+# How many times one step may fail or time out before the plan is given up.
+ATTEMPTS: dict[str, int] = {"call_back": 5}
+DEFAULT_ATTEMPTS = 3
+# Perception updates that change nothing the planning model knows.
+_PERCEPTS = frozenset({"distance", "visible", "last_seen"})
+
+
+@dataclass
+class Progress:
+    """What the executive is doing: for the session engine, the journal and the tests."""
+
+    status: str = "idle"  # idle | running | finished | failed
+    plan: Plan | None = None
+    k: int = -1  # index of the step in flight
+    replans: int = 0
+    reason: str | None = None
+    attempts: dict[str, int] = field(default_factory=dict)
+
+    @property
+    def step(self) -> Step | None:
+        if self.plan is None or not 0 <= self.k < len(self.plan.steps):
+            return None
+        return self.plan.steps[self.k]
+
+
+def _default_total(g: DSRGraph, test: str) -> int:
+    return sum(int(g.get_node(e.dst).attrs.get("score") or 0) for e in g.get_edges(test, label="has")
+               if g.get_node(e.dst).type == "item" and g.get_node(e.dst).attrs.get("status") == "answered")
+
+
+def _default_message(g: DSRGraph, test: str) -> str:
+    """The test's notify sentence with its {total} and {max_total} filled in."""
+    attrs = g.get_node(test).attrs
+    text = str(attrs.get("notify_text") or "The results of the test are ready for validation.")
+    for key in ("total", "max_total"):
+        text = text.replace("{" + key + "}", str(attrs.get(key) if attrs.get(key) is not None else ""))
+    return text
+
+
+class Executive:
+    """The PELEA agent: plans, dispatches, monitors, replans.
+
+    Args:
+        grammar: PELEA's HighToLow grammar (``grammars/pelea.yaml``).
+        store: ``store(graph, test) -> total``, the ``store`` action (the
+            session engine saves to the CGAmed store); by default the total
+            of the answered items.
+        notify: ``notify(graph, test) -> message``, the ``notify`` action.
+        on_end: called once with the final :class:`Progress` (finished or failed).
+    """
+
+    def __init__(self, grammar: Grammar, *, test: str = "test",
+                 store: Callable[[DSRGraph, str], int] | None = None,
+                 notify: Callable[[DSRGraph, str], str] | None = None,
+                 on_end: Callable[[Progress], None] | None = None,
+                 timeouts: dict[str, float] | None = None, planning_timeout: float = 10.0) -> None:
+        self.grammar = grammar
+        self.test = test
+        self._store = store or _default_total
+        self._notify = notify or _default_message
+        self.on_end = on_end
+        self.timeouts = {**TIMEOUTS, **(timeouts or {})}
+        self.planning_timeout = planning_timeout
+        self.progress = Progress()
+        self.runner: AgentRunner | None = None
+        self._poked = False
+        self._token = 0  # bumps at every dispatch: stale timeouts are ignored
+        self._gone: set[str] = set()  # fluents the step in flight has removed so far
+        self._got: set[str] = set()  # ... and those it has achieved
+
+    # --------------------------------------------------------------- agent --
+
+    def agent(self) -> Agent:
+        def store(ctx: Any, test: Any) -> Outcome:
+            return Done(result=int(self._store(ctx.graph, _name(test))))
+
+        def notify(ctx: Any, test: Any) -> Outcome:
+            return Done(result=str(self._notify(ctx.graph, _name(test))))
+
+        return Agent("pelea", self.grammar, {"store": store, "notify": notify}, setup=self._setup)
+
+    def _setup(self, runner: AgentRunner) -> None:
+        self.runner = runner
+        runner.runtime.graph.subscribe(self._changed)
+        self._poke()
+
+    @property
+    def graph(self) -> DSRGraph:
+        assert self.runner is not None, "the executive is not part of a runtime yet"
+        return self.runner.runtime.graph
+
+    def _now(self) -> float:
+        assert self.runner is not None
+        return self.runner.runtime.scheduler.now()
+
+    # ---------------------------------------------------------- monitoring --
+
+    def _changed(self, cs: ChangeSet) -> None:
+        if cs.agent != PLAN_AGENT and any(_relevant(op) for op in cs.ops):
+            self._poke()
+
+    def _poke(self) -> None:
+        if not self._poked and self.runner is not None:
+            self._poked = True
+            self.runner.runtime.scheduler.soon(self.monitor)
+
+    def monitor(self) -> None:
+        """Compare the observed state with the plan's; advance, wait, or replan."""
+        self._poked = False
+        p = self.progress
+        if p.status in ("finished", "failed") or self.test not in self.graph:
+            return
+        obs = observe(self.graph)
+        if p.plan is None:
+            self._replan(obs, "start")
+            return
+        prev, exp = p.plan.states[p.k], p.plan.states[p.k + 1]
+        failed = self._sentence_failed()
+        if failed:
+            self._retry(f"{p.step} failed: {failed}")
+        elif obs == exp:
+            self._advance()
+        elif (obs <= (prev | exp) and (prev & exp) <= obs
+              and not (self._gone & obs) and not (self._got - obs)):
+            # On its way; and what it has achieved so far must stay (a second
+            # silence after the options were repeated is not progress).
+            self._gone |= (prev - exp) - obs
+            self._got |= (exp - prev) & obs
+        else:
+            self._replan(obs, _deviation(obs, prev, exp))
+
+    def _sentence_failed(self) -> str | None:
+        """The Speech agent could not say the sentence of the step in flight."""
+        g = self.graph
+        for e in g.get_edges(self.test, label="is_in"):
+            text = e.attrs.get("text")
+            failed = g.get_node(e.dst).attrs.get("failed")
+            if text and failed == text:
+                return f"could not say {text!r}"
+        return None
+
+    def _timeout(self, token: int) -> None:
+        if token == self._token and self.progress.status == "running":
+            self._retry(f"{self.progress.step} timed out after "
+                        f"{self.timeouts.get(self.progress.step.name, 60.0):g} s")  # type: ignore[union-attr]
+
+    def _retry(self, reason: str) -> None:
+        p = self.progress
+        step = str(p.step)
+        p.attempts[step] = p.attempts.get(step, 1) + 1
+        limit = ATTEMPTS.get(p.step.name, DEFAULT_ATTEMPTS) if p.step else DEFAULT_ATTEMPTS
+        if p.attempts[step] > limit:
+            self._end("failed", f"{reason}; gave up after {limit} attempts")
+            return
+        self._replan(observe(self.graph), reason)
+
+    # ------------------------------------------------------------ planning --
+
+    def _replan(self, obs: frozenset[str], reason: str) -> None:
+        p = self.progress
+        first = p.plan is None
+        old = _rest(p.plan, p.k) if p.plan is not None else None
+        try:
+            new = plan(self.graph, old=old, timeout=self.planning_timeout)
+        except PlanningError as e:
+            self._journal("failed", reason=f"{reason}: {e}")
+            self._end("failed", str(e))
+            return
+        p.plan, p.k, p.status, p.reason = new, -1, "running", reason
+        if not first:
+            p.replans += 1
+        self._journal("planned" if first else "replanned", reason=None if first else reason,
+                      steps=[s.to_json() for s in new.steps], seconds=round(new.seconds, 4))
+        self._write_plan()
+        if not new.steps:
+            self._end("finished", None)
+        else:
+            self._dispatch(0)
+
+    def _advance(self) -> None:
+        p = self.progress
+        assert p.plan is not None
+        self._journal("step", step=p.k + 1, action=str(p.step), state="done")
+        self._set_step_state(p.k, "done")
+        if p.k + 1 >= len(p.plan.steps):
+            self._end("finished", None)
+        else:
+            self._dispatch(p.k + 1)
+
+    def _dispatch(self, k: int) -> None:
+        p = self.progress
+        assert p.plan is not None and self.runner is not None
+        p.k = k
+        step = p.plan.steps[k]
+        self._gone, self._got = set(), set()
+        self._token += 1
+        token = self._token
+        self._set_step_state(k, "running")
+        made = self.runner.deliver("plan", {"action": step.name, "item": step.args[0] if step.args else "",
+                                            "step": k + 1})
+        if made == 0:
+            log.warning("pelea: no rule of %s can carry out %s now", self.grammar.source, step)
+            self.runner.runtime.scheduler.soon(lambda: self._retry(f"no rule can carry out {step} now")
+                                               if token == self._token else None)
+            return
+        timeout = self.timeouts.get(step.name, 60.0)
+        self.runner.runtime.scheduler.after(timeout, lambda: self._timeout(token))
+
+    def _end(self, status: str, reason: str | None) -> None:
+        p = self.progress
+        p.status, p.reason = status, reason
+        self._token += 1
+        self._journal(status, reason=reason)
+        self._write_status()
+        if self.on_end is not None:
+            self.on_end(p)
+
+    # --------------------------------------------------------- the DSR side --
+
+    def _write_plan(self) -> None:
+        g, p = self.graph, self.progress
+        assert p.plan is not None
+        with g.transaction(agent=PLAN_AGENT):
+            for n in [n.name for n in g.get_nodes_by_type("plan_action")]:
+                g.delete_node(n)
+            if "plan" not in g:
+                g.insert_node("plan", "plan")
+                g.insert_or_assign_edge(self.test, "plan", "follows")
+            g.update_node("plan", status=p.status, step=0, steps=len(p.plan.steps), replans=p.replans,
+                          reason=p.reason or "")
+            names = []
+            for i, s in enumerate(p.plan.steps, 1):
+                name = f"plan_step_{i}"
+                g.insert_node(name, "plan_action", action=s.name, args=list(s.args), t=s.t)
+                g.insert_or_assign_edge("plan", name, "step", index=i, state="pending")
+                if names:
+                    g.insert_or_assign_edge(names[-1], name, "next")
+                names.append(name)
+
+    def _set_step_state(self, k: int, state: str) -> None:
+        g = self.graph
+        with g.transaction(agent=PLAN_AGENT):
+            if g.get_edge("plan", f"plan_step_{k + 1}", "step") is not None:
+                g.update_edge("plan", f"plan_step_{k + 1}", "step", state=state)
+            g.update_node("plan", step=k + 1)
+
+    def _write_status(self) -> None:
+        g, p = self.graph, self.progress
+        if "plan" in g:
+            with g.transaction(agent=PLAN_AGENT):
+                g.update_node("plan", status=p.status, reason=p.reason or "")
+
+    def _journal(self, event: str, **fields: Any) -> None:
+        if self.runner is not None:
+            self.runner.runtime.note({"kind": "plan", "event": event, **fields})
+
+
+def _name(v: Any) -> str:
+    return getattr(v, "name", v)
+
+
+def _relevant(op: Any) -> bool:
+    """Could this op change a fluent? (RT edges and pose updates cannot.)"""
+    if getattr(op, "label", None) == "RT":
+        return False
+    if isinstance(op, UpdateNode) and not op.removed and set(op.attrs) <= _PERCEPTS:
+        return False
+    return True
+
+
+def _rest(p: Plan, k: int) -> Plan:
+    """The steps not done yet, renumbered from 1 (the stability term's ``old``)."""
+    steps = tuple(Step(s.t - p.steps[max(k, 0)].t + 1, s.name, s.args) for s in p.steps[max(k, 0):])
+    return Plan(steps, len(steps), 0.0)
+
+
+def _deviation(obs: frozenset[str], prev: frozenset[str], exp: frozenset[str]) -> str:
+    gained = sorted(obs - exp)
+    lost = sorted(exp - obs - (exp - prev))
+    parts = [f"observed {', '.join(gained)}"] if gained else []
+    parts += [f"no longer {', '.join(lost)}"] if lost else []
+    return "; ".join(parts) or "unexpected state"
