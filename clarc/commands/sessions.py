@@ -1,0 +1,198 @@
+"""List, show, compare and review the sessions stored in the CGAmed store.
+
+  clarc sessions list [--patient P] [--protocol X]
+  clarc sessions show ID
+  clarc sessions compare ID1 ID2
+  clarc sessions review ID ITEM SCORE --clinician C [--note TEXT]
+
+A review keeps the robot's score and records the clinician's beside it; the
+item's final score (and the session's final total) is the latest review's.
+Every action takes --db PATH (default: clarc.db in the current directory)
+and --json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+from clarc.errors import UsageError
+from clarc.session.store import Store
+
+Row = Sequence[object]
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.formatter_class = argparse.RawDescriptionHelpFormatter  # keep the usage lines above
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--db", default="clarc.db", metavar="PATH",
+                        help="the CGAmed store (default: clarc.db in the current directory)")
+    common.add_argument("--json", action="store_true", help="print JSON instead of a table")
+    sub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+
+    ls = sub.add_parser("list", parents=[common], help="the stored sessions, oldest first")
+    ls.add_argument("--patient", metavar="P", help="only this patient's sessions")
+    ls.add_argument("--protocol", metavar="X", help="only sessions of this protocol")
+    ls.set_defaults(_action=_list)
+
+    show = sub.add_parser("show", parents=[common], help="one session, item by item")
+    show.add_argument("id", type=int, metavar="ID")
+    show.set_defaults(_action=_show)
+
+    cmp_ = sub.add_parser("compare", parents=[common],
+                          help="two sessions of one protocol side by side (final scores)")
+    cmp_.add_argument("a", type=int, metavar="ID1")
+    cmp_.add_argument("b", type=int, metavar="ID2")
+    cmp_.set_defaults(_action=_compare)
+
+    rev = sub.add_parser("review", parents=[common],
+                         help="record a clinician's score for an item (the robot's is kept)")
+    rev.add_argument("id", type=int, metavar="ID")
+    rev.add_argument("item", metavar="ITEM")
+    rev.add_argument("score", type=int, metavar="SCORE")
+    rev.add_argument("--clinician", required=True, metavar="C", help="who reviews (an id)")
+    rev.add_argument("--note", default="", metavar="TEXT", help="why the score changed")
+    rev.set_defaults(_action=_review)
+
+
+def run(args: argparse.Namespace) -> int:
+    if not Path(args.db).is_file():
+        raise UsageError(f"no CGAmed store at {args.db}: give its file with --db PATH")
+    action: Callable[[Store, argparse.Namespace], int] = args._action
+    with Store(args.db) as store:
+        return action(store, args)
+
+
+# ------------------------------------------------------------------ actions ---
+
+
+def _list(store: Store, args: argparse.Namespace) -> int:
+    rows = store.sessions(patient=args.patient, protocol=args.protocol)
+    if args.json:
+        return _print_json(rows)
+    if not rows:
+        print("no sessions" + (" match" if args.patient or args.protocol else " stored"))
+        return 0
+    _table(["id", "patient", "protocol", "lang", "status", "started", "total", "final", "reviewed"],
+           [[r["id"], _who(r["patient"], r["patient_name"]), r["protocol"], r["lang"], r["status"],
+             _when(r["started"] or r["scheduled_at"]), _of(r["total"], r["max_total"]),
+             _of(r["final_total"], r["max_total"]), r["reviewed"] or ""] for r in rows],
+           numeric={0, 6, 7, 8})
+    return 0
+
+
+def _show(store: Store, args: argparse.Namespace) -> int:
+    s = store.session(args.id)
+    if args.json:
+        return _print_json(s)
+    print(f"session {s['id']}: {s['protocol']} ({s['lang']}), patient "
+          f"{_who(s['patient'], s['patient_name'])}, {s['status']}")
+    facts = [("clinician", s["clinician"]), ("room", s["room"]), ("scheduled", s["scheduled_at"]),
+             ("started", s["started"]), ("ended", s["ended"]),
+             ("duration", f"{s['duration_s']:.1f} s" if s["duration_s"] is not None else None),
+             ("clinician called", "yes" if s["clinician_called"] else None),
+             ("patient lost", s["patient_lost"] or None), ("output", s["out_dir"])]
+    for name, value in facts:
+        if value is not None:
+            print(f"  {name}: {value}")
+    if not s["has_results"]:
+        print("no results yet")
+        return 0
+    items = s["items"]
+    _table(["#", "item", "status", "option", "by", "tries", "robot", "reviewed", "final"],
+           [[i, name, it["status"], it["option"], it["by"], it["tries"], it["score"],
+             it["reviewed_score"], it["final_score"]]
+            for i, (name, it) in enumerate(items.items(), start=1)],
+           numeric={0, 3, 5, 6, 7, 8})
+    reviewed = sum(1 for it in items.values() if it["reviews"])
+    print(f"total {_of(s['total'], s['max_total'])} (robot), {_of(s['final_total'], s['max_total'])}"
+          f" final; {s['answered']} answered, {s['skipped']} skipped, {reviewed} reviewed")
+    for name, it in items.items():
+        for r in it["reviews"]:
+            note = f": {r['note']}" if r["note"] else ""
+            print(f"  review {name} -> {r['score']} by {r['clinician']} at {r['at']}{note}")
+    return 0
+
+
+def _compare(store: Store, args: argparse.Namespace) -> int:
+    c = store.compare(args.a, args.b)
+    if args.json:
+        return _print_json(c)
+    print(f"{c['protocol']}: session {c['a']} vs session {c['b']} (final scores)")
+    t = c["total"]
+    rows: list[list[object]] = [[n, d["a"], d["b"], _signed(d["delta"])]
+                                for n, d in c["items"].items()]
+    rows.append(["total", t["a"], t["b"], _signed(t["delta"])])
+    _table(["item", str(c["a"]), str(c["b"]), "delta"], rows, numeric={1, 2, 3})
+    return 0
+
+
+def _review(store: Store, args: argparse.Namespace) -> int:
+    store.review(args.id, args.item, args.score, clinician=args.clinician, note=args.note)
+    s = store.session(args.id)
+    it = s["items"][args.item]
+    if args.json:
+        return _print_json({"session": s["id"], "item": args.item, **it,
+                            "final_total": s["final_total"]})
+    print(f"session {s['id']}, {args.item}: robot {it['score']}, reviewed {it['final_score']} "
+          f"by {args.clinician}; final total {_of(s['final_total'], s['max_total'])}")
+    return 0
+
+
+# ------------------------------------------------------------------- output ---
+
+
+def _print_json(value: Any) -> int:
+    print(json.dumps(value, indent=2, ensure_ascii=False))
+    return 0
+
+
+def _who(id_: str, name: str | None) -> str:
+    return f"{id_} ({name})" if name else id_
+
+
+def _of(value: int | None, top: int | None) -> str:
+    if value is None:
+        return ""
+    return f"{value}/{top}" if top is not None else str(value)
+
+
+def _signed(delta: int | None) -> str:
+    return "" if delta is None else f"{delta:+d}" if delta else "0"
+
+
+def _when(iso: str | None) -> str | None:
+    """An ISO time to the minute, for tables (--json keeps it whole)."""
+    return iso[:16].replace("T", " ") if iso and len(iso) >= 16 and iso[10] == "T" else iso
+
+
+def _cell(v: object) -> str:
+    return "" if v is None else str(v)
+
+
+def _table(headers: Sequence[str], rows: Sequence[Row], *, numeric: set[int]) -> None:
+    """Aligned columns: a rich table on a terminal, plain space-padded text otherwise."""
+    cells = [[_cell(v) for v in row] for row in rows]
+    if sys.stdout.isatty():
+        from rich.console import Console
+        from rich.table import Table
+        from rich.text import Text
+
+        table = Table(*headers, box=None, header_style="bold", pad_edge=False)
+        for i, col in enumerate(table.columns):
+            col.justify = "right" if i in numeric else "left"
+            # Narrow terminals wrap names, never numbers, times or item ids.
+            col.no_wrap = i in numeric or headers[i] in ("started", "item")
+        for row in cells:
+            table.add_row(*(Text(c) for c in row))  # Text: a note's [brackets] are not markup
+        Console().print(table)
+        return
+    widths = [max([len(h), *(len(r[i]) for r in cells)]) for i, h in enumerate(headers)]
+    for row in [list(headers), *cells]:
+        line = "  ".join(c.rjust(w) if i in numeric else c.ljust(w)
+                         for i, (c, w) in enumerate(zip(row, widths)))
+        print(line.rstrip())

@@ -1,0 +1,232 @@
+"""The report a clinician reads after a session: one self-contained HTML page.
+
+Built from ``results.json`` (see DESIGN.md, "Session engine") and the
+session's journal records: a header, the items' table, the total and its
+interpretation band, the contingencies met, a timeline drawn with
+matplotlib (inline SVG, no external assets) and the transcript. Every
+string that comes from the session is escaped.
+"""
+
+from __future__ import annotations
+
+import io
+from datetime import datetime
+from html import escape
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+from clarc.session.timeline import Timeline
+from clarc.session.transcript import clock, transcript
+
+CSS = """
+body { font-family: system-ui, sans-serif; margin: 2em auto; max-width: 64em; color: #222; }
+h1 { margin-bottom: .2em; } .meta { color: #555; margin-top: 0; }
+table { border-collapse: collapse; width: 100%; margin: 1em 0; }
+th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: left; }
+th { background: #f2f2f2; } td.num { text-align: right; }
+tr.skipped td { background: #fff3e0; color: #8a4b00; font-style: italic; }
+tr.unfinished td { background: #eeeeee; color: #666; }
+.total { font-size: 1.3em; } .band { font-weight: bold; }
+.timeline svg { width: 100%; height: auto; }
+pre { white-space: pre-wrap; background: #fafafa; padding: 1em; border: 1px solid #eee; }
+"""
+
+#: Colours of the timeline's bars, by outcome or label.
+COLOURS = {"answered": "#4caf50", "skipped": "#ff9800", "unfinished": "#9e9e9e",
+           "speaking": "#2196f3", "silence": "#e53935", "help": "#8e24aa", "wait": "#90caf9",
+           "absent": "#616161", "replan": "#d81b60"}
+
+
+def render_report(results: Mapping[str, Any], records: Sequence[Mapping[str, Any]], *,
+                  protocol_name: str | None = None, band: str | None = None,
+                  item_texts: Mapping[str, str] | None = None) -> str:
+    """The report of one session as an HTML page.
+
+    Args:
+        results: the session's ``results.json`` content.
+        records: the session's journal records (a journal cut mid-session will do).
+        protocol_name: the protocol's title (default: its id from ``results``).
+        band: the interpretation of the total (e.g. "moderate dependency").
+        item_texts: each item's question, by item id.
+    """
+    tl = Timeline.from_records(records)
+    title = protocol_name or str(results.get("protocol") or "session")
+    band = band if band is not None else results.get("band")
+    body = [
+        _header(results, tl, title),
+        "<h2>Items</h2>", _items_table(results, tl, item_texts or {}),
+        _total(results, band),
+        "<h2>Contingencies</h2>", _contingencies(results, tl),
+        "<h2>Timeline</h2>", f'<div class="timeline">{timeline_svg(tl)}</div>',
+        "<details><summary>Transcript</summary>",
+        f"<pre>{escape(transcript(records))}</pre></details>",
+    ]
+    return ("<!DOCTYPE html>\n"
+            f'<html lang="{_e(results.get("lang") or "en")}"><head><meta charset="utf-8">'
+            f"<title>{_e(title)}: {_e(results.get('patient'))}</title>"
+            f"<style>{CSS}</style></head>\n<body>\n" + "\n".join(body) + "\n</body></html>\n")
+
+
+def write_report(path: str | Path, results: Mapping[str, Any], records: Sequence[Mapping[str, Any]],
+                 **options: Any) -> Path:
+    """Write :func:`render_report`'s page to ``path``; ``options`` go to it. Returns the path."""
+    path = Path(path)
+    path.write_text(render_report(results, records, **options), encoding="utf-8")
+    return path
+
+
+# --------------------------------------------------------------- sections --
+
+def _e(value: Any) -> str:
+    """Escaped text of a value; an absent value is a dash."""
+    return "—" if value is None or value == "" else escape(str(value), quote=True)
+
+
+def _duration(seconds: float) -> str:
+    minutes, s = divmod(seconds, 60)
+    return f"{int(minutes)} min {s:.1f} s" if minutes else f"{s:.1f} s"
+
+
+def _when(stamp: Any) -> Any:
+    """An ISO time stamp as "2025-03-01 10:00:00"; anything else as it is."""
+    try:
+        return datetime.fromisoformat(str(stamp)).strftime("%Y-%m-%d %H:%M:%S")
+    except ValueError:
+        return stamp
+
+
+def _header(results: Mapping[str, Any], tl: Timeline, title: str) -> str:
+    seconds = results.get("duration_s")
+    duration = float(seconds) if isinstance(seconds, (int, float)) else tl.duration
+    started, ended = _when(results.get("started")), _when(results.get("ended"))
+    when = f"{_e(started)}{f' – {_e(ended)}' if ended else ''}"
+    return (f"<h1>{_e(title)}</h1>\n<p class=\"meta\">Patient <strong>{_e(results.get('patient'))}"
+            f"</strong> · protocol {_e(results.get('protocol'))} · language {_e(results.get('lang'))}"
+            f" · date {when} · duration {_e(_duration(duration))}</p>")
+
+
+def _items_table(results: Mapping[str, Any], tl: Timeline, texts: Mapping[str, str]) -> str:
+    items: dict[str, Mapping[str, Any]] = dict(results.get("items") or {})
+    for span in tl.items:  # asked, but missing from results (a session cut short)
+        items.setdefault(span.item, {"status": span.outcome})
+    head = ("<tr><th>#</th><th>Item</th><th>Question</th><th>Status</th><th>Option</th>"
+            "<th>Score</th><th>By</th><th>Tries</th></tr>")
+    rows = [head]
+    for n, (item, r) in enumerate(items.items(), 1):
+        status = str(r.get("status") or "")
+        rows.append(
+            f'<tr class="{_e(status)}"><td class="num">{n}</td><td>{_e(item)}</td>'
+            f"<td>{_e(texts.get(item))}</td><td>{_e(status)}</td>"
+            f'<td class="num">{_e(r.get("option"))}</td><td class="num">{_e(r.get("score"))}</td>'
+            f'<td>{_e(r.get("by"))}</td><td class="num">{_e(r.get("tries"))}</td></tr>')
+    return "<table>\n" + "\n".join(rows) + "\n</table>"
+
+
+def _total(results: Mapping[str, Any], band: Any) -> str:
+    counts = (f"{_e(results.get('answered'))} answered, {_e(results.get('skipped'))} skipped"
+              if "answered" in results else "")
+    text = (f'<p class="total">Total <strong>{_e(results.get("total"))} / '
+            f'{_e(results.get("max_total"))}</strong>')
+    if band:
+        text += f' — <span class="band">{_e(band)}</span>'
+    return text + (f"<br><small>{counts}</small>" if counts else "") + "</p>"
+
+
+def _at(times: list[float]) -> str:
+    return f" (at {', '.join(clock(t)[1:-1] for t in times)})" if times else ""
+
+
+def _contingencies(results: Mapping[str, Any], tl: Timeline) -> str:
+    def times(kind: str) -> list[float]:
+        return [e.time for e in tl.events if e.kind == kind]
+
+    lost = results.get("patient_lost")
+    lost_n = int(lost) if isinstance(lost, int) else len(tl.absent)
+    entries: list[str] = []
+    if times("silence"):
+        entries.append(f"Silences: {len(times('silence'))}{_at(times('silence'))}")
+    helps = [e for e in tl.events if e.kind == "help"]
+    if helps:
+        what = ", ".join(sorted({e.detail for e in helps if e.detail}))
+        entries.append(f"Help requests: {len(helps)}{f' ({what})' if what else ''}")
+    if lost_n:
+        entries.append(f"Patient lost {lost_n} time{'s' if lost_n != 1 else ''}"
+                       f"{_at([s.start for s in tl.absent])}")
+    if results.get("clinician_called") or times("clinician"):
+        entries.append(f"Clinician called{_at(times('clinician'))}")
+    if tl.replans:
+        reasons = "; ".join(f"{clock(r.time)[1:-1]} {r.reason}" for r in tl.replans)
+        entries.append(f"Replans: {len(tl.replans)} ({reasons})")
+    failures = [e for e in tl.events if e.kind == "failure"]
+    if failures:
+        entries.append(f"Agent failures: {len(failures)} ("
+                       + "; ".join(f"{clock(e.time)[1:-1]} {e.detail}" for e in failures) + ")")
+    if not entries:
+        return "<p>None: the session ran without incident.</p>"
+    return "<ul>\n" + "\n".join(f"<li>{escape(x)}</li>" for x in entries) + "\n</ul>"
+
+
+# --------------------------------------------------------------- timeline --
+
+def timeline_svg(tl: Timeline) -> str:
+    """The session's lanes drawn by matplotlib, as an inline ``<svg>`` element.
+
+    Without matplotlib, a note saying so (the rest of the report still renders).
+    """
+    try:
+        import matplotlib
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+        from matplotlib.patches import Patch
+        from matplotlib.ticker import FuncFormatter
+    except ImportError:
+        return "<p><em>No timeline: matplotlib is not installed (pip install matplotlib).</em></p>"
+
+    lanes = ["Items", "Speaking", "Waiting", "Patient absent"]
+    end = max(tl.duration, 1.0)
+    with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "clarc", "font.size": 8}):
+        fig = Figure(figsize=(10, 2.9))
+        FigureCanvasAgg(fig)
+        ax = fig.add_subplot()
+        y = {lane: len(lanes) - 1 - i for i, lane in enumerate(lanes)}
+        for span in tl.items:
+            _bars(ax, [(span.start, span.end)], y["Items"], COLOURS.get(span.outcome, "#9e9e9e"),
+                  hatch="//" if span.outcome == "skipped" else None)
+            ax.text((span.start + span.end) / 2, y["Items"], span.item, ha="center", va="center",
+                    fontsize=7, clip_on=True)
+        _bars(ax, [(s.start, s.end) for s in tl.speaking], y["Speaking"], COLOURS["speaking"])
+        for label in {s.label for s in tl.waiting}:
+            _bars(ax, [(s.start, s.end) for s in tl.waiting if s.label == label], y["Waiting"],
+                  COLOURS.get(label, COLOURS["wait"]))
+        _bars(ax, [(s.start, s.end) for s in tl.absent], y["Patient absent"], COLOURS["absent"])
+        for r in tl.replans:
+            ax.axvline(r.time, color=COLOURS["replan"], linestyle="--", linewidth=1)
+            ax.text(r.time, len(lanes) - 0.62, " replan", color=COLOURS["replan"], fontsize=6,
+                    ha="left", va="bottom")
+        ax.set_yticks(list(y.values()), list(y.keys()))
+        ax.set_ylim(-0.6, len(lanes) - 0.1)
+        ax.set_xlim(0, end)
+        ax.xaxis.set_major_formatter(FuncFormatter(lambda t, _: f"{int(t // 60):02d}:{int(t % 60):02d}"))
+        ax.set_xlabel("session time (mm:ss)")
+        ax.grid(axis="x", alpha=0.3)
+        legend = [Patch(facecolor=COLOURS[k], hatch="//" if k == "skipped" else None, label=k)
+                  for k in ("answered", "skipped", "unfinished", "speaking", "wait", "silence",
+                            "help", "absent")]
+        legend[4].set_label("waiting")
+        fig.legend(handles=legend, loc="lower center", ncol=len(legend), frameon=False, fontsize=7)
+        fig.tight_layout(rect=(0, 0.08, 1, 1))
+        out = io.StringIO()
+        fig.savefig(out, format="svg",  # no <metadata> block: only the drawing
+                    metadata={"Date": None, "Creator": None, "Format": None, "Type": None})
+    svg = out.getvalue()
+    return svg[svg.index("<svg"):]  # drop the XML prolog and DOCTYPE: inline in HTML
+
+
+def _bars(ax: Any, ranges: list[tuple[float, float]], y: float, colour: str,
+          hatch: str | None = None) -> None:
+    if ranges:
+        ax.broken_barh([(a, max(b - a, 0.0)) for a, b in ranges], (y - 0.35, 0.7),
+                       facecolors=colour, edgecolor="white", linewidth=0.5, hatch=hatch)
+
+
+__all__ = ["render_report", "timeline_svg", "write_report"]
