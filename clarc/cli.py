@@ -17,6 +17,7 @@ from clarc.errors import ClarcError
 
 # name -> (module, one-line help). Modules are imported when the parser is built.
 COMMANDS: dict[str, tuple[str, str]] = {
+    "run": ("clarc.commands.run", "run a CGA session end to end (default: Barthel, simulated patient)"),
     "plan": ("clarc.commands.plan", "lift a snapshot and plan the rest of the test with clingo"),
     "replay": ("clarc.commands.replay", "rebuild the DSR of a session from its journal, at any instant"),
     "show": ("clarc.commands.show", "draw or print a DSR snapshot"),

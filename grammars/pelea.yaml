@@ -74,7 +74,7 @@ rules:
       nodes: {test: test, part: test_part, item: item}
       edges: ["test -is_in-> part", "test -has-> item"]
     after:
-      - "test -is_in-> part {text: $item.text, kind: 'question', item: $item.id, options: $item.options}"
+      - "test -is_in-> part {text: $item.prompt, kind: 'question', item: $item.id, options: $item.options}"
       - "part {spoken: '', failed: '', kind: 'question', item: $item.id}"
       - "test -current-> item"
       - "item {tries: 1, status: 'asking'}"
@@ -113,7 +113,7 @@ rules:
               answer: {type: status, name: answer}}
       edges: ["test -is_in-> part", "test -current-> item"]
     after:
-      - "test -is_in-> part {text: $item.text, kind: 'question', item: $item.id, options: $item.options}"
+      - "test -is_in-> part {text: $item.prompt, kind: 'question', item: $item.id, options: $item.options}"
       - "part {spoken: '', failed: '', kind: 'question', item: $item.id}"
       - "!person -waiting-> answer"
 

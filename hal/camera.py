@@ -255,6 +255,7 @@ class SyntheticCamera(Camera):
         else:
             self.supports = frozenset({"read", "scene"})
         self._room = _draw_room(*self._size)
+        self._still: tuple[Scene, np.ndarray] | None = None
         self._index = 0
 
     @property
@@ -279,10 +280,19 @@ class SyntheticCamera(Camera):
         self._scene = dataclasses.replace(self._scene, **changes)
 
     def read(self) -> Frame:
-        image = self._room.copy()
         scene = self._scene
+        if self.noise <= 0 and self._still is not None and self._still[0] == scene:
+            # No sensor noise: a still scene is the same image; it is drawn once
+            # and shared read-only (a detector may then skip what it has seen).
+            frame = Frame(self._still[1], self.clock.now(), self._index)
+            self._index += 1
+            return frame
+        image = self._room.copy()
         if scene.person_visible:
             self._draw_person(image, scene)
+        if self.noise <= 0:
+            image.flags.writeable = False
+            self._still = (scene, image)
         if self.noise > 0:
             noise = self._rng.normal(0.0, self.noise, image.shape).astype(np.int16)
             image = np.clip(image.astype(np.int16) + noise, 0, 255).astype(np.uint8)

@@ -123,6 +123,8 @@ class HaarDetector(Device):
         self._present = False  # the debounced state observe() reports
         self._streak = 0  # consecutive frames disagreeing with it
         self._reported: Detection | None = None  # the last position reported
+        self._last_image: np.ndarray | None = None
+        self._last_found: Detection | None = None
 
     # --- detection ---------------------------------------------------------
 
@@ -151,8 +153,16 @@ class HaarDetector(Device):
         return sorted(found, key=lambda d: d.area, reverse=True)
 
     def person(self, image: np.ndarray) -> Detection | None:
-        """The largest (so usually the nearest) detection, or None."""
+        """The largest (so usually the nearest) detection, or None.
+
+        A read-only image that is the very one seen last (a still camera
+        sharing its frame) gets the same answer without detecting again.
+        """
+        if image is self._last_image and not image.flags.writeable:
+            return self._last_found
         found = self.detect(image)
+        self._last_image = image if not image.flags.writeable else None
+        self._last_found = found[0] if found else None
         return found[0] if found else None
 
     def _locate(self, kind: Literal["face", "upper_body"], box: tuple[int, ...],

@@ -42,7 +42,8 @@ types:
   item:
     description: One item of a protocol (a Barthel question) and its outcome.
     attrs: {id: str, order: int, text: str, status: str, option: int, score: int,
-            tries: int, by: str, options: list, repeat: str, describe: str, max_score: int}
+            tries: int, by: str, options: list, prompt: str, repeat: str, describe: str,
+            max_score: int}
   option:
     description: One answer option of an item.
     attrs: {index: int, text: str, score: int}

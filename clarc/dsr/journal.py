@@ -65,6 +65,11 @@ class JournalWriter:
         self._unsubscribe = g.subscribe(self.write)
         return self
 
+    def follow(self, g: "DSRGraph") -> "JournalWriter":
+        """Record every change set ``g`` commits from now on (a journal being continued)."""
+        self._unsubscribe = g.subscribe(self.write)
+        return self
+
     def close(self) -> None:
         if self._unsubscribe is not None:
             self._unsubscribe()

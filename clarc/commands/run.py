@@ -1,0 +1,149 @@
+"""Run a CGA session end to end: the robot, PELEA and a simulated patient.
+
+With no arguments: the Barthel index with a cooperative simulated patient,
+in virtual time (a 15-minute session in seconds), with espeak-ng's voice
+when it is installed. Writes results.json, journal.jsonl, transcript.txt,
+report.html (and the audio) in --out, and stores the results in --db.
+
+  clarc run                                  # Barthel, cooperative patient
+  clarc run --scenario scenarios/leaves_then_returns.yaml --lang es
+  clarc run mmse --out runs/mmse1
+  clarc run --resume runs/session            # continue an interrupted session
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from datetime import datetime
+from pathlib import Path
+from typing import Any
+
+from clarc.errors import UsageError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("protocol", nargs="?", help="protocol name (barthel, mmse) or file; "
+                   "default: the scenario's, or barthel")
+    p.add_argument("--scenario", help="scenario file (or a name in scenarios/); "
+                   "default: a cooperative patient")
+    p.add_argument("--lang", choices=("en", "es", "fr"), help="language (default: the scenario's, or en)")
+    p.add_argument("--out", help="output directory (default: runs/<time>-<scenario>)")
+    p.add_argument("--db", default="clarc.db", help="the CGAmed store, SQLite (default: ./clarc.db); "
+                   "'none' stores nothing")
+    p.add_argument("--hal", default="sim", help="HAL profile: sim (default), desktop, or a file")
+    p.add_argument("--realtime", action="store_true", help="run on the wall clock instead of virtual time")
+    p.add_argument("--seed", type=int, default=1, help="seed of the simulated patient's choices (default 1)")
+    p.add_argument("--resume", metavar="DIR", help="continue the interrupted session in DIR")
+    p.add_argument("--max-minutes", type=float, default=60.0, help="cut the session after this long")
+    p.add_argument("--quiet", action="store_true", help="no live view, only the summary")
+    p.add_argument("--json", action="store_true", help="print results.json instead of the summary")
+
+
+def run(args: argparse.Namespace) -> int:
+    from clarc.session.engine import SessionConfig, SessionEngine
+    from clarc.session.scenario import load_scenario
+
+    scenario = load_scenario(args.scenario) if args.scenario else None
+    if args.resume and (args.scenario or args.protocol):
+        raise UsageError("--resume continues a session as it was started: give only --resume DIR")
+    out = Path(args.resume or args.out or _default_out(scenario.name if scenario else "cooperative"))
+    db = None if args.db == "none" else Path(args.db)
+    live = None if (args.quiet or args.json) else _LiveView()
+    config = SessionConfig(protocol=args.protocol, scenario=scenario, lang=args.lang, out=out, db=db,
+                           hal=args.hal, realtime=args.realtime, seed=args.seed,
+                           max_duration=args.max_minutes * 60.0,
+                           progress=live.update if live else None)
+    if args.resume:
+        config.db = db if args.db != "clarc.db" else None  # the journal says which store
+    engine = SessionEngine(config)
+    if args.resume:
+        engine.scenario = _resumed_scenario(out)
+    try:
+        if live:
+            live.start()
+        outcome = engine.resume() if args.resume else engine.run()
+    finally:
+        if live:
+            live.stop()
+    if args.json:
+        import json
+        print(json.dumps(outcome.results, indent=2, ensure_ascii=False))
+    else:
+        _summary(outcome)
+    return 0 if outcome.results.get("status") == "done" else 1
+
+
+def _default_out(name: str) -> str:
+    return f"runs/{datetime.now().strftime('%Y%m%d-%H%M%S')}-{name}"
+
+
+def _resumed_scenario(out: Path) -> Any:
+    from clarc.dsr.journal import read_records
+    from clarc.session.scenario import default_scenario, load_scenario
+    for _, rec in read_records(out / "journal.jsonl"):
+        if rec.get("kind") == "session" and rec.get("event") == "start":
+            src = rec.get("scenario_file")
+            if src and src != "<default>":
+                return load_scenario(src)
+            return default_scenario(rec.get("protocol", "barthel"), rec.get("lang", "en"))
+    raise UsageError(f"{out}/journal.jsonl has no session start record")
+
+
+def _summary(outcome: Any) -> None:
+    r = outcome.results
+    print(f"{r['protocol']} for patient {r['patient']} ({r['lang']}): {r['status']}"
+          + (f" ({r['reason']})" if r.get("reason") else ""))
+    for item, v in r["items"].items():
+        score = "-" if v["score"] is None else v["score"]
+        print(f"  {item:<12} {v['status']:<9} option {v['option'] if v['option'] is not None else '-':<2} "
+              f"score {score:<3} by {v['by'] or '-':<6} tries {v['tries']}")
+    print(f"total {r['total']}/{r['max_total']}" + (f" ({r['band']})" if r.get("band") else "")
+          + f"; answered {r['answered']}, skipped {r['skipped']}, patient lost {r['patient_lost']}x, "
+          f"clinician called: {'yes' if r['clinician_called'] else 'no'}")
+    print(f"session {r['duration_s'] / 60:.1f} min of robot time in {outcome.wall_s:.1f} s"
+          + (f"; stored as session {outcome.session_id}" if outcome.session_id else ""))
+    print(f"outputs in {outcome.out}/: results.json journal.jsonl transcript.txt report.html")
+    for note in outcome.notes:
+        print(f"note: {note}", file=sys.stderr)
+
+
+class _LiveView:
+    """The live progress view (rich): item, what the robot says, the patient, session time."""
+
+    def __init__(self) -> None:
+        from rich.console import Console
+        self.console = Console(stderr=True)
+        self.live: Any = None
+        self.last: dict[str, Any] = {}
+
+    def start(self) -> None:
+        if not self.console.is_terminal:
+            return
+        from rich.live import Live
+        self.live = Live(self._render(), console=self.console, refresh_per_second=8, transient=False)
+        self.live.start()
+
+    def update(self, state: dict[str, Any]) -> None:
+        self.last = state
+        if self.live is not None:
+            self.live.update(self._render())
+
+    def stop(self) -> None:
+        if self.live is not None:
+            self.live.update(self._render())
+            self.live.stop()
+
+    def _render(self) -> Any:
+        from rich.table import Table
+        s = self.last
+        t = Table.grid(padding=(0, 2))
+        t.add_column(style="bold")
+        t.add_column()
+        minutes, seconds = divmod(float(s.get("time", 0.0)), 60)
+        t.add_row("session", f"{int(minutes):02d}:{seconds:04.1f}  ({s.get('done', 0)}/{s.get('items', 0)} items)")
+        t.add_row("item", str(s.get("item") or "-"))
+        t.add_row("robot", ("says: " if s.get("speaking") else "said: ") + str(s.get("saying") or ""))
+        t.add_row("patient", str(s.get("patient", "")) + ("  (answering)" if s.get("waiting") else ""))
+        t.add_row("plan", f"{s.get('plan', '')}  replans: {s.get('replans', 0)}  [{s.get('status', '')}]")
+        return t

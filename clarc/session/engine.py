@@ -1,0 +1,308 @@
+"""The session engine: one CGA test, end to end.
+
+All the agents and PELEA over one DSR; a virtual clock (a 15-minute
+session in seconds, deterministically) or the real one; the scenario's
+simulated patient acting through the devices; the HAL profile's backends.
+It writes, in the output directory:
+
+- ``journal.jsonl``: every change set, rule firing, plan and replan, as
+  they happen (flushed per record: a killed session can be resumed);
+- ``results.json``, ``transcript.txt``, ``report.html``;
+- ``audio/`` (the TTS's WAVs) and ``session.avi`` (the Recorder) where the
+  backends produce them;
+
+and stores the results in the CGAmed store (SQLite) when PELEA's plan
+reaches ``store_results``, then the clinician's notification.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from datetime import datetime, timedelta, timezone
+from pathlib import Path
+from typing import Any, Callable
+
+from clarc.agents.robot import GRAMMARS, build_robot
+from clarc.agents.runtime import Runtime
+from clarc.agents.scheduler import Scheduler
+from clarc.clock import RealClock, VirtualClock
+from clarc.dsr.graph import DSRGraph
+from clarc.dsr.journal import JournalWriter, read_records
+from clarc.dsr.ontology import Ontology
+from clarc.errors import ClarcError, UsageError
+from clarc.grammar.loader import load_grammar
+from clarc.pelea.executive import Executive, Progress
+from clarc.session import resume as resume_mod
+from clarc.session.patient import SimulatedPatient
+from clarc.session.protocol import Instance, load_protocol
+from clarc.session.report import write_report
+from clarc.session.results import collect
+from clarc.session.scenario import Scenario, default_scenario
+from clarc.session.store import Store
+from clarc.session.transcript import transcript
+from clarc.session.world import build_world
+
+ROOT = Path(__file__).resolve().parents[2]
+ONTOLOGY = ROOT / "rules" / "ontology.yaml"
+PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
+
+
+@dataclass
+class SessionConfig:
+    protocol: str | None = None  # default: the scenario's
+    scenario: Scenario | None = None
+    lang: str | None = None  # default: the scenario's
+    out: Path = Path("runs/session")
+    db: Path | None = Path("clarc.db")
+    hal: str = "sim"
+    realtime: bool = False
+    seed: int = 1
+    max_duration: float = 3600.0  # seconds of session time before it is cut
+    perception_period: float = 1.0
+    place: str = PLACE
+    progress: Callable[[dict[str, Any]], None] | None = None
+
+
+@dataclass
+class SessionOutcome:
+    results: dict[str, Any]
+    out: Path
+    session_id: int | None
+    wall_s: float
+    events: int
+    notes: list[str] = field(default_factory=list)
+
+
+class SessionEngine:
+    """Builds the robot for one session and runs it (``run()``), or continues one (``resume()``)."""
+
+    def __init__(self, config: SessionConfig) -> None:
+        self.config = config
+        self.scenario = config.scenario or default_scenario(config.protocol or "barthel",
+                                                            config.lang or "en")
+        self.protocol_id = config.protocol or self.scenario.protocol
+        self.lang = config.lang or self.scenario.lang
+        self.out = Path(config.out)
+        self.session_id: int | None = None
+        self.store: Store | None = None
+        self.started_wall = datetime.now(timezone.utc)
+        self.t0 = 0.0
+        self.status: Progress | None = None
+        self.origin = 0.0
+
+    # -------------------------------------------------------------- build --
+
+    def _instance(self) -> Instance:
+        protocol = load_protocol(self.protocol_id)
+        if protocol.kind != "questionnaire" and protocol.kind != "cognitive":
+            raise UsageError(f"protocol {protocol.id!r} is a {protocol.kind} test; the session engine "
+                             "runs question-and-answer protocols (barthel, mmse) for now")
+        inst = protocol.for_session(self.lang, self.scenario.patient.get("name", ""), self.started_wall,
+                                    self.config.place)
+        self.scenario.check_items({i.id: len(i.options) for i in inst.items})
+        return inst
+
+    def _clock(self) -> tuple[Any, Scheduler]:
+        clock: Any = RealClock() if self.config.realtime else VirtualClock(self.t0)
+        return clock, Scheduler(clock)
+
+    def _devices(self, clock: Any) -> Any:
+        from hal.profile import open_devices
+        return open_devices(self.config.hal, clock=clock)
+
+    def run(self) -> SessionOutcome:
+        """A new session; refuses an output directory that holds one already."""
+        if (self.out / "journal.jsonl").exists():
+            raise UsageError(f"{self.out} holds a session already: continue it with "
+                             f"'clarc run --resume {self.out}', or give another --out")
+        self.out.mkdir(parents=True, exist_ok=True)
+        inst = self._instance()
+        clock, sched = self._clock()
+        g = build_world(Ontology.load(ONTOLOGY), protocol=inst.id, lang=self.lang, items=inst.items,
+                        phrases=inst.phrases, patient=self.scenario.patient,
+                        clinician=self.scenario.clinician, clock=clock)
+        self._open_store(inst)
+        journal = JournalWriter(self.out / "journal.jsonl").attach(g)
+        header = {"kind": "session", "event": "start", "protocol": inst.id, "lang": self.lang,
+                  "patient": self.scenario.patient.get("id"), "scenario": self.scenario.name,
+                  "scenario_file": self.scenario.source, "seed": self.config.seed,
+                  "session_id": self.session_id, "db": str(self.config.db) if self.config.db else None,
+                  "hal": self.config.hal, "started": self.started_wall.isoformat(timespec="seconds"),
+                  "realtime": self.config.realtime, "place": self.config.place}
+        return self._go(g, inst, clock, sched, journal, header)
+
+    def resume(self) -> SessionOutcome:
+        """Continue the interrupted session in ``out`` from its journal."""
+        state = resume_mod.load(self.out, Ontology.load(ONTOLOGY))
+        head = state.header
+        self.protocol_id, self.lang = head["protocol"], head["lang"]
+        self.config.seed = int(head.get("seed", 1))
+        self.config.place = head.get("place", PLACE)
+        self.started_wall = datetime.fromisoformat(head["started"])
+        if head.get("db") and self.config.db is None:
+            self.config.db = Path(head["db"])
+        self.session_id = head.get("session_id")
+        self.t0 = state.time
+        inst = self._instance()
+        clock, sched = self._clock()
+        g = state.graph
+        g.clock = clock
+        self._open_store(inst, existing=self.session_id)
+        journal = JournalWriter(self.out / "journal.jsonl").follow(g)
+        resume_mod.settle(g)  # what was going on when the session died is not going on now
+        return self._go(g, inst, clock, sched, journal, {**head, "event": "resume"}, resumed=state)
+
+    def _open_store(self, inst: Instance, existing: int | None = None) -> None:
+        if self.config.db is None:
+            return
+        self.store = Store(self.config.db)
+        p, c = self.scenario.patient, self.scenario.clinician
+        self.store.ensure_patient(p.get("id", "P001"), p.get("name"))
+        self.store.ensure_clinician(c.get("id", "C001"), c.get("name"))
+        self.store.ensure_room("room1", "Room 1")
+        if existing is None:
+            self.session_id = self.store.schedule(p.get("id", "P001"), inst.id, clinician=c.get("id"),
+                                                  room="room1", lang=self.lang)
+            self.store.start(self.session_id, self.started_wall.isoformat(timespec="seconds"))
+
+    # ---------------------------------------------------------------- run --
+
+    def _go(self, g: DSRGraph, inst: Instance, clock: Any, sched: Scheduler, journal: JournalWriter,
+            header: dict[str, Any], resumed: Any = None) -> SessionOutcome:
+        wall0 = time.perf_counter()
+        # Session time: virtual time counts from 0 (and goes on from there on a
+        # resume); on the real clock, from now.
+        self.origin = 0.0 if not self.config.realtime else sched.now() - self.t0
+        devices = self._devices(clock)
+        runtime = build_robot(g, devices, sched, journal=journal, out=self.out, lang=self.lang,
+                              perception_period=self.config.perception_period)
+        runtime.note(header)
+        ended: list[Progress] = []
+
+        def on_end(p: Progress) -> None:
+            ended.append(p)
+            sched.stop()
+
+        pelea = Executive(load_grammar(GRAMMARS / "pelea.yaml"), on_end=on_end,
+                          store=lambda graph, test: self._store_results(graph, runtime, inst, sched),
+                          notify=lambda graph, test: self._notify(graph, runtime, inst, sched))
+        patient = None
+        if "asr" in devices and hasattr(devices["asr"], "script"):
+            patient = SimulatedPatient(self.scenario, g, sched, devices, seed=self.config.seed,
+                                       scores=lambda item: [o.score for o in inst.item(item).options],
+                                       note=runtime.note, rearm=runtime.rearm)
+            patient.attach(since=self.t0)
+        watch = self._watch(g, sched, inst, pelea) if self.config.progress else None
+        runtime.add(pelea.agent())
+        events = 0
+        try:
+            runtime.run(until=self.t0 + self.config.max_duration)
+            events = sched.steps if hasattr(sched, "steps") else 0
+        finally:
+            status = ended[0] if ended else None
+            runtime.note({"kind": "session", "event": "end",
+                          "status": status.status if status else "timeout",
+                          "reason": status.reason if status else "session time limit reached"})
+            if watch:
+                watch()
+            self._report(g, runtime, inst, sched, status, patient)
+            runtime.close()
+            journal.close()
+            devices.close()
+            if self.store is not None:
+                self.store.close()
+        results = json.loads((self.out / "results.json").read_text())
+        return SessionOutcome(results, self.out, self.session_id, time.perf_counter() - wall0, events,
+                              list(getattr(devices, "notes", [])))
+
+    def _times(self, sched: Scheduler) -> tuple[str, str, float]:
+        duration = sched.now() - self.origin
+        start = self.started_wall
+        return (start.isoformat(timespec="seconds"),
+                (start + timedelta(seconds=duration)).isoformat(timespec="seconds"), duration)
+
+    def _results(self, g: DSRGraph, inst: Instance, sched: Scheduler, status: str = "done",
+                 reason: str | None = None, who: dict[str, str] | None = None) -> dict[str, Any]:
+        records = [r for _, r in read_records(self.out / "journal.jsonl")]
+        started, ended, duration = self._times(sched)
+        res = collect(g, records, protocol=inst.id, patient=self.scenario.patient.get("id", ""),
+                      lang=self.lang, max_total=inst.max_total, started=started, ended=ended,
+                      duration_s=duration, status=status, reason=reason, scenario=self.scenario.name,
+                      who=who)
+        try:
+            res["band"] = inst.interpret(res["total"]) if status == "done" else None
+        except ValueError:
+            res["band"] = None
+        return res
+
+    def _store_results(self, g: DSRGraph, runtime: Runtime, inst: Instance, sched: Scheduler) -> int:
+        res = self._results(g, inst, sched)
+        if self.store is not None:
+            self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out))
+        return int(res["total"])
+
+    def _notify(self, g: DSRGraph, runtime: Runtime, inst: Instance, sched: Scheduler) -> str:
+        attrs = g.get_node("test").attrs
+        message = inst.phrases.get("notify", "").replace("{total}", str(attrs.get("total"))) \
+            .replace("{max_total}", str(inst.max_total))
+        if self.store is not None and self.session_id is not None:
+            self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"), message,
+                              self._times(sched)[1])
+        return message
+
+    def _report(self, g: DSRGraph, runtime: Runtime, inst: Instance, sched: Scheduler,
+                status: Progress | None, patient: SimulatedPatient | None) -> None:
+        ok = status is not None and status.status == "finished"
+        res = self._results(g, inst, sched, status="done" if ok else "interrupted",
+                            reason=None if ok else (status.reason if status else "session time limit reached"),
+                            who=patient.who if patient else None)
+        (self.out / "results.json").write_text(json.dumps(res, indent=2, ensure_ascii=False) + "\n")
+        records = [r for _, r in read_records(self.out / "journal.jsonl")]
+        (self.out / "transcript.txt").write_text(transcript(records) + "\n", encoding="utf-8")
+        write_report(self.out / "report.html", res, records, protocol_name=inst.name, band=res["band"],
+                     item_texts={i.id: i.text for i in inst.items})
+        if not ok and self.store is not None and self.session_id is not None:
+            try:
+                self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out))
+            except ClarcError:
+                self.store.mark_interrupted(self.session_id)
+
+    def _watch(self, g: DSRGraph, sched: Scheduler, inst: Instance, pelea: Executive) -> Callable[[], None]:
+        """Progress for a live view, at most ~10 times per wall second."""
+        assert self.config.progress is not None
+        show = self.config.progress
+        last = [0.0]
+
+        def snapshot() -> dict[str, Any]:
+            cur = next((e.dst for e in g.get_edges("test", label="current")), None)
+            part = next(iter(g.get_edges("test", label="is_in")), None)
+            items = [g.get_node(i.id).attrs for i in inst.items]
+            return {"time": sched.now(), "item": cur, "saying": part.attrs.get("text") if part else "",
+                    "speaking": g.get_edge("robot", "speaking", "is") is not None,
+                    "patient": ("with the robot" if g.get_edge("robot", "person", "is_with") else "out of view"),
+                    "waiting": g.get_edge("person", "answer", "waiting") is not None,
+                    "done": sum(a.get("status") in ("answered", "skipped") for a in items),
+                    "items": len(items), "plan": str(pelea.progress.step or ""),
+                    "replans": pelea.progress.replans, "status": pelea.progress.status}
+
+        def changed(cs: Any) -> None:
+            now = time.perf_counter()
+            if now - last[0] >= 0.1:
+                last[0] = now
+                show(snapshot())
+        unsubscribe = g.subscribe(changed)
+
+        def done() -> None:
+            unsubscribe()
+            show(snapshot())
+        return done
+
+
+def _storable(res: dict[str, Any]) -> dict[str, Any]:
+    """The store keeps answered and skipped items; items never asked are not results."""
+    out = dict(res)
+    out["items"] = {k: {kk: vv for kk, vv in v.items() if kk != "who"}
+                    for k, v in res["items"].items() if v["status"] in ("answered", "skipped")}
+    return out

@@ -1,0 +1,181 @@
+"""The simulated patient: a scenario acted out through the robot's own devices.
+
+The patient does what a person in front of CLARC would: when the robot
+waits for an answer (``person -waiting-> answer`` appears in the DSR) it
+answers the current item the scenario's way, by voice (through the
+recogniser), by touching the chest panel, or by pressing the tablet, after
+the scenario's delay; it stays silent, says something the recogniser does
+not understand, or asks for help. An answer that comes later than the
+robot waits is given during the next wait, as a slow patient would. Timed
+events move the patient out of the camera's view and back. The patient
+never writes the DSR: the robot perceives it through its devices.
+"""
+
+from __future__ import annotations
+
+import random
+from dataclasses import dataclass
+from typing import Any, Callable
+
+from clarc.dsr.changes import ChangeSet
+from clarc.dsr.graph import DSRGraph
+from clarc.session.scenario import Response, Scenario
+
+
+@dataclass
+class _Pending:
+    item: str
+    response: Response
+    due: float | None = None  # set by the first wait that meets it
+    asr_heard: int = -1  # the recogniser's count when this voice response was scripted
+
+
+class SimulatedPatient:
+    """Acts a :class:`Scenario` on ``devices`` (``asr``, ``panel``, ``tablet``, ``camera``).
+
+    Args:
+        note: journals what the patient did (``{"kind": "patient", ...}``).
+        scores: the scores of an item's options, in order (for ``answer: any/best/worst``).
+    """
+
+    def __init__(self, scenario: Scenario, graph: DSRGraph, scheduler: Any, devices: Any, *,
+                 scores: Callable[[str], list[int]], note: Callable[[dict[str, Any]], None] | None = None,
+                 seed: int = 1, rearm: Callable[[], None] | None = None) -> None:
+        self.scenario = scenario
+        self.g = graph
+        self.sched = scheduler
+        self.devices = devices
+        self.scores = scores
+        self.note = note or (lambda rec: None)
+        self.rearm = rearm or (lambda: None)
+        self.rng = random.Random(seed)
+        self.used: dict[str, int] = {}  # item -> responses of its chain used up
+        self.pending: _Pending | None = None
+        self.relative_until = -1.0
+        self.who: dict[str, str] = {}  # item -> who gave the answer the robot heard
+        self.lost = 0
+
+    def attach(self, since: float = 0.0) -> Callable[[], None]:
+        """Start acting; a session resumed at ``since`` skips the events already over."""
+        for ev in self.scenario.events:
+            left = ev.at + ev.duration - since  # seconds of the event still to come
+            if ev.at >= since:
+                start, left = ev.at, ev.duration
+            elif left > 0:
+                start = since  # under way when the session stopped
+            else:
+                continue
+            if ev.kind == "leaves_view":
+                self.sched.at(start, lambda d=left: self._leave(d))
+            elif ev.kind == "relative_answers":
+                self.sched.at(start, lambda d=left: self._relative(d))
+        return self.g.subscribe(self._changed)
+
+    # ----------------------------------------------------------- the waits --
+
+    def _changed(self, cs: ChangeSet) -> None:
+        for d in cs.deltas:
+            if d.kind == "edge" and d.new is not None and d.old is None and d.new.label == "waiting" \
+                    and d.new.src == "person":
+                # Now, before the robot's recogniser starts listening on this wait.
+                self._waiting()
+                return
+
+    def _current(self) -> str | None:
+        for e in self.g.get_edges("test", label="current"):
+            return e.dst
+        return None
+
+    def _waiting(self) -> None:
+        if self.g.get_edge("person", "answer", "waiting") is None:
+            return
+        item = self._current()
+        if item is None:
+            return
+        now = self.sched.now()
+        p = self.pending
+        if p is not None and (p.item != item or self._voice_heard(p)):
+            self.pending = p = None
+        if p is None:
+            p = self.pending = self._next(item)
+            if p is None:
+                return  # the chain is used up: the patient has nothing more to say
+        if p.due is None:
+            p.due = now + p.response.after
+        r = p.response
+        if r.by == "voice":
+            asr = self.devices["asr"]
+            asr.clear()
+            asr.script([_asr_response(r, max(0.0, p.due - now))])
+            p.asr_heard = asr.heard
+        else:
+            self.sched.at(max(p.due, now), lambda: self._press(p))
+
+    def _voice_heard(self, p: _Pending) -> bool:
+        return p.response.by == "voice" and p.asr_heard >= 0 and self.devices["asr"].heard > p.asr_heard
+
+    def _next(self, item: str) -> _Pending | None:
+        chain = self.scenario.responses(item)
+        n = self.used.get(item, 0)
+        if n >= len(chain):
+            if chain and chain[-1].silent:
+                n = len(chain) - 1  # silent stays silent
+            else:
+                return None
+        self.used[item] = n + 1
+        r = chain[n]
+        if r.answer in ("any", "best", "worst"):
+            scores = self.scores(item)
+            pick = {"any": lambda: self.rng.randint(1, len(scores)),
+                    "best": lambda: 1 + scores.index(max(scores)),
+                    "worst": lambda: 1 + scores.index(min(scores))}[str(r.answer)]
+            r = Response(**{**r.__dict__, "answer": pick()})
+        if self.sched.now() < self.relative_until and r.who == "patient":
+            r = Response(**{**r.__dict__, "who": "relative"})
+        self._log(item, f"will give: {r}")
+        if not r.silent and r.answer is not None:
+            self.who[item] = r.who
+        return _Pending(item, r)
+
+    def _press(self, p: _Pending) -> None:
+        if self.pending is not p:
+            return
+        if self.g.get_edge("person", "answer", "waiting") is None or self._current() != p.item:
+            return  # the robot is not listening now: try again at its next wait
+        device = self.devices["panel" if p.response.by == "touch" else "tablet"]
+        device.press(int(p.response.answer))  # type: ignore[arg-type]
+        self._log(p.item, f"pressed {p.response.answer} on the {'panel' if p.response.by == 'touch' else 'tablet'}")
+        self.pending = None
+        self.rearm()
+
+    # --------------------------------------------------------------- events --
+
+    def _leave(self, seconds: float) -> None:
+        self.devices["camera"].set_scene(person_visible=False)
+        self.lost += 1
+        self._log(self._current(), f"leaves the camera's view for {seconds:g} s")
+        self.sched.after(seconds, self._back)
+
+    def _back(self) -> None:
+        self.devices["camera"].set_scene(person_visible=True)
+        self._log(self._current(), "is back in front of the robot")
+
+    def _relative(self, seconds: float) -> None:
+        self.relative_until = self.sched.now() + seconds
+        self._log(self._current(), f"a relative answers for {seconds:g} s")
+
+    def _log(self, item: str | None, detail: str) -> None:
+        self.note({"kind": "patient", "event": "act", "item": item, "detail": detail})
+
+
+def _asr_response(r: Response, after: float) -> dict[str, Any]:
+    out: dict[str, Any] = {"after": round(after, 3), "confidence": r.confidence}
+    if r.silent:
+        return {"silent": True}
+    if r.says is not None:
+        out["says"] = r.says
+    elif r.command is not None:
+        out["command"] = r.command
+    else:
+        out["answer"] = r.answer
+    return out

@@ -1,0 +1,68 @@
+"""results.json: what the session found, read from the DSR and the journal (DESIGN.md's format).
+
+The items' outcomes are the DSR's (PELEA's record_answer and skip_item
+rules wrote them); the contingencies are counted from the runtime's
+records, so the results say what happened, not what was planned.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterable, Mapping
+
+from clarc.dsr.graph import DSRGraph
+
+
+def item_results(g: DSRGraph, test: str = "test") -> dict[str, dict[str, Any]]:
+    """Each item of the test, in the protocol's order, as results.json writes it."""
+    items = sorted((g.get_node(e.dst) for e in g.get_edges(test, label="has")
+                    if g.get_node(e.dst).type == "item"), key=lambda n: n.attrs.get("order", 0))
+    out: dict[str, dict[str, Any]] = {}
+    for n in items:
+        a = n.attrs
+        status = a.get("status") if a.get("status") in ("answered", "skipped") else "not_asked"
+        answered = status == "answered"
+        out[str(a.get("id", n.name))] = {
+            "status": status, "option": a.get("option") if answered else None,
+            "score": a.get("score") if answered else None, "by": a.get("by") if answered else None,
+            "tries": int(a.get("tries") or 0)}
+    return out
+
+
+def count(records: Iterable[Mapping[str, Any]], agent: str, rule: str, phase: str = "done") -> int:
+    return sum(1 for r in records if r.get("kind") == "firing" and r.get("agent") == agent
+               and r.get("rule") == rule and r.get("phase") == phase)
+
+
+def collect(g: DSRGraph, records: list[Mapping[str, Any]], *, protocol: str, patient: str, lang: str,
+            max_total: int, started: str, ended: str, duration_s: float, band: str | None = None,
+            status: str = "done", reason: str | None = None, scenario: str | None = None,
+            who: Mapping[str, str] | None = None) -> dict[str, Any]:
+    items = item_results(g)
+    for item, by in (who or {}).items():
+        if by != "patient" and item in items and items[item]["status"] == "answered":
+            items[item]["who"] = by  # a relative answered for the patient
+    total = sum(i["score"] or 0 for i in items.values() if i["status"] == "answered")
+    plans = [r for r in records if r.get("kind") == "plan"]
+    failures = [r for r in records if r.get("kind") == "firing" and r.get("phase") == "failed"]
+    out: dict[str, Any] = {
+        "protocol": protocol, "patient": patient, "lang": lang, "items": items,
+        "total": total, "max_total": max_total,
+        "answered": sum(i["status"] == "answered" for i in items.values()),
+        "skipped": sum(i["status"] == "skipped" for i in items.values()),
+        "clinician_called": g.get_edge("robot", "clinician", "calls") is not None,
+        "patient_lost": count(records, "person", "person_left"),
+        "started": started, "ended": ended, "duration_s": round(duration_s, 3),
+        "status": status,
+        "band": band,
+        "contingencies": {
+            "silences": count(records, "speech", "no_answer"),
+            "help_requests": count(records, "speech", "asks_for_help"),
+            "replans": sum(1 for r in plans if r.get("event") == "replanned"),
+            "agent_failures": len(failures),
+        },
+    }
+    if reason:
+        out["reason"] = reason
+    if scenario:
+        out["scenario"] = scenario
+    return out

@@ -1,0 +1,267 @@
+"""Scenarios: the simulated patient, in DESIGN.md's format.
+
+>>> s = loads_scenario('''
+... scenario: quiet
+... protocol: barthel
+... patient: {id: P9, name: Ana}
+... items:
+...   grooming: {silent: true}
+...   dressing: {says: help, then: {answer: 2, by: touch}}
+... ''')
+>>> [str(r) for r in s.responses("dressing")]
+["says 'help' by voice after 2s", 'answer 2 by touch after 2s']
+>>> s.responses("feeding")[0].answer   # the default patient answers the top option
+'any'
+
+Every item's answer is a chain of responses, one per time the robot waits
+for an answer on that item: ``then`` gives the next one. ``answer`` is the
+option number in the protocol's order (1 = lowest score), ``best`` or
+``worst`` (the option that scores most or least: the right or a wrong
+answer of an open question), or ``any`` (drawn with the session's seed). A file that does not follow the format is
+refused before the session starts, with file:line:col and what to write.
+"""
+
+from __future__ import annotations
+
+import difflib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from clarc.dsr.errors import SourceError
+from clarc.dsr.source import Mark, PosDict, key_mark_of, load_yaml, load_yaml_text, mark_of
+from clarc.grammar.durations import parse_duration
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+CHANNELS = ("voice", "touch", "tablet")
+COMMANDS = ("help", "repeat", "dont_know")
+TOP = {"scenario", "protocol", "lang", "patient", "default", "items", "events", "description",
+       "expect", "clinician"}
+RESPONSE = {"answer", "by", "after", "silent", "says", "command", "then", "who", "confidence"}
+EVENT_KINDS = ("leaves_view", "relative_answers")
+# answer: a number, or the option that scores best/worst, or any (drawn with the seed)
+CHOICES = ("any", "best", "worst")
+
+
+class ScenarioError(SourceError):
+    """A scenario file that does not follow the format."""
+
+
+@dataclass(frozen=True)
+class Response:
+    """What the patient does once the robot waits for an answer."""
+
+    answer: int | str | None = None  # option number, or "any"
+    by: str = "voice"
+    after: float = 2.0
+    silent: bool = False
+    says: str | None = None  # free speech through the recogniser ("help", "banana")
+    command: str | None = None
+    who: str = "patient"  # or "relative"
+    confidence: float = 1.0
+
+    def __str__(self) -> str:
+        if self.silent:
+            return "silent"
+        what = (f"answer {self.answer}" if self.answer is not None else
+                f"says {self.says!r}" if self.says is not None else f"command {self.command}")
+        return f"{what} by {self.by} after {self.after:g}s" + (" (a relative)" if self.who != "patient" else "")
+
+
+@dataclass(frozen=True)
+class TimedEvent:
+    at: float
+    kind: str  # leaves_view | relative_answers
+    duration: float
+
+
+@dataclass
+class Scenario:
+    name: str
+    protocol: str = "barthel"
+    lang: str = "en"
+    patient: dict[str, str] = field(default_factory=lambda: {"id": "P001", "name": "Carlos"})
+    clinician: dict[str, str] = field(default_factory=lambda: {"id": "C001", "name": "Dr. Lopez"})
+    default: tuple[Response, ...] = (Response(answer="any"),)
+    items: dict[str, tuple[Response, ...]] = field(default_factory=dict)
+    events: tuple[TimedEvent, ...] = ()
+    expect: dict[str, Any] = field(default_factory=dict)
+    description: str = ""
+    source: str = "<default>"
+    marks: dict[str, Mark] = field(default_factory=dict)  # item id -> where it is written
+
+    def responses(self, item: str) -> tuple[Response, ...]:
+        return self.items.get(item, self.default)
+
+    def check_items(self, options: dict[str, int]) -> None:
+        """Refuse items the protocol does not have (with a did-you-mean) and
+        option numbers an item does not have; ``options``: item -> how many."""
+        known = list(options)
+        for item in self.items:
+            if item not in options:
+                raise self._error(item, f"protocol {self.protocol!r} has no item {item!r}"
+                                  + _suggest(item, known), f"items: {', '.join(known)}")
+        for item, n in options.items():
+            for r in self.responses(item):
+                if isinstance(r.answer, int) and r.answer > n:
+                    where = item if item in self.items else "default"
+                    raise self._error(where, f"item {item!r} has {n} options; answer {r.answer} "
+                                      f"{'(the default) ' if where == 'default' else ''}is not one of them",
+                                      f"answer 1 to {n}, or best / worst / any"
+                                      + (f"; or give {item!r} its own answer" if where == "default" else ""))
+
+    def _error(self, key: str, message: str, hint: str) -> ScenarioError:
+        m = self.marks.get(key)
+        return ScenarioError(message, file=self.source, line=m.line if m else 0,
+                             column=m.column if m else 0, hint=hint)
+
+
+def default_scenario(protocol: str = "barthel", lang: str = "en") -> Scenario:
+    """The cooperative patient: answers every item by voice after 2 s."""
+    return Scenario(name="cooperative", protocol=protocol, lang=lang)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """A scenario file, or a bare name of one in ``scenarios/``."""
+    p = Path(path)
+    if not p.exists() and not p.suffix and (SCENARIOS / f"{p}.yaml").exists():
+        p = SCENARIOS / f"{p}.yaml"
+    if not p.exists():
+        known = sorted(x.stem for x in SCENARIOS.glob("*.yaml"))
+        raise ScenarioError(f"no scenario {str(path)!r}" + _suggest(str(path), known), file=str(path),
+                            hint=f"give a file, or one of: {', '.join(known)}")
+    return _Parser(str(p)).scenario(load_yaml(p))
+
+
+def loads_scenario(text: str, source: str = "<string>") -> Scenario:
+    return _Parser(source).scenario(load_yaml_text(text, source))
+
+
+class _Parser:
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, mark: Mark | None, message: str, hint: str = "") -> ScenarioError:
+        return ScenarioError(message, file=self.source, line=mark.line if mark else 0,
+                             column=mark.column if mark else 0, hint=hint)
+
+    def keys(self, raw: dict[str, Any], allowed: set[str], what: str, mark: Mark) -> None:
+        for k in raw:
+            if k not in allowed:
+                raise self.fail(key_mark_of(raw, k, mark), f"unknown key {k!r} in {what}"
+                                + _suggest(str(k), sorted(allowed)), hint=f"keys: {', '.join(sorted(allowed))}")
+
+    def mapping(self, raw: Any, mark: Mark, what: str) -> dict[str, Any]:
+        if not isinstance(raw, dict):
+            raise self.fail(mark, f"{what} must be a mapping, not {type(raw).__name__}")
+        return raw
+
+    def scenario(self, raw: Any) -> Scenario:
+        top = Mark(self.source, 1, 1)
+        raw = self.mapping(raw, top, "a scenario")
+        self.keys(raw, TOP, "the scenario", top)
+        if "scenario" not in raw:
+            raise self.fail(top, "a scenario needs a name: 'scenario: NAME'")
+        s = Scenario(name=str(raw["scenario"]), source=self.source)
+        s.protocol = str(raw.get("protocol", "barthel"))
+        s.lang = str(raw.get("lang", "en"))
+        if s.lang not in ("en", "es", "fr"):
+            raise self.fail(mark_of(raw, "lang", top), f"unknown language {s.lang!r}", hint="en, es or fr")
+        for who in ("patient", "clinician"):
+            if who in raw:
+                m = mark_of(raw, who, top)
+                d = self.mapping(raw[who], m, who)
+                self.keys(d, {"id", "name"}, who, m)
+                setattr(s, who, {**getattr(s, who), **{k: str(v) for k, v in d.items()}})
+        if "default" in raw:
+            s.marks["default"] = key_mark_of(raw, "default", top) or top
+            s.default = self.chain(raw["default"], mark_of(raw, "default", top), "default")
+        if "items" in raw:
+            m = mark_of(raw, "items", top)
+            items = self.mapping(raw["items"] or {}, m, "items")
+            for item, spec in items.items():
+                im = key_mark_of(items, item, m) or m
+                s.marks[str(item)] = im
+                s.items[str(item)] = self.chain(spec, mark_of(items, item, m), f"item {item!r}",
+                                                base=s.default[0])
+        if "events" in raw:
+            s.events = tuple(self.events(raw["events"], mark_of(raw, "events", top)))
+        if "expect" in raw:
+            s.expect = dict(self.mapping(raw["expect"], mark_of(raw, "expect", top), "expect"))
+        s.description = str(raw.get("description", ""))
+        return s
+
+    def chain(self, raw: Any, mark: Mark, what: str, base: Response | None = None) -> tuple[Response, ...]:
+        out: list[Response] = []
+        while raw is not None:
+            d = self.mapping(raw, mark, f"the response of {what}")
+            self.keys(d, RESPONSE, f"the response of {what}", mark)
+            out.append(self.response(d, mark, what, base))
+            nxt = d.get("then")
+            mark = mark_of(d, "then", mark)
+            raw = nxt
+            if len(out) > 10:
+                raise self.fail(mark, f"{what}: more than 10 chained responses")
+        return tuple(out)
+
+    def response(self, d: dict[str, Any], mark: Mark, what: str, base: Response | None) -> Response:
+        kinds = [k for k in ("answer", "silent", "says", "command") if k in d]
+        if len(kinds) != 1:
+            raise self.fail(mark, f"{what}: give exactly one of answer, silent, says, command"
+                            + (f" (got {', '.join(kinds)})" if kinds else ""),
+                            hint="e.g. {answer: 2, by: voice, after: 3s} or {silent: true}")
+        by = str(d.get("by", "voice"))
+        if by not in CHANNELS:
+            raise self.fail(mark_of(d, "by", mark), f"{what}: unknown channel {by!r}"
+                            + _suggest(by, list(CHANNELS)), hint="by: voice, touch or tablet")
+        try:
+            after = parse_duration(d.get("after", base.after if base else 2.0))
+        except ValueError as e:
+            raise self.fail(mark_of(d, "after", mark), f"{what}: 'after': {e}", hint="e.g. after: 3s") from None
+        answer = d.get("answer")
+        if "answer" in d and answer not in CHOICES and (isinstance(answer, bool)
+                                                        or not isinstance(answer, int) or answer < 1):
+            raise self.fail(mark_of(d, "answer", mark), f"{what}: answer must be an option number "
+                            f"(1 = the lowest score), or one of {', '.join(CHOICES)}; not {answer!r}")
+        if "silent" in d and d["silent"] is not True:
+            raise self.fail(mark_of(d, "silent", mark), f"{what}: silent takes true")
+        if "says" in d and by != "voice":
+            raise self.fail(mark_of(d, "by", mark), f"{what}: 'says' is spoken: by must be voice")
+        command = d.get("command")
+        if command is not None and command not in COMMANDS:
+            raise self.fail(mark_of(d, "command", mark), f"{what}: unknown command {command!r}"
+                            + _suggest(str(command), list(COMMANDS)))
+        who = str(d.get("who", "patient"))
+        if who not in ("patient", "relative"):
+            raise self.fail(mark_of(d, "who", mark), f"{what}: who is 'patient' or 'relative'")
+        confidence = d.get("confidence", 1.0)
+        if isinstance(confidence, bool) or not isinstance(confidence, (int, float)) or not 0 <= confidence <= 1:
+            raise self.fail(mark_of(d, "confidence", mark), f"{what}: confidence is a number in 0-1")
+        return Response(answer=answer, by=by, after=after, silent=bool(d.get("silent", False)),
+                        says=str(d["says"]) if "says" in d else None, command=command, who=who,
+                        confidence=float(confidence))
+
+    def events(self, raw: Any, mark: Mark) -> list[TimedEvent]:
+        if not isinstance(raw, list):
+            raise self.fail(mark, "events must be a list, e.g. - {at: 4m, leaves_view: 30s}")
+        out = []
+        for i, ev in enumerate(raw):
+            em = mark_of(raw, i, mark)
+            d = self.mapping(ev, em, "an event")
+            self.keys(d, {"at", *EVENT_KINDS}, "an event", em)
+            kinds = [k for k in EVENT_KINDS if k in d]
+            if "at" not in d or len(kinds) != 1:
+                raise self.fail(em, "an event needs 'at' and one of " + ", ".join(EVENT_KINDS),
+                                hint="e.g. {at: 4m, leaves_view: 30s}")
+            try:
+                at = parse_duration(d["at"])
+                duration = parse_duration(d[kinds[0]])
+            except ValueError as e:
+                raise self.fail(em, f"an event: {e}", hint="durations like 30s, 4m, 1m30s") from None
+            out.append(TimedEvent(at, kinds[0], duration))
+        return sorted(out, key=lambda e: e.at)
+
+
+def _suggest(word: str, known: list[str]) -> str:
+    close = difflib.get_close_matches(word, known, n=1)
+    return f" (did you mean {close[0]!r}?)" if close else ""
