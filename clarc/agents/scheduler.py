@@ -31,6 +31,7 @@ class Scheduler:
         self._busy = 0  # worker threads still running (real time)
         self._lock = threading.Lock()
         self.stopped = False
+        self.callbacks = 0  # callbacks run so far (timers, device events, agent pumps)
 
     def now(self) -> float:
         return self.clock.now()
@@ -97,6 +98,7 @@ class Scheduler:
                 return True
         while self._heap and self._heap[0][0] <= self.now():
             _, _, cb = heapq.heappop(self._heap)
+            self.callbacks += 1
             cb()
             self._drain_posted()
         return True

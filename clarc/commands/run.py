@@ -35,6 +35,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--realtime", action="store_true", help="run on the wall clock instead of virtual time")
     p.add_argument("--seed", type=int, default=1, help="seed of the simulated patient's choices (default 1)")
     p.add_argument("--resume", metavar="DIR", help="continue the interrupted session in DIR")
+    p.add_argument("--speed", type=float, help="virtual time at most N times real time (to watch a session)")
     p.add_argument("--max-minutes", type=float, default=60.0, help="cut the session after this long")
     p.add_argument("--quiet", action="store_true", help="no live view, only the summary")
     p.add_argument("--json", action="store_true", help="print results.json instead of the summary")
@@ -52,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
     live = None if (args.quiet or args.json) else _LiveView()
     config = SessionConfig(protocol=args.protocol, scenario=scenario, lang=args.lang, out=out, db=db,
                            hal=args.hal, realtime=args.realtime, seed=args.seed,
-                           max_duration=args.max_minutes * 60.0,
+                           max_duration=args.max_minutes * 60.0, speed=args.speed,
                            progress=live.update if live else None)
     if args.resume:
         config.db = db if args.db != "clarc.db" else None  # the journal says which store

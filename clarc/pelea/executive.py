@@ -40,7 +40,7 @@ log = logging.getLogger("clarc.pelea")
 PLAN_AGENT = "pelea.plan"  # the executive's own edits (the plan node), not HighToLow's
 # Seconds an action may take before Monitoring calls it a deviation.
 TIMEOUTS: dict[str, float] = {
-    "greet": 60.0, "introduce": 120.0, "goodbye": 60.0, "call_back": 30.0,
+    "greet": 60.0, "introduce": 120.0, "goodbye": 60.0, "call_back": 45.0,
     "ask": 120.0, "repeat_options": 120.0, "describe_options": 150.0, "repeat_question": 120.0,
     "record_answer": 10.0, "skip_item": 10.0, "call_clinician": 10.0,
     "store_results": 30.0, "notify_clinician": 30.0,

@@ -62,6 +62,7 @@ class SessionConfig:
     max_duration: float = 3600.0  # seconds of session time before it is cut
     perception_period: float = 1.0
     place: str = PLACE
+    speed: float | None = None  # virtual time at most this many times the wall clock (to watch it)
     progress: Callable[[dict[str, Any]], None] | None = None
 
 
@@ -195,11 +196,11 @@ class SessionEngine:
                                        note=runtime.note, rearm=runtime.rearm)
             patient.attach(since=self.t0)
         watch = self._watch(g, sched, inst, pelea) if self.config.progress else None
+        if self.config.speed and not self.config.realtime:
+            self._pace(sched, self.config.speed)
         runtime.add(pelea.agent())
-        events = 0
         try:
             runtime.run(until=self.t0 + self.config.max_duration)
-            events = sched.steps if hasattr(sched, "steps") else 0
         finally:
             status = ended[0] if ended else None
             runtime.note({"kind": "session", "event": "end",
@@ -214,7 +215,7 @@ class SessionEngine:
             if self.store is not None:
                 self.store.close()
         results = json.loads((self.out / "results.json").read_text())
-        return SessionOutcome(results, self.out, self.session_id, time.perf_counter() - wall0, events,
+        return SessionOutcome(results, self.out, self.session_id, time.perf_counter() - wall0, sched.callbacks,
                               list(getattr(devices, "notes", [])))
 
     def _times(self, sched: Scheduler) -> tuple[str, str, float]:
@@ -268,6 +269,17 @@ class SessionEngine:
                 self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out))
             except ClarcError:
                 self.store.mark_interrupted(self.session_id)
+
+    def _pace(self, sched: Scheduler, speed: float) -> None:
+        """Hold virtual time back to ``speed`` times the wall clock (10 ticks per virtual second)."""
+        wall0, v0 = time.perf_counter(), sched.now()
+
+        def tick() -> None:
+            ahead = (sched.now() - v0) / speed - (time.perf_counter() - wall0)
+            if ahead > 0:
+                time.sleep(ahead)
+            sched.after(0.1, tick)
+        sched.after(0.1, tick)
 
     def _watch(self, g: DSRGraph, sched: Scheduler, inst: Instance, pelea: Executive) -> Callable[[], None]:
         """Progress for a live view, at most ~10 times per wall second."""

@@ -1,0 +1,111 @@
+"""Every scenario of the library, end to end in virtual time, ends as its file expects.
+
+Each scenario file says what the session should find (``expect:``, a subset
+of results.json); the whole robot runs: the agents and PELEA over one DSR,
+espeak-ng's voice when installed, Haar vision on synthetic frames, the
+simulated patient acting through the recogniser, the panel and the tablet.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from clarc.session.engine import SessionConfig, SessionEngine
+from clarc.session.scenario import SCENARIOS, load_scenario
+
+FILES = sorted(SCENARIOS.glob("*.yaml"))
+
+
+def run(scenario, tmp_path, **config):
+    engine = SessionEngine(SessionConfig(scenario=scenario, out=tmp_path / "out", db=tmp_path / "cga.db",
+                                         **config))
+    return engine.run()
+
+
+def subset(expected, actual, path="results"):
+    """Every key of ``expected`` is in ``actual`` with that value (recursively)."""
+    problems = []
+    for k, v in expected.items():
+        if k not in actual:
+            problems.append(f"{path}.{k} missing")
+        elif isinstance(v, dict) and isinstance(actual[k], dict):
+            problems += subset(v, actual[k], f"{path}.{k}")
+        elif actual[k] != v:
+            problems.append(f"{path}.{k} = {actual[k]!r}, expected {v!r}")
+    return problems
+
+
+def test_there_are_at_least_ten_scenarios_each_with_an_expected_outcome():
+    assert len(FILES) >= 10
+    for f in FILES:
+        assert load_scenario(f).expect, f"{f.name} says nothing about its outcome"
+
+
+@pytest.mark.parametrize("path", FILES, ids=[f.stem for f in FILES])
+def test_scenario_ends_as_expected(path, tmp_path):
+    scenario = load_scenario(path)
+    outcome = run(scenario, tmp_path)
+    res = outcome.results
+    assert subset(scenario.expect, res) == [], json.dumps(res["items"], indent=1)
+    # The invariants of every results.json.
+    answered = [i for i in res["items"].values() if i["status"] == "answered"]
+    assert res["total"] == sum(i["score"] for i in answered)
+    assert res["answered"] == len(answered)
+    assert all(i["tries"] in (1, 2) for i in answered)
+    assert all(i["score"] is None and i["option"] is None for i in res["items"].values()
+               if i["status"] != "answered")
+    out = outcome.out
+    for name in ("results.json", "journal.jsonl", "transcript.txt", "report.html"):
+        assert (out / name).stat().st_size > 0, name
+    assert json.loads((out / "results.json").read_text()) == res
+
+
+@pytest.mark.parametrize("lang", ["es", "fr"])
+def test_the_same_session_in_spanish_and_french(lang, tmp_path):
+    scenario = load_scenario(SCENARIOS / "leaves_then_returns.yaml")
+    english = run(scenario, tmp_path / "en").results
+    other = run(load_scenario(SCENARIOS / "leaves_then_returns.yaml"), tmp_path / lang, lang=lang).results
+    assert other["lang"] == lang
+    assert {k: v for k, v in other["items"].items() if k != "dressing"} == \
+        {k: v for k, v in english["items"].items() if k != "dressing"}
+    # The scenario's patient says "help" in English; the es/fr recogniser's grammar
+    # does not take it as a command, so the options are repeated (a second try).
+    assert english["items"]["dressing"]["tries"] == 1
+    assert other["items"]["dressing"] == {**english["items"]["dressing"], "tries": 2}
+    said = (tmp_path / lang / "out" / "transcript.txt").read_text(encoding="utf-8")
+    greeting = {"es": "Hola, Carlos. Soy el robot", "fr": "Bonjour Carlos, je suis le robot"}[lang]
+    assert greeting in said
+
+
+def test_the_store_holds_the_session_and_the_clinician_is_notified(tmp_path, capsys):
+    from clarc.cli import main
+    from clarc.session.store import Store
+
+    outcome = run(load_scenario(SCENARIOS / "silent_item.yaml"), tmp_path)
+    with Store(tmp_path / "cga.db") as store:
+        stored = store.session(outcome.session_id)
+        assert stored["total"] == outcome.results["total"] == 90
+        assert stored["items"]["stairs"]["status"] == "skipped"
+        (note,) = store.notifications(clinician="C001")
+        assert "90" in note["message"] and "100" in note["message"]
+    # The clinician's side: review one score; the robot's stays beside it.
+    db = str(tmp_path / "cga.db")
+    assert main(["sessions", "review", str(outcome.session_id), "feeding", "5", "--clinician", "C001",
+                 "--note", "needs help cutting", "--db", db]) == 0
+    capsys.readouterr()
+    assert main(["sessions", "show", str(outcome.session_id), "--db", db, "--json"]) == 0
+    shown = json.loads(capsys.readouterr().out)
+    assert shown["items"]["feeding"]["score"] == 10 and shown["items"]["feeding"]["final_score"] == 5
+    assert shown["final_total"] == 85
+
+
+def test_the_report_shows_the_session_at_a_glance(tmp_path):
+    outcome = run(load_scenario(SCENARIOS / "leaves_then_returns.yaml"), tmp_path)
+    html = (outcome.out / "report.html").read_text(encoding="utf-8")
+    for text in ("P001", "Barthel", "Do you need help to eat?", "grooming", "<svg",
+                 str(outcome.results["total"]), outcome.results["band"]):
+        assert text in html, text
+    assert "skipped" in html.lower()
