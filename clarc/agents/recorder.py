@@ -29,7 +29,7 @@ def overlay(g: Any) -> list[str]:
 
 
 def make_recorder(grammar: Grammar, camera: Any, recorder: Any, *, path: str | Path,
-                  fps: float = 2.0) -> Agent:
+                  fps: float = 2.0, size: tuple[int, int] | None = None) -> Agent:
     state = {"on": False}
 
     def tick(runner: AgentRunner) -> None:
@@ -41,7 +41,7 @@ def make_recorder(grammar: Grammar, camera: Any, recorder: Any, *, path: str | P
         runner.runtime.scheduler.after(1.0 / fps, lambda: tick(runner))
 
     def start_recording(ctx: ActionContext, test: Any = None) -> Done:
-        recorder.start(Path(path), fps=fps, size=camera.size)
+        recorder.start(Path(path), fps=fps, size=size or camera.size)
         state["on"] = True
         ctx.scheduler.soon(lambda: tick(ctx.runner))
         return Done(result=str(path))

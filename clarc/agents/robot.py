@@ -25,7 +25,7 @@ GRAMMARS = Path(__file__).resolve().parents[2] / "grammars"
 
 def build_agents(devices: Mapping[str, Any], *, grammars: str | Path = GRAMMARS, lang: str = "en",
                  out: str | Path | None = None, perception_period: float = 0.5,
-                 video_fps: float = 2.0) -> list[Agent]:
+                 video_fps: float = 2.0, video_size: tuple[int, int] | None = None) -> list[Agent]:
     """The agents whose devices are present (a role missing from ``devices`` leaves its agent out)."""
     g = Path(grammars)
     agents: list[Agent] = []
@@ -42,7 +42,8 @@ def build_agents(devices: Mapping[str, Any], *, grammars: str | Path = GRAMMARS,
                                   period=perception_period))
     if "camera" in devices and "recorder" in devices and out_dir is not None:
         agents.append(make_recorder(load_grammar(g / "recorder.yaml"), devices["camera"],
-                                    devices["recorder"], path=out_dir / "session.avi", fps=video_fps))
+                                    devices["recorder"], path=out_dir / "session.avi", fps=video_fps,
+                                    size=video_size))
     if "base" in devices:
         agents.append(make_cognidrive(load_grammar(g / "cognidrive.yaml"), devices["base"]))
     if "body" in devices:

@@ -30,10 +30,11 @@ from dataclasses import dataclass, field
 from typing import Any, Callable
 
 from clarc.agents.runtime import Agent, AgentRunner, Outcome, Done
-from clarc.dsr.changes import ChangeSet, UpdateNode
+from clarc.dsr.changes import ChangeSet, DeleteEdge, DeleteNode, InsertNode, SetEdge, UpdateEdge, UpdateNode
 from clarc.dsr.graph import DSRGraph
 from clarc.grammar.model import Grammar
-from clarc.pelea.planner import Plan, PlanningError, Step, observe, plan
+from clarc.pelea.lift import vocabulary
+from clarc.pelea.planner import ASP, Plan, PlanningError, Step, observe, plan
 
 log = logging.getLogger("clarc.pelea")
 
@@ -48,8 +49,8 @@ TIMEOUTS: dict[str, float] = {
 # How many times one step may fail or time out before the plan is given up.
 ATTEMPTS: dict[str, int] = {"call_back": 5}
 DEFAULT_ATTEMPTS = 3
-# Perception updates that change nothing the planning model knows.
-_PERCEPTS = frozenset({"distance", "visible", "last_seen"})
+# Also watched: the Speech agent's report that it could not say a sentence.
+_WATCHED = frozenset({"failed"})
 
 
 @dataclass
@@ -114,6 +115,7 @@ class Executive:
         self._token = 0  # bumps at every dispatch: stale timeouts are ignored
         self._gone: set[str] = set()  # fluents the step in flight has removed so far
         self._got: set[str] = set()  # ... and those it has achieved
+        self._vocabulary = vocabulary(ASP / "lift.lp") | _WATCHED
 
     # --------------------------------------------------------------- agent --
 
@@ -128,6 +130,10 @@ class Executive:
 
     def _setup(self, runner: AgentRunner) -> None:
         self.runner = runner
+        onto = runner.runtime.graph.ontology
+        if onto is not None:  # setting a label replaces its exclusive siblings: watch them too
+            self._vocabulary |= {lb for group in onto.exclusive if group.labels & self._vocabulary
+                                 for lb in group.labels}
         runner.runtime.graph.subscribe(self._changed)
         self._poke()
 
@@ -143,7 +149,7 @@ class Executive:
     # ---------------------------------------------------------- monitoring --
 
     def _changed(self, cs: ChangeSet) -> None:
-        if cs.agent != PLAN_AGENT and any(_relevant(op) for op in cs.ops):
+        if cs.agent != PLAN_AGENT and any(_relevant(op, self._vocabulary) for op in cs.ops):
             self._poke()
 
     def _poke(self) -> None:
@@ -306,13 +312,17 @@ def _name(v: Any) -> str:
     return getattr(v, "name", v)
 
 
-def _relevant(op: Any) -> bool:
-    """Could this op change a fluent? (RT edges and pose updates cannot.)"""
-    if getattr(op, "label", None) == "RT":
-        return False
-    if isinstance(op, UpdateNode) and not op.removed and set(op.attrs) <= _PERCEPTS:
-        return False
-    return True
+def _relevant(op: Any, words: frozenset[str]) -> bool:
+    """Could this op change a fluent? Only if it touches a type, label or
+    attribute that ``lift.lp`` reads (RT edges, poses, the speaking status,
+    the screens cannot): most change sets of a session do not wake Monitoring."""
+    if isinstance(op, (SetEdge, UpdateEdge, DeleteEdge)):
+        return op.label in words
+    if isinstance(op, UpdateNode):
+        return any(k in words for k in op.attrs) or any(k in words for k in op.removed)
+    if isinstance(op, InsertNode):
+        return op.type in words
+    return isinstance(op, DeleteNode)
 
 
 def _rest(p: Plan, k: int) -> Plan:

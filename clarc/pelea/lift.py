@@ -14,6 +14,9 @@ RT edges.
 
 from __future__ import annotations
 
+import re
+from functools import lru_cache
+from pathlib import Path
 from typing import Any
 
 from clarc.dsr.geometry import RT
@@ -43,3 +46,10 @@ def facts(g: Any) -> list[str]:
         if e.label != RT:
             out.append(f"edge({term(e.src)},{term(e.dst)},{term(e.label)}).")
     return out
+
+
+@lru_cache(maxsize=8)
+def vocabulary(lift_lp: Path) -> frozenset[str]:
+    """The types, labels, attribute names and values ``lift.lp`` reads (its quoted
+    strings): a change that touches none of them cannot change a fluent."""
+    return frozenset(re.findall(r'"((?:[^"\\]|\\.)*)"', lift_lp.read_text(encoding="utf-8")))

@@ -177,8 +177,11 @@ class SessionEngine:
         # resume); on the real clock, from now.
         self.origin = 0.0 if not self.config.realtime else sched.now() - self.t0
         devices = self._devices(clock)
+        # In virtual time the video is a record of the session, not a live feed:
+        # one small frame per second keeps a 15-minute session's encoding cheap.
+        video = {} if self.config.realtime else {"video_fps": 1.0, "video_size": (320, 240)}
         runtime = build_robot(g, devices, sched, journal=journal, out=self.out, lang=self.lang,
-                              perception_period=self.config.perception_period)
+                              perception_period=self.config.perception_period, **video)
         runtime.note(header)
         ended: list[Progress] = []
 

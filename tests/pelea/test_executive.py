@@ -103,8 +103,11 @@ def test_a_cooperative_patient_goes_through_the_whole_plan(session):
     # Everything the robot said came from the DSR through the Speech agent.
     said = [r["action"]["args"]["text"] for r in session.rt.firings("start", agent="speech")
             if r["rule"] == "start_speaking"]
-    assert said == ["Hello Carlos.", "I will ask you three questions.", "Do you need help to eat?",
-                    "Can you bathe alone?", "Can you comb your hair?", "Thank you, goodbye."]
+    # Each question is asked with its options read out.
+    assert said == ["Hello Carlos.", "I will ask you three questions.",
+                    "Do you need help to eat? One: unable. Two: some help. Three: alone.",
+                    "Can you bathe alone? One: no. Two: yes.", "Can you comb your hair? One: no. Two: yes.",
+                    "Thank you, goodbye."]
     # The plan is in the DSR, finished, every step done.
     plan = session.g.get_node("plan").attrs
     assert plan["status"] == "finished" and plan["steps"] == 11
