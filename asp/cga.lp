@@ -54,8 +54,36 @@ item_action(ask(I),I; repeat_options(I),I; describe_options(I),I; repeat_questio
 talks(greet; introduce; goodbye).
 talks(ask(I); repeat_options(I); describe_options(I); repeat_question(I); record_answer(I)) :- todo(I,_).
 
+% Bounding the horizon, item by item. cost(I,C): the fewest steps item I
+% still needs from this state (ask + record; record; repeat + record; skip;
+% describe + record; repeat the question + record). Items are done in order,
+% so no action on item I can come before every step the items before it
+% (and the greeting and introduction) need: before(I,B). With a plan of at
+% most `slack` steps more than the lower bound lb/1, every action on I
+% falls in B < t <= B + C + slack: each step grounds only the few items
+% whose window it is in, not all of them (the planner widens the slack when
+% no plan fits).
+#const slack = 3.
+cost(I,2) :- todo(I,_), holds(tries(I,0),0).
+cost(I,1) :- todo(I,_), heard0(I).
+cost(I,2) :- todo(I,_), silenced0(I), holds(tries(I,1),0).
+cost(I,1) :- todo(I,_), silenced0(I), holds(tries(I,2),0).
+cost(I,2) :- todo(I,_), helped0(I).
+cost(I,2) :- todo(I,_), not holds(tries(I,0),0), not heard0(I), not silenced0(I), not helped0(I).
+c(I,C)      :- todo(I,_), C = #min{ K : cost(I,K) }.
+opening(N)  :- N = #count{ greeted : not holds(greeted,0); introduced : not holds(introduced,0) }.
+prior(I,S)  :- rank(I,R), S = #sum{ C,J : rank(J,RJ), RJ < R, c(J,C) }.
+before(I,B) :- prior(I,S), opening(P), B = P + S.
+closing(N)  :- N = #count{ goodbye : not holds(goodbye,0); stored : not holds(stored,0);
+                           notified : not holds(notified,0) }.
+need_clinician :- #count{ I : skipped0(I) } >= 2, not holds(called,0).
+extra(N)    :- N = #count{ back : not holds(present,0); clinician : need_clinician }.
+items(S)    :- S = #sum{ C,I : c(I,C) }.
+lb(N)       :- opening(P), closing(Q), extra(E), items(S), N = P + Q + E + S.
+
 #program step(t).
-1 { occurs(A,t) : action(A) } 1.
+window(I,t) :- before(I,B), c(I,C), B < t, t <= B + C + slack.
+1 { occurs(A,t) : action(A), not item_action(A,_) ; occurs(A,t) : item_action(A,I), window(I,t) } 1.
 
 % Preconditions (each a constraint on doing A at step t from the state at t-1).
 :- occurs(greet,t), holds(greeted,t-1).
@@ -124,6 +152,9 @@ changed(helped(I),t)    :- holds(helped(I),t-1), holds(done(I),t).
 % previous plan said (old/2 facts). The horizon is already the shortest.
 :~ occurs(call_clinician,t). [1@3,t]
 :~ occurs(A,t), not old(A,t). [1@1,A,t]
+
+#show occurs/2.
+#show holds/2.
 
 #program check(t).
 #external query(t).

@@ -33,17 +33,28 @@ def term(value: Any) -> str | None:
     return None
 
 
-def facts(g: Any) -> list[str]:
-    """The graph as facts, in the graph's order (deterministic)."""
+def facts(g: Any, only: frozenset[str] | None = None) -> list[str]:
+    """The graph as facts, in the graph's order (deterministic).
+
+    Args:
+        only: lift only the nodes of these types, and the attributes and edge
+            labels among these words (see :func:`vocabulary`): what the
+            planning model reads, not the sentences and poses of the DSR.
+    """
     out = []
     for n in g.nodes.values():
-        out.append(f"node({term(n.name)},{term(n.type)}).")
+        if only is not None and n.type not in only:
+            continue
+        name = term(n.name)
+        out.append(f"node({name},{term(n.type)}).")
         for k, v in n.attrs.items():
+            if only is not None and k not in only:
+                continue
             t = term(v)
             if t is not None:
-                out.append(f"attr({term(n.name)},{term(k)},{t}).")
+                out.append(f"attr({name},{term(k)},{t}).")
     for e in g.edges.values():
-        if e.label != RT:
+        if e.label != RT and (only is None or e.label in only):
             out.append(f"edge({term(e.src)},{term(e.dst)},{term(e.label)}).")
     return out
 

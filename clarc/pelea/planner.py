@@ -18,7 +18,7 @@ from typing import Any
 import clingo
 
 from clarc.errors import ClarcError
-from clarc.pelea.lift import facts
+from clarc.pelea.lift import facts, vocabulary
 
 ASP = Path(__file__).resolve().parents[2] / "asp"
 
@@ -63,20 +63,13 @@ class Plan:
 
 
 def _lower_bound(ctl: clingo.Control) -> int:
-    """Steps any plan needs from the lifted state: ask + record per item not
-    asked yet, record per item asked once, and the phases still to do."""
-    atoms = ctl.symbolic_atoms
-    items = {s.symbol.arguments[0] for s in atoms.by_signature("item", 2)}
-    done = {s.symbol.arguments[0] for s in atoms.by_signature("done0", 1)}
-    asked = {s.symbol.arguments[0] for s in atoms.by_signature("tries0", 2)
-             if s.symbol.arguments[1].number > 0}
-    flags = {s.symbol.arguments[0].string for s in atoms.by_signature("flag0", 1)}
-    todo = items - done
-    phases = sum(f not in flags for f in ("greeted", "introduced", "goodbye", "stored", "notified"))
-    return max(1, 2 * len(todo - asked) + len(todo & asked) + phases)
+    """The fewest steps any plan needs from the lifted state (``lb/1`` of the domain)."""
+    for a in ctl.symbolic_atoms.by_signature("lb", 1):
+        return max(1, a.symbol.arguments[0].number)
+    return 1
 
 
-def plan(g: Any, *, old: Plan | None = None, max_horizon: int = 200, timeout: float = 10.0,
+def plan(g: Any, *, old: Plan | None = None, max_horizon: int = 2000, timeout: float = 10.0,
          asp_dir: Path = ASP) -> Plan:
     """Plan from the DSR ``g`` until the goals hold.
 
@@ -88,36 +81,52 @@ def plan(g: Any, *, old: Plan | None = None, max_horizon: int = 200, timeout: fl
             the message names the goals that could not be reached.
     """
     t0 = time.perf_counter()
-    lifted = facts(g)
-    ctl = _control(asp_dir)
+    lifted = facts(g, vocabulary(asp_dir / "lift.lp"))
     program = "\n".join(lifted)
     if old is not None:
         program += "\n" + "\n".join(f"old({_term(s)},{s.t})." for s in old.steps)
+    deadline = t0 + timeout
+    slack, start = SLACK, 1
+    while True:
+        found = _solve(program, asp_dir, slack, max_horizon, deadline, timeout)
+        if isinstance(found, Plan):
+            return Plan(found.steps, found.horizon, time.perf_counter() - t0,
+                        {**found.stats, "slack": slack}, found.states)
+        start = found
+        if start + slack >= max_horizon:
+            raise PlanningError(f"no plan within {max_horizon} steps: {_unreachable(lifted, asp_dir)}")
+        slack *= 4  # the windows were too narrow for this state: widen them
+
+
+SLACK = 3  # steps a plan may take beyond the lower bound before the windows are widened
+
+
+def _solve(program: str, asp_dir: Path, slack: int, max_horizon: int, deadline: float,
+           timeout: float) -> "Plan | int":
+    """A plan with horizons lb .. lb + slack, or the lower bound when none fits."""
+    ctl = _control(asp_dir, slack)
     ctl.add("base", [], program)
     ctl.ground([("base", [])])
     start = min(_lower_bound(ctl), max_horizon)
-    grounded = 0
-    deadline = t0 + timeout
-    best: list[clingo.Symbol] | None = None
-    for t in range(1, max_horizon + 1):
-        while grounded < t:
-            grounded += 1
-            ctl.ground([("step", [clingo.Number(grounded)]), ("check", [clingo.Number(grounded)])])
-        if t < start:
-            continue
+    # Steps 1..lb in one ground call (much cheaper than one call per step).
+    ctl.ground([part for k in range(1, start + 1)
+                for part in (("step", [clingo.Number(k)]), ("check", [clingo.Number(k)]))])
+    for t in range(start, min(start + slack, max_horizon) + 1):
+        if t > start:
+            ctl.ground([("step", [clingo.Number(t)]), ("check", [clingo.Number(t)])])
         ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
         found: list[list[clingo.Symbol]] = []
-        with ctl.solve(on_model=lambda m: found.append(m.symbols(atoms=True)), async_=True) as h:
+        with ctl.solve(on_model=lambda m: found.append(m.symbols(shown=True)), async_=True) as h:
             if not h.wait(max(0.0, deadline - time.perf_counter())):
                 h.cancel()
                 raise PlanningError(f"no plan within {timeout:g} s (horizon {t} reached)")
             result = h.get()
         if result.satisfiable and found:
             best = found[-1]  # the last model is the optimal one
-            return Plan(_steps(best), t, time.perf_counter() - t0,
-                        {"horizon_start": start, "models": len(found)}, _states(best, t))
+            return Plan(_steps(best), t, 0.0, {"horizon_start": start, "models": len(found)},
+                        _states(best, t))
         ctl.release_external(clingo.Function("query", [clingo.Number(t)]))
-    raise PlanningError(f"no plan within {max_horizon} steps: {_unreachable(lifted, asp_dir)}")
+    return start
 
 
 def _term(s: Step) -> str:
@@ -144,8 +153,8 @@ def _states(symbols: list[clingo.Symbol], horizon: int) -> tuple[frozenset[str],
     return tuple(frozenset(s) for s in by_t)
 
 
-def _control(asp_dir: Path) -> clingo.Control:
-    ctl = clingo.Control(["--warn=none", "--opt-strategy=usc"])
+def _control(asp_dir: Path, slack: int = SLACK) -> clingo.Control:
+    ctl = clingo.Control(["--warn=none", "--opt-strategy=usc", "-c", f"slack={slack}"])
     try:
         ctl.load(str(asp_dir / "lift.lp"))
         ctl.load(str(asp_dir / "cga.lp"))
@@ -157,7 +166,7 @@ def _control(asp_dir: Path) -> clingo.Control:
 def observe(g: Any, *, asp_dir: Path = ASP) -> frozenset[str]:
     """The fluents that hold in the DSR now (the planning model's state 0)."""
     ctl = _control(asp_dir)
-    ctl.add("base", [], "\n".join(facts(g)))
+    ctl.add("base", [], "\n".join(facts(g, vocabulary(asp_dir / "lift.lp"))))
     ctl.ground([("base", [])])
     return frozenset(str(a.symbol.arguments[0]) for a in ctl.symbolic_atoms.by_signature("holds", 2)
                      if a.symbol.arguments[1].number == 0)
