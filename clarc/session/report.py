@@ -83,8 +83,9 @@ def _e(value: Any) -> str:
 
 
 def _duration(seconds: float) -> str:
-    minutes, s = divmod(seconds, 60)
-    return f"{int(minutes)} min {s:.1f} s" if minutes else f"{s:.1f} s"
+    tenths = round(seconds * 10)  # round once, so 659.96 s is "11 min 0.0 s", not "10 min 60.0 s"
+    minutes, rest = divmod(tenths, 600)
+    return f"{minutes} min {rest / 10:.1f} s" if minutes else f"{rest / 10:.1f} s"
 
 
 def _when(stamp: Any) -> Any:
@@ -118,7 +119,8 @@ def _items_table(results: Mapping[str, Any], tl: Timeline, texts: Mapping[str, s
             f'<tr class="{_e(status)}"><td class="num">{n}</td><td>{_e(item)}</td>'
             f"<td>{_e(texts.get(item))}</td><td>{_e(status)}</td>"
             f'<td class="num">{_e(r.get("option"))}</td><td class="num">{_e(r.get("score"))}</td>'
-            f'<td>{_e(r.get("by"))}</td><td class="num">{_e(r.get("tries"))}</td></tr>')
+            f'<td>{_e(r.get("by"))}{" (a relative)" if r.get("who") == "relative" else ""}</td>'
+            f'<td class="num">{_e(r.get("tries"))}</td></tr>')
     return "<table>\n" + "\n".join(rows) + "\n</table>"
 
 
