@@ -115,3 +115,56 @@ def test_clarc_plan_on_a_snapshot(ontology, tmp_path, capsys):
     import json
     doc = json.loads(capsys.readouterr().out)
     assert doc["steps"][0] == {"t": 1, "action": "ask", "args": ["mobility"]}
+
+
+def test_help_requested_describes_the_options_and_keeps_the_try(ontology):
+    g = barthel(ontology, answered=3, greeted=True, introduced=True)
+    with g.transaction():
+        g.update_node("dressing", tries=1)
+        g.insert_or_assign_edge("test", "dressing", "current")
+        g.insert_node("help", "status")
+        g.insert_or_assign_edge("person", "help", "wants")
+    assert plan(g).names()[:3] == ["describe_options(dressing)", "record_answer(dressing)", "ask(bowels)"]
+
+
+def test_a_patient_lost_mid_question_is_called_back_and_asked_again(ontology):
+    g = barthel(ontology, answered=3, greeted=True, introduced=True)
+    with g.transaction():
+        g.update_node("dressing", tries=1)
+        g.insert_or_assign_edge("test", "dressing", "current")
+        g.delete_edge("robot", "person", "is_with")
+        g.insert_or_assign_edge("robot", "person", "lost")
+    assert plan(g).names()[:3] == ["call_back", "repeat_question(dressing)", "record_answer(dressing)"]
+
+
+def test_an_answer_waiting_to_be_recorded_is_recorded_first(ontology):
+    g = barthel(ontology, answered=5, greeted=True, introduced=True)
+    with g.transaction():
+        g.update_node("bladder", tries=2)
+        g.insert_or_assign_edge("test", "bladder", "current")
+        g.insert_or_assign_edge("person", "answer", "got", value=2)
+    p = plan(g)
+    assert p.names()[0] == "record_answer(bladder)"
+    # What was answered stays answered: no step touches those items.
+    assert not {s.args[0] for s in p.steps if s.args} & set(ITEMS[:5])
+
+
+def test_the_plan_states_are_what_monitoring_compares(ontology):
+    p = plan(barthel(ontology, answered=8, greeted=True, introduced=True))
+    assert len(p.states) == len(p.steps) + 1
+    assert 'tries("mobility",0)' in p.states[0]
+    assert {'tries("mobility",1)', 'heard("mobility")'} <= p.states[1]  # optimistic: an answer is expected
+    assert 'done("mobility")' in p.states[2] and 'heard("mobility")' not in p.states[2]
+    assert "notified" in p.states[-1]
+
+
+def test_windows_too_narrow_are_widened(ontology, monkeypatch):
+    # Horizons lb .. lb + slack are tried; when none holds a plan, the planner
+    # widens the item windows and tries again. Force it: start below the bound.
+    import clarc.pelea.planner as planner
+    exact = planner._lower_bound
+    monkeypatch.setattr(planner, "SLACK", 1)
+    monkeypatch.setattr(planner, "_lower_bound", lambda ctl: exact(ctl) - 3)
+    p = plan(barthel(ontology, answered=8, greeted=True, introduced=True))
+    assert p.stats["slack"] == 4 and len(p) == 7
+    assert p.names()[-1] == "notify_clinician"
