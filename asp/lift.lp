@@ -25,3 +25,4 @@ present0         :- node(R,"robot"), node(P,"person"), edge(R,P,"is_with").
 called0          :- node(R,"robot"), node(C,"clinician"), edge(R,C,"calls").
 flag0(F)         :- test(T), attr(T,F,true), flag(F).
 flag("greeted"; "introduced"; "goodbye"; "stored"; "notified").
+flag("instructed"; "walking"; "walked").   % the timed test (asp/gug.lp)

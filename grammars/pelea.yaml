@@ -66,6 +66,37 @@ rules:
       where: "$part.spoken == $text and $test.goodbye != true"
     after: ["test {goodbye: true}"]
 
+  # ------------------------------------- the timed test (Get Up & Go) ----
+  - name: instruct
+    description: tell the patient what the walking test is
+    on: plan(action='instruct')
+    match: {nodes: {test: test, part: test_part}, edges: ["test -is_in-> part"]}
+    after:
+      - "test -is_in-> part {text: $test.instructions, kind: 'instruct', item: '', options: []}"
+      - "part {spoken: '', failed: '', kind: 'instruct', item: ''}"
+
+  - name: start_walk
+    description: say "go"; the walk is timed from then (the HMC agent measures it)
+    on: plan(action='start_walk')
+    match: {nodes: {test: test, part: test_part}, edges: ["test -is_in-> part"]}
+    after:
+      - "test -is_in-> part {text: $test.start_text, kind: 'start', item: '', options: []}"
+      - "part {spoken: '', failed: '', kind: 'start', item: ''}"
+
+  - name: instructions_said
+    match:
+      nodes: {robot: robot, speaking: {type: status, name: speaking}, test: test, part: test_part}
+      edges: ["test -is_in-> part {kind: 'instruct', text: $text}", "robot -finish-> speaking"]
+      where: "$part.spoken == $text and $test.instructed != true"
+    after: ["test {instructed: true}"]
+
+  - name: go_said
+    match:
+      nodes: {robot: robot, speaking: {type: status, name: speaking}, test: test, part: test_part}
+      edges: ["test -is_in-> part {kind: 'start', text: $text}", "robot -finish-> speaking"]
+      where: "$part.spoken == $text and $test.walking != true"
+    after: ["test {walking: true}"]
+
   # -------------------------------------------------------- the items ----
   - name: ask
     description: ask an item (the panel and the tablet show its options)

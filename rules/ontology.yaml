@@ -35,7 +35,10 @@ types:
             max_total: int, started: float, ended: float, greeted: bool, introduced: bool,
             goodbye: bool, stored: bool, notified: bool,
             # what the robot says, in the session's language (from the protocol file)
-            greeting: str, intro: str, call_back: str, goodbye_text: str, notify_text: str}
+            greeting: str, intro: str, call_back: str, goodbye_text: str, notify_text: str,
+            # a timed test (Get Up & Go): its sentences, its flags, the time measured
+            kind: str, instructions: str, start_text: str, instructed: bool, walking: bool,
+            walked: bool, walk_s: float}
   test_part:
     description: What the test is doing now (a sentence, a question, its options).
     attrs: {text: str, spoken: str, failed: str, item: str, kind: str, options: list, tries: int}

@@ -99,9 +99,12 @@ def _summary(outcome: Any) -> None:
         score = "-" if v["score"] is None else v["score"]
         print(f"  {item:<12} {v['status']:<9} option {v['option'] if v['option'] is not None else '-':<2} "
               f"score {score:<3} by {v['by'] or '-':<6} tries {v['tries']}")
-    print(f"total {r['total']}/{r['max_total']}" + (f" ({r['band']})" if r.get("band") else "")
-          + f"; answered {r['answered']}, skipped {r['skipped']}, patient lost {r['patient_lost']}x, "
-          f"clinician called: {'yes' if r['clinician_called'] else 'no'}")
+    if r.get("walk_s") is not None:
+        print(f"walk: {r['walk_s']} s" + (f" ({r['band']})" if r.get("band") else ""))
+    else:
+        print(f"total {r['total']}/{r['max_total']}" + (f" ({r['band']})" if r.get("band") else "")
+              + f"; answered {r['answered']}, skipped {r['skipped']}, patient lost {r['patient_lost']}x, "
+              f"clinician called: {'yes' if r['clinician_called'] else 'no'}")
     print(f"session {r['duration_s'] / 60:.1f} min of robot time in {outcome.wall_s:.1f} s"
           + (f"; stored as session {outcome.session_id}" if outcome.session_id else ""))
     print(f"outputs in {outcome.out}/: results.json journal.jsonl transcript.txt report.html")

@@ -102,6 +102,9 @@ def _show(store: Store, args: argparse.Namespace) -> int:
     if not s["has_results"]:
         print("no results yet")
         return 0
+    if s.get("walk_s") is not None:  # a timed test (Get Up & Go): its result is a time
+        print(f"walk: {s['walk_s']} s" + (f" ({s['band']})" if s.get("band") else ""))
+        return 0
     items = s["items"]
     _table(["#", "item", "status", "option", "by", "tries", "robot", "reviewed", "final"],
            [[i, name, it["status"], it["option"], it["by"], it["tries"], it["score"],

@@ -116,6 +116,7 @@ class Executive:
         self._gone: set[str] = set()  # fluents the step in flight has removed so far
         self._got: set[str] = set()  # ... and those it has achieved
         self._vocabulary = vocabulary(ASP / "lift.lp") | _WATCHED
+        self.domain = "cga.lp"  # gug.lp for a timed test (the test node's kind)
 
     # --------------------------------------------------------------- agent --
 
@@ -130,6 +131,9 @@ class Executive:
 
     def _setup(self, runner: AgentRunner) -> None:
         self.runner = runner
+        g = runner.runtime.graph
+        if self.test in g and g.get_node(self.test).attrs.get("kind") == "timed":
+            self.domain = "gug.lp"
         onto = runner.runtime.graph.ontology
         if onto is not None:  # setting a label replaces its exclusive siblings: watch them too
             self._vocabulary |= {lb for group in onto.exclusive if group.labels & self._vocabulary
@@ -163,7 +167,7 @@ class Executive:
         p = self.progress
         if p.status in ("finished", "failed") or self.test not in self.graph:
             return
-        obs = observe(self.graph)
+        obs = observe(self.graph, domain=self.domain)
         if p.plan is None:
             self._replan(obs, "start")
             return
@@ -205,7 +209,7 @@ class Executive:
         if p.attempts[step] > limit:
             self._end("failed", f"{reason}; gave up after {limit} attempts")
             return
-        self._replan(observe(self.graph), reason)
+        self._replan(observe(self.graph, domain=self.domain), reason)
 
     # ------------------------------------------------------------ planning --
 
@@ -214,7 +218,7 @@ class Executive:
         first = p.plan is None
         old = _rest(p.plan, p.k) if p.plan is not None else None
         try:
-            new = plan(self.graph, old=old, timeout=self.planning_timeout)
+            new = plan(self.graph, old=old, timeout=self.planning_timeout, domain=self.domain)
         except PlanningError as e:
             self._journal("failed", reason=f"{reason}: {e}")
             self._end("failed", str(e))

@@ -70,11 +70,13 @@ def _lower_bound(ctl: clingo.Control) -> int:
 
 
 def plan(g: Any, *, old: Plan | None = None, max_horizon: int = 2000, timeout: float = 10.0,
-         asp_dir: Path = ASP) -> Plan:
+         asp_dir: Path = ASP, domain: str = "cga.lp") -> Plan:
     """Plan from the DSR ``g`` until the goals hold.
 
     Args:
         old: the previous plan; the new one keeps as much of it as it can.
+        domain: the planning domain in ``asp_dir`` (``cga.lp`` for question
+            tests, ``gug.lp`` for the timed Get Up & Go).
 
     Raises:
         PlanningError: unsatisfiable up to ``max_horizon``, malformed, or timed out;
@@ -88,7 +90,7 @@ def plan(g: Any, *, old: Plan | None = None, max_horizon: int = 2000, timeout: f
     deadline = t0 + timeout
     slack, start = SLACK, 1
     while True:
-        found = _solve(program, asp_dir, slack, max_horizon, deadline, timeout)
+        found = _solve(program, asp_dir, domain, slack, max_horizon, deadline, timeout)
         if isinstance(found, Plan):
             return Plan(found.steps, found.horizon, time.perf_counter() - t0,
                         {**found.stats, "slack": slack}, found.states)
@@ -101,10 +103,10 @@ def plan(g: Any, *, old: Plan | None = None, max_horizon: int = 2000, timeout: f
 SLACK = 3  # steps a plan may take beyond the lower bound before the windows are widened
 
 
-def _solve(program: str, asp_dir: Path, slack: int, max_horizon: int, deadline: float,
+def _solve(program: str, asp_dir: Path, domain: str, slack: int, max_horizon: int, deadline: float,
            timeout: float) -> "Plan | int":
     """A plan with horizons lb .. lb + slack, or the lower bound when none fits."""
-    ctl = _control(asp_dir, slack)
+    ctl = _control(asp_dir, slack, domain)
     ctl.add("base", [], program)
     ctl.ground([("base", [])])
     start = min(_lower_bound(ctl), max_horizon)
@@ -153,19 +155,19 @@ def _states(symbols: list[clingo.Symbol], horizon: int) -> tuple[frozenset[str],
     return tuple(frozenset(s) for s in by_t)
 
 
-def _control(asp_dir: Path, slack: int = SLACK) -> clingo.Control:
+def _control(asp_dir: Path, slack: int = SLACK, domain: str = "cga.lp") -> clingo.Control:
     ctl = clingo.Control(["--warn=none", "--opt-strategy=usc", "-c", f"slack={slack}"])
     try:
         ctl.load(str(asp_dir / "lift.lp"))
-        ctl.load(str(asp_dir / "cga.lp"))
+        ctl.load(str(asp_dir / domain))
     except RuntimeError as e:
         raise PlanningError(f"the planning domain in {asp_dir} does not load: {e}") from e
     return ctl
 
 
-def observe(g: Any, *, asp_dir: Path = ASP) -> frozenset[str]:
+def observe(g: Any, *, asp_dir: Path = ASP, domain: str = "cga.lp") -> frozenset[str]:
     """The fluents that hold in the DSR now (the planning model's state 0)."""
-    ctl = _control(asp_dir)
+    ctl = _control(asp_dir, domain=domain)
     ctl.add("base", [], "\n".join(facts(g, vocabulary(asp_dir / "lift.lp"))))
     ctl.ground([("base", [])])
     return frozenset(str(a.symbol.arguments[0]) for a in ctl.symbolic_atoms.by_signature("holds", 2)

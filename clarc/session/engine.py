@@ -97,9 +97,6 @@ class SessionEngine:
 
     def _instance(self) -> Instance:
         protocol = load_protocol(self.protocol_id)
-        if protocol.kind != "questionnaire" and protocol.kind != "cognitive":
-            raise UsageError(f"protocol {protocol.id!r} is a {protocol.kind} test; the session engine "
-                             "runs question-and-answer protocols (barthel, mmse) for now")
         inst = protocol.for_session(self.lang, self.scenario.patient.get("name", ""), self.started_wall,
                                     self.config.place)
         self.scenario.check_items({i.id: len(i.options) for i in inst.items})
@@ -122,7 +119,7 @@ class SessionEngine:
         inst = self._instance()
         clock, sched = self._clock()
         g = build_world(Ontology.load(ONTOLOGY), protocol=inst.id, lang=self.lang, items=inst.items,
-                        phrases=inst.phrases, patient=self.scenario.patient,
+                        phrases=inst.phrases, patient=self.scenario.patient, kind=inst.kind,
                         clinician=self.scenario.clinician, clock=clock)
         self._open_store(inst)
         journal = JournalWriter(self.out / "journal.jsonl").attach(g)
@@ -235,8 +232,12 @@ class SessionEngine:
                       lang=self.lang, max_total=inst.max_total, started=started, ended=ended,
                       duration_s=duration, status=status, reason=reason, scenario=self.scenario.name,
                       who=who)
+        if inst.kind == "timed":  # the result is the walk's time, in seconds
+            walk_s = g.get_node("test").attrs.get("walk_s")
+            res.update(total=walk_s, max_total=None, walk_s=walk_s, answered=0, skipped=0)
         try:
-            res["band"] = inst.interpret(res["total"]) if status == "done" else None
+            res["band"] = inst.interpret(res["total"]) if status == "done" and res["total"] is not None \
+                else None
         except ValueError:
             res["band"] = None
         return res
@@ -245,7 +246,7 @@ class SessionEngine:
         res = self._results(g, inst, sched)
         if self.store is not None:
             self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out))
-        return int(res["total"])
+        return int(round(res["total"] or 0))
 
     def _notify(self, g: DSRGraph, runtime: Runtime, inst: Instance, sched: Scheduler) -> str:
         attrs = g.get_node("test").attrs
@@ -316,8 +317,11 @@ class SessionEngine:
 
 
 def _storable(res: dict[str, Any]) -> dict[str, Any]:
-    """The store keeps answered and skipped items; items never asked are not results."""
+    """The store keeps answered and skipped items; items never asked are not results.
+    A timed test has no items: its time stays in the stored results.json."""
     out = dict(res)
+    if res.get("walk_s") is not None or res.get("max_total") is None:
+        out.pop("total", None)
     out["items"] = {k: {kk: vv for kk, vv in v.items() if kk != "who"}
                     for k, v in res["items"].items() if v["status"] in ("answered", "skipped")}
     return out

@@ -69,11 +69,16 @@ class SimulatedPatient:
                 self.sched.at(start, lambda d=left: self._leave(d))
             elif ev.kind == "relative_answers":
                 self.sched.at(start, lambda d=left: self._relative(d))
+        self._walked = False
         return self.g.subscribe(self._changed)
 
     # ----------------------------------------------------------- the waits --
 
     def _changed(self, cs: ChangeSet) -> None:
+        if not self._walked and "body" in self.devices and "test" in self.g \
+                and self.g.get_node("test").attrs.get("walking") is True:
+            self._walked = True  # "go!": the patient gets up and walks, as the scenario says
+            self.sched.soon(self._walk)
         for d in cs.deltas:
             if d.kind == "edge" and d.new is not None and d.old is None and d.new.label == "waiting" \
                     and d.new.src == "person":
@@ -146,6 +151,12 @@ class SimulatedPatient:
         device.press(int(p.response.answer))  # type: ignore[arg-type]
         self._log(p.item, f"pressed {p.response.answer} on the {'panel' if p.response.by == 'touch' else 'tablet'}")
         self.pending = None
+        self.rearm()
+
+    def _walk(self) -> None:
+        script = list(self.scenario.walk) + [("sitting", 1.0)]
+        self.devices["body"].play(script)
+        self._log(None, "gets up and walks: " + ", ".join(f"{p} {t:.1f} s" for p, t in self.scenario.walk))
         self.rearm()
 
     # --------------------------------------------------------------- events --

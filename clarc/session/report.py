@@ -125,6 +125,9 @@ def _items_table(results: Mapping[str, Any], tl: Timeline, texts: Mapping[str, s
 
 
 def _total(results: Mapping[str, Any], band: Any) -> str:
+    if results.get("walk_s") is not None:  # a timed test: its result is a time
+        text = f'<p class="total">Time <strong>{_e(results["walk_s"])} s</strong>'
+        return text + (f' — <span class="band">{_e(band)}</span>' if band else "") + "</p>"
     counts = (f"{_e(results.get('answered'))} answered, {_e(results.get('skipped'))} skipped"
               if "answered" in results else "")
     text = (f'<p class="total">Total <strong>{_e(results.get("total"))} / '

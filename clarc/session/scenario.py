@@ -36,7 +36,11 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 CHANNELS = ("voice", "touch", "tablet")
 COMMANDS = ("help", "repeat", "dont_know")
 TOP = {"scenario", "protocol", "lang", "patient", "default", "items", "events", "description",
-       "expect", "clinician"}
+       "expect", "clinician", "walk"}
+# A timed Get Up & Go: `walk: 14s` splits the time over the phases in these
+# shares; or give each phase its time (`walk: {standing_up: 2s, ...}`).
+WALK = (("sitting", 0.04), ("standing_up", 0.10), ("walking_away", 0.30), ("turning", 0.10),
+        ("walking_back", 0.28), ("sitting_down", 0.18))
 RESPONSE = {"answer", "by", "after", "silent", "says", "command", "then", "who", "confidence"}
 EVENT_KINDS = ("leaves_view", "relative_answers")
 # answer: a number, or the option that scores best/worst, or any (drawn with the seed)
@@ -87,6 +91,7 @@ class Scenario:
     events: tuple[TimedEvent, ...] = ()
     expect: dict[str, Any] = field(default_factory=dict)
     description: str = ""
+    walk: tuple[tuple[str, float], ...] = tuple((p, 12.0 * f) for p, f in WALK)  # 12 s
     source: str = "<default>"
     marks: dict[str, Mark] = field(default_factory=dict)  # item id -> where it is written
 
@@ -188,8 +193,22 @@ class _Parser:
             s.events = tuple(self.events(raw["events"], mark_of(raw, "events", top)))
         if "expect" in raw:
             s.expect = dict(self.mapping(raw["expect"], mark_of(raw, "expect", top), "expect"))
+        if "walk" in raw:
+            s.walk = self.walk(raw["walk"], mark_of(raw, "walk", top))
         s.description = str(raw.get("description", ""))
         return s
+
+    def walk(self, raw: Any, mark: Mark) -> tuple[tuple[str, float], ...]:
+        phases = [p for p, _ in WALK]
+        try:
+            if not isinstance(raw, dict):
+                total = parse_duration(raw)
+                return tuple((p, total * f) for p, f in WALK)
+            self.keys(raw, set(phases), "walk", mark)
+            return tuple((p, parse_duration(raw[p])) for p in phases if p in raw)
+        except ValueError as e:
+            raise self.fail(mark, f"walk: {e}", hint="walk: 14s, or walk: {standing_up: 2s, "
+                            "walking_away: 4s, turning: 1s, walking_back: 4s, sitting_down: 2s}") from None
 
     def chain(self, raw: Any, mark: Mark, what: str, base: Response | None = None) -> tuple[Response, ...]:
         out: list[Response] = []

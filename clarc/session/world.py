@@ -17,11 +17,12 @@ STATUSES = ("speaking", "answer", "help", "recording", "moving")
 DEVICES = ("panel", "tablet", "camera", "base")
 # test attribute <- protocol phrase
 PHRASES = {"greeting": "greeting", "intro": "intro", "call_back": "call_back",
-           "goodbye_text": "goodbye", "notify_text": "notify"}
+           "goodbye_text": "goodbye", "notify_text": "notify",
+           "instructions": "instructions", "start_text": "start"}  # the last two: timed tests
 
 
 def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, items: Sequence[Any],
-                phrases: Mapping[str, str], patient: Mapping[str, Any],
+                phrases: Mapping[str, str], patient: Mapping[str, Any], kind: str = "questionnaire",
                 clinician: Mapping[str, Any] | None = None, clock: Any = None,
                 person_distance: float = 1.2) -> DSRGraph:
     """A fresh DSR for one test.
@@ -60,9 +61,11 @@ def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, it
             g.insert_or_assign_edge("robot", d, "uses")
         g.insert_or_assign_edge("robot", "person", "is_with")
         test_attrs = {k: str(phrases.get(v, "")) for k, v in PHRASES.items()}
+        timed = {"instructed": False, "walking": False, "walked": False} if kind == "timed" else {}
         g.insert_node("test", "test", protocol=protocol, lang=lang, state="running", greeted=False,
-                      introduced=False, goodbye=False, stored=False, notified=False,
-                      max_total=sum(max(o.score for o in it.options) for it in items), **test_attrs)
+                      introduced=False, goodbye=False, stored=False, notified=False, kind=kind,
+                      max_total=sum(max(o.score for o in it.options) for it in items), **timed,
+                      **test_attrs)
         g.insert_node("part", "test_part", text="", kind="idle", spoken="", failed="")
         g.insert_or_assign_edge("test", "part", "is_in", text="", kind="idle", item="", options=[])
         g.insert_or_assign_edge("person", "test", "performs")

@@ -52,7 +52,10 @@ def test_scenario_ends_as_expected(path, tmp_path):
     assert subset(scenario.expect, res) == [], json.dumps(res["items"], indent=1)
     # The invariants of every results.json.
     answered = [i for i in res["items"].values() if i["status"] == "answered"]
-    assert res["total"] == sum(i["score"] for i in answered)
+    if res.get("walk_s") is not None:  # a timed test: the time is the result
+        assert res["items"] == {} and res["total"] == res["walk_s"] > 0
+    else:
+        assert res["total"] == sum(i["score"] for i in answered)
     assert res["answered"] == len(answered)
     assert all(i["tries"] in (1, 2) for i in answered)
     assert all(i["score"] is None and i["option"] is None for i in res["items"].values()
