@@ -80,37 +80,58 @@ need_clinician :- #count{ I : skipped0(I) } >= 2, not holds(called,0).
 extra(N)    :- N = #count{ back : not holds(present,0); clinician : need_clinician }.
 items(S)    :- S = #sum{ C,I : c(I,C) }.
 lb(N)       :- opening(P), closing(Q), extra(E), items(S), N = P + Q + E + S.
+win(I,B,E)  :- before(I,B), c(I,C), E = B + C + slack.
+last(I)     :- rank(I,R), not rank(_,R+1).
+no_items    :- not todo(_,_).
+
+% Skipped items counted up to two (what the clinician rule needs), as a fluent.
+holds(skips(N),0) :- N = #count{ I : skipped0(I) }, N < 2.
+holds(skips(2),0) :- #count{ I : skipped0(I) } >= 2.
+% The fluents of an item still to do; only they change, and only in the
+% item's window: outside it they keep their value (before) or the item is
+% done (after), so they are not grounded there at all.
+item_fluent(tries(I,N),I) :- todo(I,_), N = 0..2.
+item_fluent(heard(I),I; silenced(I),I; helped(I),I; done(I),I; skipped(I),I) :- todo(I,_).
 
 #program step(t).
-window(I,t) :- before(I,B), c(I,C), B < t, t <= B + C + slack.
-1 { occurs(A,t) : action(A), not item_action(A,_) ; occurs(A,t) : item_action(A,I), window(I,t) } 1.
+live(I,t)  :- win(I,B,E), B < t, t <= E.
+% was(F,t): an item fluent's value before step t (the initial one on entering the window).
+was(F,t)   :- item_fluent(F,I), live(I,t), win(I,t-1,_), holds(F,0).
+was(F,t)   :- item_fluent(F,I), live(I,t), not win(I,t-1,_), holds(F,t-1).
+% done_by(J,t): item J was done before step t (J's fluents stop at its window's end E).
+done_by(J,t) :- win(J,_,E), t-1 <= E, holds(done(J),t-1).
+done_by(J,t) :- win(J,_,E), t-1 > E, holds(done(J),E).
+finished(t)  :- last(I), done_by(I,t).
+finished(t)  :- no_items.
 
-% Preconditions (each a constraint on doing A at step t from the state at t-1).
+1 { occurs(A,t) : action(A), not item_action(A,_) ; occurs(A,t) : item_action(A,I), live(I,t) } 1.
+
+% Preconditions (each a constraint on doing A at step t from the state before it).
 :- occurs(greet,t), holds(greeted,t-1).
 :- occurs(introduce,t), not holds(greeted,t-1).
 :- occurs(introduce,t), holds(introduced,t-1).
 :- occurs(ask(I),t), not holds(introduced,t-1).
-:- occurs(ask(I),t), not holds(tries(I,0),t-1).
-:- occurs(ask(I),t), prev(J,I), not holds(done(J),t-1).
-:- occurs(record_answer(I),t), not holds(heard(I),t-1).
-:- occurs(repeat_options(I),t), not holds(tries(I,1),t-1).
-:- occurs(repeat_options(I),t), not holds(silenced(I),t-1).
-:- occurs(describe_options(I),t), not holds(helped(I),t-1).
-:- occurs(repeat_question(I),t), holds(tries(I,0),t-1).
-:- occurs(repeat_question(I),t), holds(heard(I),t-1).
-:- occurs(repeat_question(I),t), holds(silenced(I),t-1).
-:- occurs(repeat_question(I),t), holds(helped(I),t-1).
-:- occurs(skip_item(I),t), not holds(tries(I,2),t-1).
-:- occurs(skip_item(I),t), not holds(silenced(I),t-1).
-:- occurs(A,t), item_action(A,I), holds(done(I),t-1).
+:- occurs(ask(I),t), not was(tries(I,0),t).
+:- occurs(ask(I),t), prev(J,I), not done_by(J,t).
+:- occurs(record_answer(I),t), not was(heard(I),t).
+:- occurs(repeat_options(I),t), not was(tries(I,1),t).
+:- occurs(repeat_options(I),t), not was(silenced(I),t).
+:- occurs(describe_options(I),t), not was(helped(I),t).
+:- occurs(repeat_question(I),t), was(tries(I,0),t).
+:- occurs(repeat_question(I),t), was(heard(I),t).
+:- occurs(repeat_question(I),t), was(silenced(I),t).
+:- occurs(repeat_question(I),t), was(helped(I),t).
+:- occurs(skip_item(I),t), not was(tries(I,2),t).
+:- occurs(skip_item(I),t), not was(silenced(I),t).
+:- occurs(A,t), item_action(A,I), was(done(I),t).
 % Talking to the patient needs the patient.
 :- occurs(A,t), talks(A), not holds(present,t-1).
 :- occurs(call_back,t), holds(present,t-1).
 :- occurs(call_clinician,t), holds(called,t-1).
-:- occurs(call_clinician,t), #count{ I : holds(skipped(I),t-1) } < 2.
+:- occurs(call_clinician,t), not holds(skips(2),t-1).
 % Two unanswered items: the clinician before anything else is said.
-:- occurs(A,t), talks(A), #count{ I : holds(skipped(I),t-1) } >= 2, not holds(called,t-1).
-:- occurs(goodbye,t), todo(I,_), not holds(done(I),t-1).
+:- occurs(A,t), talks(A), holds(skips(2),t-1), not holds(called,t-1).
+:- occurs(goodbye,t), not finished(t).
 :- occurs(goodbye,t), holds(goodbye,t-1).
 :- occurs(store_results,t), not holds(goodbye,t-1).
 :- occurs(store_results,t), holds(stored,t-1).
@@ -129,24 +150,33 @@ holds(heard(I),t)     :- occurs(repeat_question(I),t).
 holds(done(I),t)      :- occurs(record_answer(I),t).
 holds(done(I),t)      :- occurs(skip_item(I),t).
 holds(skipped(I),t)   :- occurs(skip_item(I),t).
+skipping(t)           :- occurs(skip_item(_),t).
+holds(skips(N+1),t)   :- skipping(t), holds(skips(N),t-1), N < 2.
+holds(skips(2),t)     :- skipping(t), holds(skips(2),t-1).
 holds(present,t)      :- occurs(call_back,t).
 holds(called,t)       :- occurs(call_clinician,t).
 holds(goodbye,t)      :- occurs(goodbye,t).
 holds(stored,t)       :- occurs(store_results,t).
 holds(notified,t)     :- occurs(notify_clinician,t).
 
-% Inertia, except what an action changes.
-holds(F,t) :- holds(F,t-1), not changed(F,t).
-changed(tries(I,N),t)   :- holds(tries(I,N),t-1), occurs(ask(I),t).
-changed(tries(I,N),t)   :- holds(tries(I,N),t-1), occurs(repeat_options(I),t).
-changed(silenced(I),t)  :- holds(silenced(I),t-1), occurs(repeat_options(I),t).
-changed(silenced(I),t)  :- holds(silenced(I),t-1), occurs(skip_item(I),t).
-changed(helped(I),t)    :- holds(helped(I),t-1), occurs(describe_options(I),t).
+% Inertia, except what an action changes: the test's fluents at every step,
+% an item's only in its window; a done item's fluents are not carried at all
+% (the planner fills the plan's states in from state 0).
+global(greeted; introduced; goodbye; stored; notified; present; called).
+global(skips(N)) :- N = 0..2.
+holds(F,t) :- global(F), holds(F,t-1), not changed(F,t).
+holds(F,t) :- was(F,t), not changed(F,t).
+changed(skips(N),t)     :- holds(skips(N),t-1), skipping(t).
+changed(tries(I,N),t)   :- was(tries(I,N),t), occurs(ask(I),t).
+changed(tries(I,N),t)   :- was(tries(I,N),t), occurs(repeat_options(I),t).
+changed(silenced(I),t)  :- was(silenced(I),t), occurs(repeat_options(I),t).
+changed(silenced(I),t)  :- was(silenced(I),t), occurs(skip_item(I),t).
+changed(helped(I),t)    :- was(helped(I),t), occurs(describe_options(I),t).
 % Nothing is done to a finished item: its fluents stop there.
-changed(tries(I,N),t)   :- holds(tries(I,N),t-1), holds(done(I),t).
-changed(heard(I),t)     :- holds(heard(I),t-1), holds(done(I),t).
-changed(silenced(I),t)  :- holds(silenced(I),t-1), holds(done(I),t).
-changed(helped(I),t)    :- holds(helped(I),t-1), holds(done(I),t).
+changed(tries(I,N),t)   :- was(tries(I,N),t), holds(done(I),t).
+changed(heard(I),t)     :- was(heard(I),t), holds(done(I),t).
+changed(silenced(I),t)  :- was(silenced(I),t), holds(done(I),t).
+changed(helped(I),t)    :- was(helped(I),t), holds(done(I),t).
 
 % Fewest clinician calls first; then, when replanning, keep what the
 % previous plan said (old/2 facts). The horizon is already the shortest.
@@ -159,6 +189,7 @@ changed(helped(I),t)    :- holds(helped(I),t-1), holds(done(I),t).
 #program check(t).
 #external query(t).
 goal_missing(notified,t) :- query(t), not holds(notified,t).
-goal_missing(item(I),t)  :- query(t), todo(I,_), not holds(done(I),t).
-goal_missing(clinician,t):- query(t), #count{ I : holds(skipped(I),t) } >= 2, not holds(called,t).
+goal_missing(items,t)    :- query(t), last(I), win(I,_,E), t <= E, not holds(done(I),t).
+goal_missing(items,t)    :- query(t), last(I), win(I,_,E), t > E, not holds(done(I),E).
+goal_missing(clinician,t):- query(t), holds(skips(2),t), not holds(called,t).
 :- goal_missing(_,t).

@@ -146,13 +146,23 @@ def _steps(symbols: list[clingo.Symbol]) -> tuple[Step, ...]:
 
 
 def _states(symbols: list[clingo.Symbol], horizon: int) -> tuple[frozenset[str], ...]:
-    by_t: list[set[str]] = [set() for _ in range(horizon + 1)]
+    """The fluents at each step. The domain grounds an item's fluents only in
+    the item's window; outside it they keep their value, so an item absent at
+    step t has the fluents it had at t - 1."""
+    by_t: list[dict[str | None, set[str]]] = [{} for _ in range(horizon + 1)]
     for sym in symbols:
         if sym.name == "holds" and len(sym.arguments) == 2:
             t = sym.arguments[1].number
             if 0 <= t <= horizon:
-                by_t[t].add(str(sym.arguments[0]))
-    return tuple(frozenset(s) for s in by_t)
+                f = sym.arguments[0]
+                item = f.arguments[0].string if f.arguments and f.arguments[0].type == \
+                    clingo.SymbolType.String else None
+                by_t[t].setdefault(item, set()).add(str(f))
+    for t in range(1, horizon + 1):
+        for item, fluents in by_t[t - 1].items():
+            if item is not None and item not in by_t[t]:
+                by_t[t][item] = fluents
+    return tuple(frozenset().union(*d.values()) for d in by_t)
 
 
 def _control(asp_dir: Path, slack: int = SLACK, domain: str = "cga.lp") -> clingo.Control:

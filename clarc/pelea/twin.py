@@ -177,6 +177,7 @@ class Twin:
             self._fluent(n, complement=True, i=Item) for n in ("done", "heard", "silenced", "helped", "tries0"))
         skipped, tries1, tries2 = (self._fluent(n, i=Item) for n in ("skipped", "tries1", "tries2"))
         skips = [self._fluent(f"skips{n}") for n in range(3)]
+        self._atoms += [(skips[n](), f"skips({n})") for n in range(3)]  # the domain's counter too
         clinician_ok = self._fluent("clinician_ok")  # not (two skipped and the clinician not called)
 
         talk = [flag["present"](), clinician_ok()]  # talking needs the patient and no call pending
