@@ -35,7 +35,7 @@ def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, it
         phrases: greeting, intro, call_back, goodbye, notify, in ``lang``.
         patient: ``id`` and ``name``.
     """
-    g = DSRGraph(agent="session", ontology=ontology, clock=clock)
+    g = DSRGraph(agent="session", ontology=ontology, **({"clock": clock} if clock is not None else {}))
     clinician = dict(clinician or {"id": "C001", "name": "the clinician"})
     with g.transaction():
         g.insert_node("world", "world")

@@ -253,3 +253,34 @@ cases:
     expect:
       fires: [goodbye_said, notify_clinician]
       after: ["!robot -notified-> clinician", "test {notified: false}"]
+
+  # ------------------------------------- the timed test (Get Up & Go) ----
+  - name: instruct writes the walking test's instructions
+    given: snapshots/pelea_gug_introduced.yaml
+    events: ["plan(action='instruct', item='')"]
+    expect:
+      fires: [instruct]
+      not_fires: [instructions_said]
+      after:
+        - "test -is_in-> part {kind: instruct, item: '', options: []}"
+        - "part {spoken: '', failed: '', kind: instruct}"
+        - "test {instructed: false}"
+  - name: the instructions said set test.instructed
+    given: snapshots/pelea_gug_instructed.yaml
+    expect:
+      fires: [instructions_said]
+      after: ["test {instructed: true, walking: false}"]
+  - name: start_walk says go
+    given: snapshots/pelea_gug_instructed.yaml
+    events: ["plan(action='start_walk', item='')"]
+    expect:
+      fires: [instructions_said, start_walk]
+      not_fires: [go_said]
+      after:
+        - "test -is_in-> part {text: 'Ready? Go!', kind: start, item: '', options: []}"
+        - "test {walking: false}"
+  - name: go said starts the walk (the HMC agent times it from here)
+    given: snapshots/pelea_gug_go_said.yaml
+    expect:
+      fires: [go_said]
+      after: ["test {walking: true, walked: false}"]
