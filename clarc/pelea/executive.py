@@ -34,7 +34,7 @@ from clarc.dsr.changes import ChangeSet, DeleteEdge, DeleteNode, InsertNode, Set
 from clarc.dsr.graph import DSRGraph
 from clarc.grammar.model import Grammar
 from clarc.pelea.lift import vocabulary
-from clarc.pelea.planner import ASP, Plan, PlanningError, Step, observe, plan
+from clarc.pelea.planner import ASP, Plan, PlanningError, Step, domain_of, observe, plan
 
 log = logging.getLogger("clarc.pelea")
 
@@ -116,7 +116,7 @@ class Executive:
         self._gone: set[str] = set()  # fluents the step in flight has removed so far
         self._got: set[str] = set()  # ... and those it has achieved
         self._vocabulary = vocabulary(ASP / "lift.lp") | _WATCHED
-        self.domain = "cga.lp"  # gug.lp for a timed test (the test node's kind)
+        self.domain = "cga.lp"  # gug.lp for a timed test (set at setup from the test node)
 
     # --------------------------------------------------------------- agent --
 
@@ -131,9 +131,7 @@ class Executive:
 
     def _setup(self, runner: AgentRunner) -> None:
         self.runner = runner
-        g = runner.runtime.graph
-        if self.test in g and g.get_node(self.test).attrs.get("kind") == "timed":
-            self.domain = "gug.lp"
+        self.domain = domain_of(runner.runtime.graph)
         onto = runner.runtime.graph.ontology
         if onto is not None:  # setting a label replaces its exclusive siblings: watch them too
             self._vocabulary |= {lb for group in onto.exclusive if group.labels & self._vocabulary

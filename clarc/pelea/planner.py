@@ -70,19 +70,20 @@ def _lower_bound(ctl: clingo.Control) -> int:
 
 
 def plan(g: Any, *, old: Plan | None = None, max_horizon: int = 2000, timeout: float = 10.0,
-         asp_dir: Path = ASP, domain: str = "cga.lp") -> Plan:
+         asp_dir: Path = ASP, domain: str | None = None) -> Plan:
     """Plan from the DSR ``g`` until the goals hold.
 
     Args:
         old: the previous plan; the new one keeps as much of it as it can.
-        domain: the planning domain in ``asp_dir`` (``cga.lp`` for question
-            tests, ``gug.lp`` for the timed Get Up & Go).
+        domain: the planning domain in ``asp_dir``; by default the test's
+            (:func:`domain_of`: ``cga.lp``, or ``gug.lp`` for a timed test).
 
     Raises:
         PlanningError: unsatisfiable up to ``max_horizon``, malformed, or timed out;
             the message names the goals that could not be reached.
     """
     t0 = time.perf_counter()
+    domain = domain or domain_of(g)
     lifted = facts(g, vocabulary(asp_dir / "lift.lp"))
     program = "\n".join(lifted)
     if old is not None:
@@ -175,9 +176,17 @@ def _control(asp_dir: Path, slack: int = SLACK, domain: str = "cga.lp") -> cling
     return ctl
 
 
-def observe(g: Any, *, asp_dir: Path = ASP, domain: str = "cga.lp") -> frozenset[str]:
+def domain_of(g: Any) -> str:
+    """The planning domain of the DSR's test: ``gug.lp`` for a timed test, else ``cga.lp``."""
+    for n in g.get_nodes_by_type("test"):
+        if n.attrs.get("kind") == "timed":
+            return "gug.lp"
+    return "cga.lp"
+
+
+def observe(g: Any, *, asp_dir: Path = ASP, domain: str | None = None) -> frozenset[str]:
     """The fluents that hold in the DSR now (the planning model's state 0)."""
-    ctl = _control(asp_dir, domain=domain)
+    ctl = _control(asp_dir, domain=domain or domain_of(g))
     ctl.add("base", [], "\n".join(facts(g, vocabulary(asp_dir / "lift.lp"))))
     ctl.ground([("base", [])])
     return frozenset(str(a.symbol.arguments[0]) for a in ctl.symbolic_atoms.by_signature("holds", 2)

@@ -168,3 +168,12 @@ def test_windows_too_narrow_are_widened(ontology, monkeypatch):
     p = plan(barthel(ontology, answered=8, greeted=True, introduced=True))
     assert p.stats["slack"] == 4 and len(p) == 7
     assert p.names()[-1] == "notify_clinician"
+
+
+def test_a_timed_test_plans_with_its_own_domain(capsys):
+    # grammars/tests/snapshots/pelea_gug_introduced.yaml: a Get Up & Go, introduced.
+    snap = ROOT / "grammars" / "tests" / "snapshots" / "pelea_gug_introduced.yaml"
+    assert main(["plan", str(snap), "--json"]) == 0
+    import json
+    steps = [s["action"] for s in json.loads(capsys.readouterr().out)["steps"]]
+    assert steps == ["instruct", "start_walk", "goodbye", "store_results", "notify_clinician"]
