@@ -16,29 +16,9 @@
 
 #program base.
 #defined old/2.
-#defined heard0/1.
-#defined silenced0/1.
-#defined helped0/1.
-#defined called0/0.
-#defined present0/0.
-#defined skipped0/1.
-#defined tries0/2.
-#defined flag0/1.
-holds(greeted,0)    :- flag0("greeted").
-holds(introduced,0) :- flag0("introduced").
-holds(goodbye,0)    :- flag0("goodbye").
-holds(stored,0)     :- flag0("stored").
-holds(notified,0)   :- flag0("notified").
-holds(present,0)    :- present0.
-holds(called,0)     :- called0.
-holds(done(I),0)    :- done0(I).
-holds(skipped(I),0) :- skipped0(I).
-holds(heard(I),0)   :- heard0(I).
-holds(silenced(I),0):- silenced0(I).
-holds(helped(I),0)  :- helped0(I).
-holds(tries(I,N),0) :- tries0(I,N).
-holds(tries(I,0),0) :- item(I,_), not done0(I), not tries_known(I).
-tries_known(I)      :- tries0(I,_).
+% The state planned from: holds(F,0) from the lifted facts (Monitoring
+% grounds only that file to observe the DSR).
+#include "cga_state.lp".
 
 % The items still to do, in the protocol's order: each is asked once the one
 % before it is done (linear in the items, not quadratic).
@@ -84,9 +64,6 @@ win(I,B,E)  :- before(I,B), c(I,C), E = B + C + slack.
 last(I)     :- rank(I,R), not rank(_,R+1).
 no_items    :- not todo(_,_).
 
-% Skipped items counted up to two (what the clinician rule needs), as a fluent.
-holds(skips(N),0) :- N = #count{ I : skipped0(I) }, N < 2.
-holds(skips(2),0) :- #count{ I : skipped0(I) } >= 2.
 % The fluents of an item still to do; only they change, and only in the
 % item's window: outside it they keep their value (before) or the item is
 % done (after), so they are not grounded there at all.

@@ -10,12 +10,7 @@
 
 #program base.
 #defined old/2.
-#defined present0/0.
-#defined flag0/1.
-holds(F,0) :- flag0(S), fluent(F,S).
-holds(present,0) :- present0.
-fluent(greeted,"greeted"; introduced,"introduced"; instructed,"instructed"; walking,"walking";
-       walked,"walked"; goodbye,"goodbye"; stored,"stored"; notified,"notified").
+#include "gug_state.lp".
 
 action(greet; introduce; instruct; start_walk; call_back; goodbye; store_results; notify_clinician).
 talks(greet; introduce; instruct; start_walk; goodbye).

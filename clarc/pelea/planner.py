@@ -185,8 +185,9 @@ def domain_of(g: Any) -> str:
 
 
 def observe(g: Any, *, asp_dir: Path = ASP, domain: str | None = None) -> frozenset[str]:
-    """The fluents that hold in the DSR now (the planning model's state 0)."""
-    ctl = _control(asp_dir, domain=domain or domain_of(g))
+    """The fluents that hold in the DSR now (the planning model's state 0):
+    ``lift.lp`` and the domain's state file (``cga_state.lp``), not the domain."""
+    ctl = _control(asp_dir, domain=(domain or domain_of(g)).replace(".lp", "_state.lp"))
     ctl.add("base", [], "\n".join(facts(g, vocabulary(asp_dir / "lift.lp"))))
     ctl.ground([("base", [])])
     return frozenset(str(a.symbol.arguments[0]) for a in ctl.symbolic_atoms.by_signature("holds", 2)

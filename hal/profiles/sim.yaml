@@ -6,7 +6,7 @@ description: simulated robot and patient; espeak-ng voice when available
 roles:
   tts:      {backend: espeak, options: {}, fallback: silent}
   asr:      {backend: scripted}          # the scenario's answers
-  camera:   {backend: synthetic, options: {noise: 0}}  # drawn frames; a still scene is drawn once
+  camera:   {backend: synthetic, options: {noise: 0, width: 320, height: 240}}  # drawn frames; a still scene is drawn once
   recorder: {backend: opencv}
   vision:   {backend: haar}
   panel:    {backend: sim, options: {latency: 0.05}}
