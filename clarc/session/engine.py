@@ -108,7 +108,14 @@ class SessionEngine:
 
     def _devices(self, clock: Any) -> Any:
         from hal.profile import open_devices
-        return open_devices(self.config.hal, clock=clock)
+        devices = open_devices(self.config.hal, clock=clock)
+        tts = devices.get("tts")
+        problem = tts.sound_problem() if tts is not None and hasattr(tts, "sound_problem") else None
+        if problem and hasattr(tts, "playback"):
+            # On the wall clock with no sound device: speak in silence, with the real durations.
+            tts.playback = "none"
+            devices.notes.append("tts: no audio output here; speaking without sound, with the real durations")
+        return devices
 
     def run(self) -> SessionOutcome:
         """A new session; refuses an output directory that holds one already."""
@@ -120,7 +127,7 @@ class SessionEngine:
         clock, sched = self._clock()
         g = build_world(Ontology.load(ONTOLOGY), protocol=inst.id, lang=self.lang, items=inst.items,
                         phrases=inst.phrases, patient=self.scenario.patient, kind=inst.kind,
-                        clinician=self.scenario.clinician, clock=clock)
+                        clinician=self.scenario.clinician, clock=clock.now)
         self._open_store(inst)
         journal = JournalWriter(self.out / "journal.jsonl").attach(g)
         header = {"kind": "session", "event": "start", "protocol": inst.id, "lang": self.lang,
@@ -146,7 +153,7 @@ class SessionEngine:
         inst = self._instance()
         clock, sched = self._clock()
         g = state.graph
-        g.clock = clock
+        g.clock = clock.now
         self._open_store(inst, existing=self.session_id)
         journal = JournalWriter(self.out / "journal.jsonl").follow(g)
         resume_mod.settle(g)  # what was going on when the session died is not going on now

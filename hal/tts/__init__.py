@@ -233,6 +233,14 @@ class TTS(Device):
         """Render; return (seconds, WAV written or None)."""
         raise NotImplementedError
 
+    def sound_problem(self) -> str | None:
+        """Why :meth:`say` cannot produce sound here, or None if it can."""
+        try:
+            self._check_output()
+        except DeviceError as e:
+            return str(e)
+        return None
+
     def _check_output(self) -> None:
         """Raise :class:`DeviceError` if :meth:`say` cannot produce sound here
         (called before ``started`` is emitted)."""

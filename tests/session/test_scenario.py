@@ -86,3 +86,19 @@ def test_scenario_names_resolve_in_the_library():
     assert load_scenario("cooperative").name == "cooperative"
     with pytest.raises(ScenarioError, match="did you mean 'cooperative'"):
         load_scenario("cooperativ")
+
+
+def test_the_live_view_shows_item_speech_patient_and_time():
+    from rich.console import Console
+    from clarc.commands.run import _LiveView
+
+    view = _LiveView()
+    view.update({"time": 75.5, "item": "bathing", "saying": "Can you take a bath?", "speaking": True,
+                 "patient": "with the robot", "waiting": False, "done": 1, "items": 10,
+                 "plan": "ask(bathing)", "replans": 2, "status": "running"})
+    console = Console(record=True, width=100)
+    console.print(view._render())
+    text = console.export_text()
+    for words in ("01:15.5", "1/10 items", "bathing", "says: Can you take a bath?", "with the robot",
+                  "ask(bathing)", "replans: 2"):
+        assert words in text, words
