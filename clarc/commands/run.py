@@ -7,7 +7,8 @@ report.html (and the audio) in --out, and stores the results in --db.
 
   clarc run                                  # Barthel, cooperative patient
   clarc run --scenario scenarios/leaves_then_returns.yaml --lang es
-  clarc run mmse --out runs/mmse1
+  clarc run mmse --scenario mmse_cooperative
+  clarc run get_up_and_go --scenario get_up_and_go   # the timed walking test
   clarc run --resume runs/session            # continue an interrupted session
 """
 
@@ -23,7 +24,7 @@ from clarc.errors import UsageError
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("protocol", nargs="?", help="protocol name (barthel, mmse) or file; "
+    p.add_argument("protocol", nargs="?", help="protocol name (barthel, mmse, get_up_and_go) or file; "
                    "default: the scenario's, or barthel")
     p.add_argument("--scenario", help="scenario file (or a name in scenarios/); "
                    "default: a cooperative patient")
