@@ -164,6 +164,18 @@ rules:
       - "!test -current-> item"
       - "!person -got-> answer"
 
+  - name: answer_not_an_option
+    description: "an answer that is none of the item's options was not understood: as a silence"
+    on: plan(action='record_answer', item=$item)
+    match:
+      nodes: {test: test, item: item, person: person, answer: {type: status, name: answer}}
+      edges: ["test -current-> item", "person -got-> answer {value: $value}"]
+      not:
+        - nodes: {opt: option}
+          edges: ["item -has-> opt"]
+          where: "$opt.index == $value"
+    after: ["!person -got-> answer", "person -none-> answer"]  # noqa: C401 (a silence, said by Speech or PELEA)
+
   - name: skip_item
     description: two silences; the item stays without a score
     on: plan(action='skip_item', item=$item)

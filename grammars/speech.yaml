@@ -63,7 +63,7 @@ rules:
     match: {nodes: {person: person, answer: {type: status, name: answer}}}
     before: ["person -waiting-> answer"]  # noqa: C401 (answers: voice, touch, tablet)
     for: 8s                                  # the match must hold this long
-    after:  ["person -none-> answer"]
+    after:  ["person -none-> answer"]  # noqa: C401 (PELEA also writes it for an answer that is no option)
 
   - name: asks_for_help
     description: the patient said "help" or asked for a repeat instead of answering

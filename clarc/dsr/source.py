@@ -222,7 +222,7 @@ class _Builder:
 # mapping and fails; such items are quoted before parsing (the text is the
 # same, the line numbers and the item's column are kept).
 _ELEMENT_ITEM = re.compile(
-    r"""^(?P<lead>\s*-\s+)(?P<item>!?[A-Za-z_$][^\s'"{}\[\]#,]*"""
+    r"""^(?P<lead>\s*-\s+)(?P<item>!?[A-Za-z_$][^\s'"{}\[\]#,]*(?<!:)"""  # "- key: {..}" is YAML
     r"""(?:\s+-[^\s]+->\s+[A-Za-z_$][^\s'"{}\[\]#,]*)?\s*\{.*\})"""
     r"""(?P<tail>\s*(?:#.*)?)$""")
 

@@ -136,16 +136,23 @@ cases:
         - "part {kind: idle, item: ''}"
         - "!test -current-> feeding"
         - "!person -got-> answer"
-  - name: record_answer ignores a value that is none of the item's options
+  - name: a value that is none of the item's options is taken as not understood
     given: snapshots/pelea_bad_answer.yaml
     events: ["plan(action='record_answer', item='feeding')"]
     expect:
-      fires: []
+      fires: [answer_not_an_option]
       not_fires: [record_answer]
       after:
         - "feeding {status: asking, tries: 1}"
-        - "person -got-> answer {value: 4}"
+        - "person -none-> answer"
+        - "!person -got-> answer"
         - "test -current-> feeding"
+  - name: a real option is recorded, not taken as not understood
+    given: snapshots/pelea_answered.yaml
+    events: ["plan(action='record_answer', item='feeding')"]
+    expect:
+      fires: [record_answer]
+      not_fires: [answer_not_an_option]
   - name: record_answer for an item not being asked does nothing
     given: snapshots/pelea_answered.yaml
     events: ["plan(action='record_answer', item='bathing')"]

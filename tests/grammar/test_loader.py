@@ -151,3 +151,26 @@ def test_durations(text, seconds):
 def test_bad_durations(bad):
     with pytest.raises(ValueError, match="duration"):
         parse_duration(bad)
+
+
+def test_a_not_pattern_as_a_block_list_of_mappings():
+    # "- nodes: {...}" is a YAML mapping item, not an unquoted element like
+    # "- part {spoken: x}": both forms can share a file.
+    g = loads_grammar("""
+agent: pelea
+rules:
+  - name: r
+    match:
+      nodes: {item: item, person: person, answer: status}
+      edges: ["person -got-> answer {value: $value}"]
+      not:
+        - nodes: {opt: option}
+          edges: ["item -has-> opt"]
+          where: "$opt.index == $value"
+    after:
+      - item {status: 'unclear'}
+""")
+    (rule,) = g.rules
+    (nac,) = rule.match.nots
+    assert set(nac.nodes) == {"opt"} and nac.where is not None
+    assert rule.after.elements[0].mark.line == 13
