@@ -181,3 +181,22 @@ def test_a_speech_failure_is_retried_then_given_up(session):
     assert session.ended == ["failed"]
     assert "could not say 'Hello Carlos.'" in session.pelea.progress.reason
     assert session.g.get_node("plan").attrs["status"] == "failed"
+
+
+def test_an_answer_that_is_no_option_is_asked_again_not_recorded(session):
+    # A recogniser (or a relative) gives a number the item does not have.
+    session.devices["asr"].script([{"silent": True}, {"answer": 2, "after": 1.0},
+                                   {"answer": 2}, {"answer": 2}])
+
+    def bogus():
+        if session.g.get_edge("person", "answer", "waiting") is not None:
+            with session.g.transaction(agent="speech"):
+                session.g.delete_edge("person", "answer", "waiting")
+                session.g.insert_or_assign_edge("person", "answer", "got", value=9, by="voice")
+    session.sched.at(_time_of(session, "ask", "feeding") + 8.5, bogus)
+    session.run()
+    rules = session.pelea_rules()
+    assert ("answer_not_an_option", "feeding") in rules
+    assert session.items()["feeding"] == {"status": "answered", "option": 2, "score": 5, "by": "voice",
+                                          "tries": 2}
+    assert session.ended == ["finished"]
