@@ -12,12 +12,13 @@
 #defined old/2.
 #include "gug_state.lp".
 
-action(greet; introduce; instruct; start_walk; call_back; goodbye; store_results; notify_clinician).
+action(greet; introduce; instruct; start_walk; wait_walk; call_back; goodbye; store_results;
+       notify_clinician).
 talks(greet; introduce; instruct; start_walk; goodbye).
 
 % Steps still needed: one per flag not yet set ("walked" comes with start_walk).
 lb(N) :- N = #count{ F : fluent(F,_), F != walked, not holds(F,0);
-                     back : not holds(present,0) }.
+                     back : not holds(present,0), not holds(walking,0) }.
 
 #program step(t).
 1 { occurs(A,t) : action(A) } 1.
@@ -28,6 +29,12 @@ lb(N) :- N = #count{ F : fluent(F,_), F != walked, not holds(F,0);
 :- occurs(instruct,t), holds(instructed,t-1).
 :- occurs(start_walk,t), not holds(instructed,t-1).
 :- occurs(start_walk,t), holds(walked,t-1).
+:- occurs(start_walk,t), holds(walking,t-1).      % never "go!" twice to a walking patient
+% Waiting for a walk under way (replanned during it: e.g. the camera lost the
+% patient, who has turned to walk back): nothing is said, nobody is called back.
+:- occurs(wait_walk,t), not holds(walking,t-1).
+:- occurs(wait_walk,t), holds(walked,t-1).
+:- occurs(call_back,t), holds(walking,t-1), not holds(walked,t-1).
 :- occurs(goodbye,t), not holds(walked,t-1).
 :- occurs(goodbye,t), holds(goodbye,t-1).
 :- occurs(store_results,t), not holds(goodbye,t-1).
@@ -42,6 +49,7 @@ holds(introduced,t) :- occurs(introduce,t).
 holds(instructed,t) :- occurs(instruct,t).
 holds(walking,t)    :- occurs(start_walk,t).
 holds(walked,t)     :- occurs(start_walk,t).
+holds(walked,t)     :- occurs(wait_walk,t).
 holds(present,t)    :- occurs(call_back,t).
 holds(goodbye,t)    :- occurs(goodbye,t).
 holds(stored,t)     :- occurs(store_results,t).

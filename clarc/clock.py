@@ -17,10 +17,11 @@ class Clock(Protocol):
 
 
 class RealClock:
-    """Wall-clock time (monotonic), starting at 0 when created."""
+    """Wall-clock time (monotonic), starting at ``start`` when created (a resumed
+    session goes on from where its journal stopped)."""
 
-    def __init__(self) -> None:
-        self._t0 = time.monotonic()
+    def __init__(self, start: float = 0.0) -> None:
+        self._t0 = time.monotonic() - start
 
     def now(self) -> float:
         return time.monotonic() - self._t0

@@ -83,6 +83,12 @@ rules:
       - "test -is_in-> part {text: $test.start_text, kind: 'start', item: '', options: []}"
       - "part {spoken: '', failed: '', kind: 'start', item: ''}"
 
+  - name: wait_walk
+    description: the walk is under way; nothing to say until the patient sits down again
+    on: plan(action='wait_walk')
+    match: {nodes: {test: test}}
+    after: ["test {state: 'walking'}"]
+
   - name: instructions_said
     match:
       nodes: {robot: robot, speaking: {type: status, name: speaking}, test: test, part: test_part}

@@ -42,11 +42,13 @@ PLAN_AGENT = "pelea.plan"  # the executive's own edits (the plan node), not High
 # Seconds an action may take before Monitoring calls it a deviation.
 TIMEOUTS: dict[str, float] = {
     "greet": 60.0, "introduce": 120.0, "goodbye": 60.0, "call_back": 45.0,
+    "instruct": 120.0, "start_walk": 300.0, "wait_walk": 300.0,  # a frail patient walks slowly
     "ask": 120.0, "repeat_options": 120.0, "describe_options": 150.0, "repeat_question": 120.0,
     "record_answer": 10.0, "skip_item": 10.0, "call_clinician": 10.0,
     "store_results": 30.0, "notify_clinician": 30.0,
 }
-# How many times one step may fail or time out before the plan is given up.
+# How many times in a row one step may fail or time out before the plan is
+# given up (counted again from zero once any step succeeds).
 ATTEMPTS: dict[str, int] = {"call_back": 5}
 DEFAULT_ATTEMPTS = 3
 # Also watched: the Speech agent's report that it could not say a sentence.
@@ -237,6 +239,7 @@ class Executive:
         assert p.plan is not None
         self._journal("step", step=p.k + 1, action=str(p.step), state="done")
         self._set_step_state(p.k, "done")
+        p.attempts.clear()  # a later absence gets its own call-backs
         if p.k + 1 >= len(p.plan.steps):
             self._end("finished", None)
         else:

@@ -291,3 +291,9 @@ cases:
     expect:
       fires: [go_said]
       after: ["test {walking: true, walked: false}"]
+  - name: wait_walk says nothing while the patient walks
+    given: snapshots/pelea_gug_go_said.yaml
+    events: ["plan(action='wait_walk', item='')"]
+    expect:
+      fires: [go_said, wait_walk]
+      after: ["test {walking: true, state: walking}", "test -is_in-> part {kind: start}"]
