@@ -23,7 +23,7 @@
 % The items still to do, in the protocol's order: each is asked once the one
 % before it is done (linear in the items, not quadratic).
 todo(I,O)           :- item(I,O), not done0(I).
-rank(I,R)           :- todo(I,O), R = #count{ J : todo(J,P), P < O }.
+rank(I,R)           :- todo(I,O), R = #count{ J : todo(J,P), P < O; J : todo(J,O), J < I }.  % ties: by name
 prev(J,I)           :- rank(J,R), rank(I,R+1).
 
 action(greet; introduce; call_back; call_clinician; goodbye; store_results; notify_clinician).

@@ -8,6 +8,8 @@
 
 test(T)          :- node(T,"test").
 item(I,O)        :- test(T), edge(T,I,"has"), node(I,"item"), attr(I,"order",O).
+item(I,0)        :- test(T), edge(T,I,"has"), node(I,"item"), not ordered(I).  % no order: first
+ordered(I)       :- attr(I,"order",_).
 status(I,S)      :- item(I,_), attr(I,"status",S).
 done0(I)         :- status(I,"answered").
 done0(I)         :- status(I,"skipped").

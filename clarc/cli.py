@@ -14,6 +14,7 @@ from typing import Sequence
 
 from clarc import __version__
 from clarc.errors import ClarcError
+from hal.base import HALError
 
 # name -> (module, one-line help). Modules are imported when the parser is built.
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -54,6 +55,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return int(args._run(args))
     except ClarcError as e:
+        print(f"clarc {args.command}: {e}", file=sys.stderr)
+        return 2
+    except HALError as e:  # a profile or device the HAL refused (hal does not know clarc's errors)
         print(f"clarc {args.command}: {e}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

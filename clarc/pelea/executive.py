@@ -96,18 +96,22 @@ class Executive:
             session engine saves to the CGAmed store); by default the total
             of the answered items.
         notify: ``notify(graph, test) -> message``, the ``notify`` action.
+        call: ``call(graph, reason) -> message``, the ``call`` action (the
+            session engine leaves an urgent message in the store).
         on_end: called once with the final :class:`Progress` (finished or failed).
     """
 
     def __init__(self, grammar: Grammar, *, test: str = "test",
                  store: Callable[[DSRGraph, str], int] | None = None,
                  notify: Callable[[DSRGraph, str], str] | None = None,
+                 call: Callable[[DSRGraph, str], str] | None = None,
                  on_end: Callable[[Progress], None] | None = None,
                  timeouts: dict[str, float] | None = None, planning_timeout: float = 10.0) -> None:
         self.grammar = grammar
         self.test = test
         self._store = store or _default_total
         self._notify = notify or _default_message
+        self._call = call or (lambda g, reason: f"CLARC asks for the clinician: {reason}")
         self.on_end = on_end
         self.timeouts = {**TIMEOUTS, **(timeouts or {})}
         self.planning_timeout = planning_timeout
@@ -129,7 +133,11 @@ class Executive:
         def notify(ctx: Any, test: Any) -> Outcome:
             return Done(result=str(self._notify(ctx.graph, _name(test))))
 
-        return Agent("pelea", self.grammar, {"store": store, "notify": notify}, setup=self._setup)
+        def call(ctx: Any, reason: str) -> Outcome:
+            return Done(result=str(self._call(ctx.graph, reason)))
+
+        return Agent("pelea", self.grammar, {"store": store, "notify": notify, "call": call},
+                     setup=self._setup)
 
     def _setup(self, runner: AgentRunner) -> None:
         self.runner = runner

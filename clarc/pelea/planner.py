@@ -109,14 +109,14 @@ def _solve(program: str, asp_dir: Path, domain: str, slack: int, max_horizon: in
     """A plan with horizons lb .. lb + slack, or the lower bound when none fits."""
     ctl = _control(asp_dir, slack, domain)
     ctl.add("base", [], program)
-    ctl.ground([("base", [])])
+    _ground(ctl, [("base", [])], asp_dir / domain)
     start = min(_lower_bound(ctl), max_horizon)
     # Steps 1..lb in one ground call (much cheaper than one call per step).
-    ctl.ground([part for k in range(1, start + 1)
-                for part in (("step", [clingo.Number(k)]), ("check", [clingo.Number(k)]))])
+    _ground(ctl, [part for k in range(1, start + 1)
+                  for part in (("step", [clingo.Number(k)]), ("check", [clingo.Number(k)]))], asp_dir / domain)
     for t in range(start, min(start + slack, max_horizon) + 1):
         if t > start:
-            ctl.ground([("step", [clingo.Number(t)]), ("check", [clingo.Number(t)])])
+            _ground(ctl, [("step", [clingo.Number(t)]), ("check", [clingo.Number(t)])], asp_dir / domain)
         ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
         found: list[list[clingo.Symbol]] = []
         with ctl.solve(on_model=lambda m: found.append(m.symbols(shown=True)), async_=True) as h:
@@ -166,13 +166,25 @@ def _states(symbols: list[clingo.Symbol], horizon: int) -> tuple[frozenset[str],
     return tuple(frozenset().union(*d.values()) for d in by_t)
 
 
+def _ground(ctl: clingo.Control, parts: list[Any], domain: Path) -> None:
+    try:
+        ctl.ground(parts)
+    except RuntimeError as e:
+        raise PlanningError(f"the planning domain {domain} does not ground: "
+                            f"{getattr(ctl, '_clarc_log', [''])[-1] or e}") from e
+
+
 def _control(asp_dir: Path, slack: int = SLACK, domain: str = "cga.lp") -> clingo.Control:
-    ctl = clingo.Control(["--warn=none", "--opt-strategy=usc", "-c", f"slack={slack}"])
+    messages: list[str] = []
+    ctl = clingo.Control(["--warn=none", "--opt-strategy=usc", "-c", f"slack={slack}"],
+                         logger=lambda code, msg: messages.append(msg.strip()))
+    ctl._clarc_log = messages  # type: ignore[attr-defined]  # clingo's own message, with its file:line
     try:
         ctl.load(str(asp_dir / "lift.lp"))
         ctl.load(str(asp_dir / domain))
     except RuntimeError as e:
-        raise PlanningError(f"the planning domain in {asp_dir} does not load: {e}") from e
+        where = "; ".join(messages) or str(e)
+        raise PlanningError(f"the planning domain in {asp_dir} does not load: {where}") from e
     return ctl
 
 
@@ -189,7 +201,7 @@ def observe(g: Any, *, asp_dir: Path = ASP, domain: str | None = None) -> frozen
     ``lift.lp`` and the domain's state file (``cga_state.lp``), not the domain."""
     ctl = _control(asp_dir, domain=(domain or domain_of(g)).replace(".lp", "_state.lp"))
     ctl.add("base", [], "\n".join(facts(g, vocabulary(asp_dir / "lift.lp"))))
-    ctl.ground([("base", [])])
+    _ground(ctl, [("base", [])], asp_dir / "lift.lp")
     return frozenset(str(a.symbol.arguments[0]) for a in ctl.symbolic_atoms.by_signature("holds", 2)
                      if a.symbol.arguments[1].number == 0)
 

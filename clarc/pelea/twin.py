@@ -79,11 +79,12 @@ class LiftedState:
     def prev(self) -> dict[str, list[str]]:
         """The items each item is asked after, as ``prev/2`` in ``asp/cga.lp`` says.
 
-        An item's rank is the number of items to do ordered before it; an
-        item follows those one rank below it.
+        An item's rank is the number of items to do ordered before it (by
+        order, then name); an item follows the one a rank below it.
         """
         todo = self.todo
-        rank = {i: sum(self.items[j] < self.items[i] for j in todo) for i in todo}
+        # Ties in the order are broken by name, as the domain's rank/2 does.
+        rank = {i: sum((self.items[j], j) < (self.items[i], i) for j in todo) for i in todo}
         return {i: [j for j in todo if rank[j] + 1 == rank[i]] for i in todo}
 
 

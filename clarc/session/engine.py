@@ -17,7 +17,10 @@ reaches ``store_results``, then the clinician's notification.
 
 from __future__ import annotations
 
+import fcntl
 import json
+import logging
+import os
 import time
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta, timezone
@@ -37,13 +40,14 @@ from clarc.pelea.executive import Executive, Progress
 from clarc.session import resume as resume_mod
 from clarc.session.patient import SimulatedPatient
 from clarc.session.protocol import Instance, load_protocol
-from clarc.session.report import write_report
+from clarc.session.report import render_report
 from clarc.session.results import collect
 from clarc.session.scenario import Scenario, default_scenario
 from clarc.session.store import Store
 from clarc.session.transcript import transcript
 from clarc.session.world import build_world
 
+log = logging.getLogger("clarc.session")
 ROOT = Path(__file__).resolve().parents[2]
 ONTOLOGY = ROOT / "rules" / "ontology.yaml"
 PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
@@ -88,22 +92,25 @@ class SessionEngine:
         self.out = Path(config.out)
         self.session_id: int | None = None
         self.store: Store | None = None
-        self.started_wall = datetime.now(timezone.utc)
+        self.started_wall = datetime.now(timezone.utc).astimezone()  # local time: "what day is it?"
         self.t0 = 0.0
         self.status: Progress | None = None
         self.origin = 0.0
+        self.protocol_file = ""
 
     # -------------------------------------------------------------- build --
 
     def _instance(self) -> Instance:
         protocol = load_protocol(self.protocol_id)
+        self.protocol_file = str(Path(protocol.file).resolve())
+        self.scenario.protocol = protocol.id  # what check_items names
         inst = protocol.for_session(self.lang, self.scenario.patient.get("name", ""), self.started_wall,
                                     self.config.place)
         self.scenario.check_items({i.id: len(i.options) for i in inst.items})
         return inst
 
     def _clock(self) -> tuple[Any, Scheduler]:
-        clock: Any = RealClock() if self.config.realtime else VirtualClock(self.t0)
+        clock: Any = RealClock(self.t0) if self.config.realtime else VirtualClock(self.t0)
         return clock, Scheduler(clock)
 
     def _devices(self, clock: Any) -> Any:
@@ -122,7 +129,11 @@ class SessionEngine:
         if (self.out / "journal.jsonl").exists():
             raise UsageError(f"{self.out} holds a session already: continue it with "
                              f"'clarc run --resume {self.out}', or give another --out")
-        self.out.mkdir(parents=True, exist_ok=True)
+        try:
+            self.out.mkdir(parents=True, exist_ok=True)
+        except OSError as e:
+            raise UsageError(f"cannot make the output directory {self.out}: {e.strerror or e}") from e
+        lock = _lock(self.out)
         inst = self._instance()
         clock, sched = self._clock()
         g = build_world(Ontology.load(ONTOLOGY), protocol=inst.id, lang=self.lang, items=inst.items,
@@ -130,21 +141,33 @@ class SessionEngine:
                         clinician=self.scenario.clinician, clock=clock.now)
         self._open_store(inst)
         journal = JournalWriter(self.out / "journal.jsonl").attach(g)
-        header = {"kind": "session", "event": "start", "protocol": inst.id, "lang": self.lang,
-                  "patient": self.scenario.patient.get("id"), "scenario": self.scenario.name,
-                  "scenario_file": self.scenario.source, "seed": self.config.seed,
-                  "session_id": self.session_id, "db": str(self.config.db) if self.config.db else None,
-                  "hal": self.config.hal, "started": self.started_wall.isoformat(timespec="seconds"),
-                  "realtime": self.config.realtime, "place": self.config.place}
-        return self._go(g, inst, clock, sched, journal, header)
+        # The header goes first, before anything can fail: a journal is always resumable.
+        journal.write_record({
+            "kind": "session", "event": "start", "time": 0.0, "protocol": inst.id,
+            "protocol_file": self.protocol_file, "lang": self.lang,
+            "patient": self.scenario.patient.get("id"), "scenario": self.scenario.name,
+            "scenario_file": _absolute(self.scenario.source), "seed": self.config.seed,
+            "session_id": self.session_id,
+            "db": str(Path(self.config.db).resolve()) if self.config.db else None,
+            "hal": self.config.hal, "started": self.started_wall.isoformat(timespec="seconds"),
+            "realtime": self.config.realtime, "place": self.config.place})
+        return self._go(g, inst, clock, sched, journal, None, lock)
 
     def resume(self) -> SessionOutcome:
-        """Continue the interrupted session in ``out`` from its journal."""
+        """Continue the interrupted session in ``out`` from its journal, as it was started
+        (protocol, scenario, language, seed, HAL profile, clock, store)."""
+        if not (self.out / "journal.jsonl").is_file():
+            raise UsageError(f"{self.out} holds no session to resume (no journal.jsonl): "
+                             "give the --out directory of the interrupted run")
+        lock = _lock(self.out)
         state = resume_mod.load(self.out, Ontology.load(ONTOLOGY))
         head = state.header
-        self.protocol_id, self.lang = head["protocol"], head["lang"]
+        self.protocol_id = head.get("protocol_file") or head["protocol"]
+        self.lang = head["lang"]
         self.config.seed = int(head.get("seed", 1))
         self.config.place = head.get("place", PLACE)
+        self.config.hal = head.get("hal", self.config.hal)
+        self.config.realtime = bool(head.get("realtime", False))
         self.started_wall = datetime.fromisoformat(head["started"])
         if head.get("db") and self.config.db is None:
             self.config.db = Path(head["db"])
@@ -157,7 +180,9 @@ class SessionEngine:
         self._open_store(inst, existing=self.session_id)
         journal = JournalWriter(self.out / "journal.jsonl").follow(g)
         resume_mod.settle(g)  # what was going on when the session died is not going on now
-        return self._go(g, inst, clock, sched, journal, {**head, "event": "resume"}, resumed=state)
+        resumed = {k: v for k, v in head.items() if k != "time"}
+        return self._go(g, inst, clock, sched, journal, {**resumed, "event": "resume"}, lock,
+                        resumed=state)
 
     def _open_store(self, inst: Instance, existing: int | None = None) -> None:
         if self.config.db is None:
@@ -167,6 +192,15 @@ class SessionEngine:
         self.store.ensure_patient(p.get("id", "P001"), p.get("name"))
         self.store.ensure_clinician(c.get("id", "C001"), c.get("name"))
         self.store.ensure_room("room1", "Room 1")
+        if existing is not None:
+            try:
+                row = self.store.session(existing)
+            except ClarcError as e:
+                raise UsageError(f"the store {self.config.db} has no session {existing} for this "
+                                 f"journal ({e}); give the store it was started with: --db PATH") from e
+            if row.get("status") not in ("running", "interrupted") or row.get("protocol") != inst.id:
+                raise UsageError(f"session {existing} in {self.config.db} is {row.get('status')} "
+                                 f"({row.get('protocol')}): it cannot be continued from this journal")
         if existing is None:
             self.session_id = self.store.schedule(p.get("id", "P001"), inst.id, clinician=c.get("id"),
                                                   room="room1", lang=self.lang)
@@ -175,18 +209,19 @@ class SessionEngine:
     # ---------------------------------------------------------------- run --
 
     def _go(self, g: DSRGraph, inst: Instance, clock: Any, sched: Scheduler, journal: JournalWriter,
-            header: dict[str, Any], resumed: Any = None) -> SessionOutcome:
+            header: dict[str, Any] | None, lock: Any, resumed: Any = None) -> SessionOutcome:
         wall0 = time.perf_counter()
         # Session time: virtual time counts from 0 (and goes on from there on a
         # resume); on the real clock, from now.
-        self.origin = 0.0 if not self.config.realtime else sched.now() - self.t0
+        self.origin = 0.0
         devices = self._devices(clock)
         # In virtual time the video is a record of the session, not a live feed:
         # one small frame per second keeps a 15-minute session's encoding cheap.
         video = {} if self.config.realtime else {"video_fps": 1.0, "video_size": (320, 240)}
         runtime = build_robot(g, devices, sched, journal=journal, out=self.out, lang=self.lang,
                               perception_period=self.config.perception_period, **video)
-        runtime.note(header)
+        if header is not None:
+            runtime.note(header)
         ended: list[Progress] = []
 
         def on_end(p: Progress) -> None:
@@ -195,32 +230,48 @@ class SessionEngine:
 
         pelea = Executive(load_grammar(GRAMMARS / "pelea.yaml"), on_end=on_end,
                           store=lambda graph, test: self._store_results(graph, runtime, inst, sched),
-                          notify=lambda graph, test: self._notify(graph, runtime, inst, sched))
+                          notify=lambda graph, test: self._notify(graph, runtime, inst, sched),
+                          call=lambda graph, reason: self._call(reason, sched))
         patient = None
         if "asr" in devices and hasattr(devices["asr"], "script"):
             patient = SimulatedPatient(self.scenario, g, sched, devices, seed=self.config.seed,
                                        scores=lambda item: [o.score for o in inst.item(item).options],
                                        note=runtime.note, rearm=runtime.rearm)
             patient.attach(since=self.t0)
+            if resumed is not None:
+                patient.recall(resumed.records)
         watch = self._watch(g, sched, inst, pelea) if self.config.progress else None
         if self.config.speed and not self.config.realtime:
             self._pace(sched, self.config.speed)
         runtime.add(pelea.agent())
+        aborted: BaseException | None = None
         try:
             runtime.run(until=self.t0 + self.config.max_duration)
-        finally:
+        except BaseException as e:  # Ctrl-C, or a bug: the session stays resumable
+            aborted = e
+        try:
             status = ended[0] if ended else None
-            runtime.note({"kind": "session", "event": "end",
-                          "status": status.status if status else "timeout",
-                          "reason": status.reason if status else "session time limit reached"})
             if watch:
                 watch()
-            self._report(g, runtime, inst, sched, status, patient)
+            if aborted is not None:
+                why = "interrupted (Ctrl-C)" if isinstance(aborted, KeyboardInterrupt) else \
+                    f"stopped by an error: {aborted!r}"
+                runtime.note({"kind": "session", "event": "abort", "reason": why})
+                self._report(g, inst, sched, None, patient, why, resumable=True)
+            else:
+                reason = status.reason if status else "session time limit reached"
+                self._report(g, inst, sched, status, patient, reason)  # outputs, then the end
+                runtime.note({"kind": "session", "event": "end",
+                              "status": status.status if status else "timeout", "reason": reason})
+        finally:
             runtime.close()
             journal.close()
             devices.close()
             if self.store is not None:
                 self.store.close()
+            lock.close()
+        if aborted is not None:
+            raise aborted
         results = json.loads((self.out / "results.json").read_text())
         return SessionOutcome(results, self.out, self.session_id, time.perf_counter() - wall0, sched.callbacks,
                               list(getattr(devices, "notes", [])))
@@ -242,11 +293,18 @@ class SessionEngine:
         if inst.kind == "timed":  # the result is the walk's time, in seconds
             walk_s = g.get_node("test").attrs.get("walk_s")
             res.update(total=walk_s, max_total=None, walk_s=walk_s, answered=0, skipped=0)
-        try:
-            res["band"] = inst.interpret(res["total"]) if status == "done" and res["total"] is not None \
-                else None
-        except ValueError:
-            res["band"] = None
+        # A band says what a total means: only for a complete test (a skipped
+        # item would read as a lower score, a worse dependency, than the patient's).
+        missing = sum(i["status"] != "answered" for i in res["items"].values())
+        res["band"] = None
+        if missing:
+            res["band_note"] = (f"not interpreted: {missing} of {len(res['items'])} items have no "
+                                f"answer; the total counts only the answered ones")
+        elif status == "done" and res["total"] is not None:
+            try:
+                res["band"] = inst.interpret(res["total"])
+            except ValueError:
+                res["band_note"] = f"the total {res['total']} is outside the protocol's bands"
         return res
 
     def _store_results(self, g: DSRGraph, runtime: Runtime, inst: Instance, sched: Scheduler) -> int:
@@ -264,22 +322,39 @@ class SessionEngine:
                               self._times(sched)[1])
         return message
 
-    def _report(self, g: DSRGraph, runtime: Runtime, inst: Instance, sched: Scheduler,
-                status: Progress | None, patient: SimulatedPatient | None) -> None:
+    def _report(self, g: DSRGraph, inst: Instance, sched: Scheduler, status: Progress | None,
+                patient: SimulatedPatient | None, reason: str, resumable: bool = False) -> None:
         ok = status is not None and status.status == "finished"
         res = self._results(g, inst, sched, status="done" if ok else "interrupted",
-                            reason=None if ok else (status.reason if status else "session time limit reached"),
-                            who=patient.who if patient else None)
-        (self.out / "results.json").write_text(json.dumps(res, indent=2, ensure_ascii=False) + "\n")
+                            reason=None if ok else reason, who=patient.who if patient else None)
+        _write(self.out / "results.json", json.dumps(res, indent=2, ensure_ascii=False) + "\n")
         records = [r for _, r in read_records(self.out / "journal.jsonl")]
-        (self.out / "transcript.txt").write_text(transcript(records) + "\n", encoding="utf-8")
-        write_report(self.out / "report.html", res, records, protocol_name=inst.name, band=res["band"],
-                     item_texts={i.id: i.text for i in inst.items})
-        if not ok and self.store is not None and self.session_id is not None:
-            try:
+        _write(self.out / "transcript.txt", transcript(records) + "\n")
+        html = render_report(res, records, protocol_name=inst.name, band=res["band"],
+                             item_texts={i.id: i.text for i in inst.items})
+        _write(self.out / "report.html", html)
+        if ok or self.store is None or self.session_id is None:
+            return
+        try:
+            if resumable:
+                self.store.mark_interrupted(self.session_id)  # no results yet: it can go on
+            else:
                 self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out))
-            except ClarcError:
-                self.store.mark_interrupted(self.session_id)
+            answered = sum(i["status"] == "answered" for i in res["items"].values())
+            self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"),
+                              f"The {inst.name} session of {self.scenario.patient.get('name', '')} was "
+                              f"interrupted ({reason}); {answered} of {len(inst.items)} items answered.",
+                              self._times(sched)[1])
+        except ClarcError as e:  # the outputs are written; the store says why it refused
+            log.warning("the store did not take the interrupted session: %s", e)
+
+    def _call(self, reason: str, sched: Scheduler) -> str:
+        """PELEA calls the clinician: an urgent message in the store."""
+        message = f"CLARC asks for you in Room 1: {reason}."
+        if self.store is not None and self.session_id is not None:
+            self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"), message,
+                              self._times(sched)[1])
+        return message
 
     def _pace(self, sched: Scheduler, speed: float) -> None:
         """Hold virtual time back to ``speed`` times the wall clock (10 ticks per virtual second)."""
@@ -332,3 +407,26 @@ def _storable(res: dict[str, Any]) -> dict[str, Any]:
     out["items"] = {k: {kk: vv for kk, vv in v.items() if kk != "who"}
                     for k, v in res["items"].items() if v["status"] in ("answered", "skipped")}
     return out
+
+
+def _absolute(source: str) -> str:
+    """A scenario's file as an absolute path (a resume may run from elsewhere)."""
+    return source if source.startswith("<") else str(Path(source).resolve())
+
+
+def _write(path: Path, text: str) -> None:
+    """Write through a temporary file and a rename: a kill never leaves half a file."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _lock(out: Path) -> Any:
+    """Hold an exclusive lock on the session directory while it runs."""
+    f = open(out / ".lock", "w")
+    try:
+        fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        f.close()
+        raise UsageError(f"a session is running in {out} (another clarc run holds it)") from None
+    return f

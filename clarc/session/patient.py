@@ -27,7 +27,7 @@ class _Pending:
     item: str
     response: Response
     due: float | None = None  # set by the first wait that meets it
-    asr_heard: int = -1  # the recogniser's count when this voice response was scripted
+    delivered: bool = False  # the robot perceived it (an answer, a request, a silence)
 
 
 class SimulatedPatient:
@@ -80,11 +80,24 @@ class SimulatedPatient:
             self._walked = True  # "go!": the patient gets up and walks, as the scenario says
             self.sched.soon(self._walk)
         for d in cs.deltas:
-            if d.kind == "edge" and d.new is not None and d.old is None and d.new.label == "waiting" \
-                    and d.new.src == "person":
+            if d.kind != "edge" or d.new is None or d.old is not None or d.new.src != "person":
+                continue
+            if d.new.label == "waiting":
                 # Now, before the robot's recogniser starts listening on this wait.
                 self._waiting()
                 return
+            self._perceived(d.new.label)
+
+    def _perceived(self, label: str) -> None:
+        """The robot took in what the patient said: an answer, a request, or (for
+        silence and words it could not match) the end of its wait."""
+        p = self.pending
+        if p is None or p.response.by != "voice" or p.delivered:
+            return
+        r = p.response
+        if label in ("got", "wants") or (label == "none" and (r.silent or r.says is not None)):
+            p.delivered = True
+            self.note({"kind": "patient", "event": "delivered", "item": p.item, "detail": str(r)})
 
     def _current(self) -> str | None:
         for e in self.g.get_edges("test", label="current"):
@@ -99,7 +112,7 @@ class SimulatedPatient:
             return
         now = self.sched.now()
         p = self.pending
-        if p is not None and (p.item != item or self._voice_heard(p)):
+        if p is not None and (p.item != item or p.delivered):
             self.pending = p = None
         if p is None:
             p = self.pending = self._next(item)
@@ -112,12 +125,15 @@ class SimulatedPatient:
             asr = self.devices["asr"]
             asr.clear()
             asr.script([_asr_response(r, max(0.0, p.due - now))])
-            p.asr_heard = asr.heard
         else:
             self.sched.at(max(p.due, now), lambda: self._press(p))
 
-    def _voice_heard(self, p: _Pending) -> bool:
-        return p.response.by == "voice" and p.asr_heard >= 0 and self.devices["asr"].heard > p.asr_heard
+    def recall(self, records: list[dict[str, Any]]) -> None:
+        """A resumed session: what the patient already gave is not given again."""
+        self.used = {}
+        for rec in records:
+            if rec.get("kind") == "patient" and rec.get("event") == "delivered" and rec.get("item"):
+                self.used[rec["item"]] = self.used.get(rec["item"], 0) + 1
 
     def _next(self, item: str) -> _Pending | None:
         chain = self.scenario.responses(item)
@@ -150,6 +166,7 @@ class SimulatedPatient:
         device = self.devices["panel" if p.response.by == "touch" else "tablet"]
         device.press(int(p.response.answer))  # type: ignore[arg-type]
         self._log(p.item, f"pressed {p.response.answer} on the {'panel' if p.response.by == 'touch' else 'tablet'}")
+        self.note({"kind": "patient", "event": "delivered", "item": p.item, "detail": str(p.response)})
         self.pending = None
         self.rearm()
 

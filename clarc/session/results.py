@@ -19,7 +19,8 @@ def item_results(g: DSRGraph, test: str = "test") -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {}
     for n in items:
         a = n.attrs
-        status = a.get("status") if a.get("status") in ("answered", "skipped") else "not_asked"
+        status = a.get("status") if a.get("status") in ("answered", "skipped") else \
+            "unfinished" if a.get("tries") else "not_asked"  # asked when the session stopped
         answered = status == "answered"
         out[str(a.get("id", n.name))] = {
             "status": status, "option": a.get("option") if answered else None,

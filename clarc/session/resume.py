@@ -10,6 +10,7 @@ asks again the question that was interrupted without counting a try.
 
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -27,6 +28,7 @@ class Interrupted:
     header: dict[str, Any]  # the session's start record
     graph: DSRGraph
     time: float  # the last moment the journal saw
+    records: list[dict[str, Any]]  # everything journalled before
 
 
 def load(out: Path, ontology: Ontology) -> Interrupted:
@@ -37,11 +39,13 @@ def load(out: Path, ontology: Ontology) -> Interrupted:
     header: dict[str, Any] | None = None
     last = 0.0
     ended = False
+    records = []
     for _, rec in _records(path):
-        if rec.get("kind") == "session" and rec.get("event") == "start" and header is None:
-            header = rec
-        if rec.get("kind") == "session" and rec.get("event") == "end":
-            ended = True
+        records.append(rec)
+        if rec.get("kind") == "session":
+            if rec.get("event") == "start" and header is None:
+                header = rec
+            ended = rec.get("event") == "end"  # an abort (Ctrl-C) or a resume after it is not an end
         if isinstance(rec.get("time"), (int, float)):
             last = max(last, float(rec["time"]))
     if header is None:
@@ -49,14 +53,28 @@ def load(out: Path, ontology: Ontology) -> Interrupted:
     if ended:
         raise UsageError(f"the session in {out} ended already; nothing to resume")
     g = replay(_changesets(path), ontology=ontology, agent="session")
-    return Interrupted(header, g, last)
+    return Interrupted(header, g, last, records)
 
 
 def _records(path: Path) -> Any:
-    """The journal's records; a last line cut by the crash is dropped."""
-    lines = path.read_text(encoding="utf-8").splitlines()
-    if lines and not lines[-1].rstrip().endswith("}"):
-        path.write_text("\n".join(lines[:-1]) + ("\n" if len(lines) > 1 else ""), encoding="utf-8")
+    """The journal's records; a last record cut by the crash is dropped (the
+    file is cut back to its last whole line, which then ends in a newline)."""
+    data = path.read_bytes()
+    end = len(data)
+    if data and not data.endswith(b"\n"):
+        last_nl = data.rfind(b"\n")
+        tail = data[last_nl + 1:]
+        try:
+            json.loads(tail)
+            whole = True
+        except ValueError:
+            whole = False
+        end = len(data) if whole else last_nl + 1
+        with path.open("r+b") as f:
+            f.truncate(end)
+            if whole:
+                f.seek(0, 2)
+                f.write(b"\n")
     return read_records(path)
 
 
@@ -79,3 +97,7 @@ def settle(g: DSRGraph) -> None:
         for d in ("panel", "tablet"):
             for e in list(g.get_edges(d, label="shows")):
                 g.delete_edge(e.src, e.dst, "shows")
+        # A walk that was being timed is timed again, from a new "go".
+        if "test" in g and g.get_node("test").attrs.get("walking") and \
+                not g.get_node("test").attrs.get("walked"):
+            g.update_node("test", walking=False)

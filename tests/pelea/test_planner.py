@@ -177,3 +177,13 @@ def test_a_timed_test_plans_with_its_own_domain(capsys):
     import json
     steps = [s["action"] for s in json.loads(capsys.readouterr().out)["steps"]]
     assert steps == ["instruct", "start_walk", "goodbye", "store_results", "notify_clinician"]
+
+
+def test_items_sharing_an_order_are_asked_one_after_the_other_by_name(ontology):
+    g = barthel(ontology, answered=8, greeted=True, introduced=True)
+    g.update_node("stairs", order=9)  # mobility is 9 too
+    p = plan(g)
+    assert p.names()[:4] == ["ask(mobility)", "record_answer(mobility)", "ask(stairs)", "record_answer(stairs)"]
+    assert p.names()[4] == "goodbye"
+    from clarc.pelea.twin import validate
+    assert validate(g, p)[0]

@@ -68,3 +68,19 @@ def test_a_killed_session_resumes_without_asking_answered_items_again(tmp_path):
     with Store(db) as store:
         (row,) = store.sessions()
         assert row["status"] == "done" and row["total"] == 95
+
+
+def test_a_journal_cut_by_the_crash_is_cut_back_to_its_last_whole_record(tmp_path):
+    from clarc.session.resume import _records
+
+    whole = '{"kind": "x", "time": 1.0, "a": {"b": 1}}\n'
+    cut = tmp_path / "cut.jsonl"
+    cut.write_text(whole + '{"kind": "x", "time": 2.0, "a": {"b": 1}')  # cut just after an inner }
+    assert [r["time"] for _, r in _records(cut)] == [1.0]
+    assert cut.read_text() == whole
+    unterminated = tmp_path / "nonl.jsonl"
+    unterminated.write_text(whole + '{"kind": "x", "time": 2.0}')  # whole, only the newline is missing
+    assert [r["time"] for _, r in _records(unterminated)] == [1.0, 2.0]
+    with unterminated.open("a") as f:  # what the resumed session appends starts a line of its own
+        f.write('{"kind": "x", "time": 3.0}\n')
+    assert [r["time"] for _, r in _records(unterminated)] == [1.0, 2.0, 3.0]
