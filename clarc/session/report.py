@@ -25,6 +25,7 @@ table { border-collapse: collapse; width: 100%; margin: 1em 0; }
 th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: left; }
 th { background: #f2f2f2; } td.num { text-align: right; }
 tr.skipped td { background: #fff3e0; color: #8a4b00; font-style: italic; }
+p.interrupted { background: #ffebee; border-left: 4px solid #c62828; padding: .4em .8em; }
 tr.unfinished td { background: #eeeeee; color: #666; }
 .total { font-size: 1.3em; } .band { font-weight: bold; }
 .timeline svg { width: 100%; height: auto; }
@@ -134,7 +135,17 @@ def _total(results: Mapping[str, Any], band: Any) -> str:
             f'{_e(results.get("max_total"))}</strong>')
     if band:
         text += f' — <span class="band">{_e(band)}</span>'
-    return text + (f"<br><small>{counts}</small>" if counts else "") + "</p>"
+    elif results.get("band_note"):
+        text += f' — <em>{_e(results["band_note"])}</em>'
+    return _status(results) + text + (f"<br><small>{counts}</small>" if counts else "") + "</p>"
+
+
+def _status(results: Mapping[str, Any]) -> str:
+    """A session that did not finish says so first, and why."""
+    if results.get("status", "done") == "done":
+        return ""
+    return (f'<p class="interrupted"><strong>Incomplete session: {_e(results.get("status"))}</strong>'
+            f' — {_e(results.get("reason") or "no reason recorded")}</p>\n')
 
 
 def _at(times: list[float]) -> str:

@@ -108,7 +108,16 @@ def test_the_store_holds_the_session_and_the_clinician_is_notified(tmp_path, cap
 def test_the_report_shows_the_session_at_a_glance(tmp_path):
     outcome = run(load_scenario(SCENARIOS / "leaves_then_returns.yaml"), tmp_path)
     html = (outcome.out / "report.html").read_text(encoding="utf-8")
+    # grooming is skipped: the total is not interpreted, and the report says why.
+    assert outcome.results["band"] is None
     for text in ("P001", "Barthel", "Do you need help to eat?", "grooming", "<svg",
-                 str(outcome.results["total"]), outcome.results["band"]):
+                 str(outcome.results["total"]), "not interpreted: 1 of 10 items"):
         assert text in html, text
     assert "skipped" in html.lower()
+
+
+def test_an_interrupted_session_says_so_in_its_report(tmp_path):
+    outcome = run(load_scenario(SCENARIOS / "long_absence.yaml"), tmp_path)
+    html = (outcome.out / "report.html").read_text(encoding="utf-8")
+    assert "Incomplete session: interrupted" in html and "gave up" in html
+    assert "not interpreted" in html and outcome.results["band"] is None
