@@ -1,11 +1,11 @@
 """Run a CGA session end to end: the robot, PELEA and a simulated patient.
 
-With no arguments: the Barthel index with a cooperative simulated patient,
+With no arguments: the Barthel index with the default simulated patient,
 in virtual time (a 15-minute session in seconds), with espeak-ng's voice
 when it is installed. Writes results.json, journal.jsonl, transcript.txt,
 report.html (and the audio) in --out, and stores the results in --db.
 
-  clarc run                                  # Barthel, cooperative patient
+  clarc run                                  # Barthel, the default patient
   clarc run --scenario scenarios/leaves_then_returns.yaml --lang es
   clarc run mmse --scenario mmse_cooperative
   clarc run get_up_and_go --scenario get_up_and_go   # the timed walking test
@@ -27,7 +27,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("protocol", nargs="?", help="protocol name (barthel, mmse, get_up_and_go) or file; "
                    "default: the scenario's, or barthel")
     p.add_argument("--scenario", help="scenario file (or a name in scenarios/); "
-                   "default: a cooperative patient")
+                   "default: a patient who answers every question by voice (--seed picks the options)")
     p.add_argument("--lang", choices=("en", "es", "fr"), help="language (default: the scenario's, or en)")
     p.add_argument("--out", help="output directory (default: runs/<time>-<scenario>)")
     p.add_argument("--db", default="clarc.db", help="the CGAmed store, SQLite (default: ./clarc.db); "
@@ -49,7 +49,7 @@ def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario) if args.scenario else None
     if args.resume and (args.scenario or args.protocol):
         raise UsageError("--resume continues a session as it was started: give only --resume DIR")
-    out = Path(args.resume or args.out or _default_out(scenario.name if scenario else "cooperative"))
+    out = Path(args.resume or args.out or _default_out(scenario.name if scenario else "default-patient"))
     db = None if args.db == "none" else Path(args.db)
     live = None if (args.quiet or args.json) else _LiveView()
     config = SessionConfig(protocol=args.protocol, scenario=scenario, lang=args.lang, out=out, db=db,

@@ -122,8 +122,8 @@ class Scenario:
 
 
 def default_scenario(protocol: str = "barthel", lang: str = "en") -> Scenario:
-    """The cooperative patient: answers every item by voice after 2 s."""
-    return Scenario(name="cooperative", protocol=protocol, lang=lang)
+    """The default patient: answers every item by voice after 2 s, an option drawn with the seed."""
+    return Scenario(name="default-patient", protocol=protocol, lang=lang)
 
 
 def load_scenario(path: str | Path) -> Scenario:
