@@ -207,11 +207,21 @@ def observe(g: Any, *, asp_dir: Path = ASP, domain: str | None = None) -> frozen
 
 
 def _unreachable(lifted: list[str], asp_dir: Path) -> str:
-    """Which goals fail: solve once with the goals as soft, to name them."""
+    """Name the goals not reached, and what stands between the state and them."""
     ctl = clingo.Control(["--warn=none"])
     ctl.load(str(asp_dir / "lift.lp"))
     ctl.add("base", [], "\n".join(lifted))
     ctl.ground([("base", [])])
-    items = [str(s.symbol.arguments[0]) for s in ctl.symbolic_atoms.by_signature("item", 2)]
-    return ("the goals 'every item answered or skipped' and 'clinician notified' cannot be reached "
-            f"from this state (items: {', '.join(items) or 'none'})")
+    atoms = ctl.symbolic_atoms
+    items = {s.symbol.arguments[0].string for s in atoms.by_signature("item", 2)}
+    done = {s.symbol.arguments[0].string for s in atoms.by_signature("done0", 1)}
+    flags = {s.symbol.arguments[0].string for s in atoms.by_signature("flag0", 1)}
+    goals = []
+    if items - done:
+        goals.append(f"'every item answered or skipped' ({len(items - done)} of {len(items)} left: "
+                     f"{', '.join(sorted(items - done))})")
+    if "notified" not in flags:
+        goals.append("'the clinician notified' (after goodbye and the results stored)")
+    if not goals:
+        return "the goals hold already, yet the domain finds no plan: the domain is inconsistent"
+    return "cannot reach " + " and ".join(goals) + " from this state"

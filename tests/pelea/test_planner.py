@@ -90,7 +90,7 @@ def test_the_end_of_the_test(ontology):
 
 
 def test_no_plan_is_a_clear_error_not_a_hang(ontology, tmp_path):
-    with pytest.raises(PlanningError, match="cannot be reached"):
+    with pytest.raises(PlanningError, match="cannot reach .every item answered or skipped. \\(10 of 10 left"):
         plan(barthel(ontology), max_horizon=5)
     (tmp_path / "lift.lp").write_text("this is not ASP")
     (tmp_path / "cga.lp").write_text("")

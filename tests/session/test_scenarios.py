@@ -121,3 +121,18 @@ def test_an_interrupted_session_says_so_in_its_report(tmp_path):
     html = (outcome.out / "report.html").read_text(encoding="utf-8")
     assert "Incomplete session: interrupted" in html and "gave up" in html
     assert "not interpreted" in html and outcome.results["band"] is None
+
+
+def test_open_questions_are_checked_against_the_session_clock(tmp_path):
+    from datetime import datetime
+    from clarc.session.scenario import loads_scenario
+
+    today = datetime.now().astimezone().strftime("%A")  # what the robot's clock says
+    other = "Monday" if today != "Monday" else "Tuesday"
+    text = ("scenario: days\nprotocol: mmse\ndefault: {answer: best, after: 2s}\n"
+            "items:\n  weekday: {says: '%s'}\n  month: {answer: worst}\n")
+    right = run(loads_scenario(text % today), tmp_path / "right").results
+    wrong = run(loads_scenario(text % other), tmp_path / "wrong").results
+    assert right["items"]["weekday"]["score"] == 1 and wrong["items"]["weekday"]["score"] == 0
+    assert right["items"]["month"]["score"] == 0  # the worst option of an open question is a wrong one
+    assert right["total"] == wrong["total"] + 1
