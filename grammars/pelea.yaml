@@ -201,6 +201,7 @@ rules:
     description: two unanswered items; call the clinician
     on: plan(action='call_clinician')
     match: {nodes: {robot: robot, clinician: clinician}}
+    action: call(reason='two unanswered items')
     after: ["robot -calls-> clinician {reason: 'two unanswered items'}"]
 
   - name: store_results

@@ -223,7 +223,7 @@ cases:
     events: ["plan(action='call_clinician', item='')"]
     expect:
       fires: [call_clinician]
-      actions: []
+      actions: [{call: {reason: 'two unanswered items'}}]
       after: ["robot -calls-> clinician {reason: 'two unanswered items'}"]
 
   # Actions in a rule test complete at once with no result (the format has no
