@@ -136,3 +136,13 @@ def test_open_questions_are_checked_against_the_session_clock(tmp_path):
     assert right["items"]["weekday"]["score"] == 1 and wrong["items"]["weekday"]["score"] == 0
     assert right["items"]["month"]["score"] == 0  # the worst option of an open question is a wrong one
     assert right["total"] == wrong["total"] + 1
+
+
+def test_calling_the_clinician_leaves_an_urgent_message(tmp_path):
+    from clarc.session.store import Store
+
+    outcome = run(load_scenario(SCENARIOS / "two_skipped_calls_clinician.yaml"), tmp_path)
+    with Store(tmp_path / "cga.db") as store:
+        messages = [n["message"] for n in store.notifications(clinician="C001")]
+    assert messages[0] == "CLARC asks for you in Room 1: two unanswered items."
+    assert outcome.results["clinician_called"] and len(messages) == 2  # the call, then the results
