@@ -22,7 +22,8 @@ current(I)       :- test(T), edge(T,I,"current"), item(I,_), not done0(I).
 % there to record), stayed silent, or asked for help.
 heard0(I)        :- current(I), node(P,"person"), edge(P,A,"got"), node(A,"status").
 silenced0(I)     :- current(I), node(P,"person"), edge(P,A,"none"), node(A,"status").
-helped0(I)       :- current(I), node(P,"person"), edge(P,H,"wants"), node(H,"status").
+helped0(I)       :- current(I), node(P,"person"), edge(P,H,"wants"), node(H,"status"),
+                    not attr(I,"helped",true).   % one explanation per item
 present0         :- node(R,"robot"), node(P,"person"), edge(R,P,"is_with").
 called0          :- node(R,"robot"), node(C,"clinician"), edge(R,C,"calls").
 flag0(F)         :- test(T), attr(T,F,true), flag(F).

@@ -121,13 +121,15 @@ rules:
     on: plan(action='repeat_options', item=$item)
     match:
       nodes: {test: test, part: test_part, item: item, person: person,
-              answer: {type: status, name: answer}}
+              answer: {type: status, name: answer},
+              help: {type: status, name: help}}
       edges: ["test -is_in-> part", "test -current-> item", "person -none-> answer"]
     after:
       - "test -is_in-> part {text: $item.repeat, kind: 'question', item: $item.id, options: $item.options}"
       - "part {spoken: '', failed: '', kind: 'question', item: $item.id}"
       - "item {tries: 2}"
       - "!person -none-> answer"
+      - "!person -wants-> help"
 
   - name: describe_options
     description: the patient asked for help; explain the question and its options
@@ -139,6 +141,7 @@ rules:
     after:
       - "test -is_in-> part {text: $item.describe, kind: 'question', item: $item.id, options: $item.options}"
       - "part {spoken: '', failed: '', kind: 'question', item: $item.id}"
+      - "item {helped: true}"   # once per item: a second request waits for the answer
       - "!person -wants-> help"
       - "!person -waiting-> answer"
 
@@ -159,7 +162,8 @@ rules:
     on: plan(action='record_answer', item=$item)
     match:
       nodes: {test: test, part: test_part, item: item, option: option, person: person,
-              answer: {type: status, name: answer}}
+              answer: {type: status, name: answer},
+              help: {type: status, name: help}}
       edges: ["test -is_in-> part", "test -current-> item", "item -has-> option",
               "person -got-> answer {value: $value, by: $by}"]
       where: "$option.index == $value"
@@ -169,6 +173,7 @@ rules:
       - "part {kind: 'idle', item: ''}"
       - "!test -current-> item"
       - "!person -got-> answer"
+      - "!person -wants-> help"
 
   - name: answer_not_an_option
     description: "an answer that is none of the item's options was not understood: as a silence"
@@ -187,7 +192,8 @@ rules:
     on: plan(action='skip_item', item=$item)
     match:
       nodes: {test: test, part: test_part, item: item, person: person,
-              answer: {type: status, name: answer}}
+              answer: {type: status, name: answer},
+              help: {type: status, name: help}}
       edges: ["test -is_in-> part", "test -current-> item", "person -none-> answer"]
     after:
       - "item {status: 'skipped', option: null, score: null, by: null}"
@@ -195,6 +201,7 @@ rules:
       - "part {kind: 'idle', item: ''}"
       - "!test -current-> item"
       - "!person -none-> answer"
+      - "!person -wants-> help"
 
   # ----------------------------------------------- the clinician, results --
   - name: call_clinician

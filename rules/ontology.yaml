@@ -46,7 +46,7 @@ types:
     description: One item of a protocol (a Barthel question) and its outcome.
     attrs: {id: str, order: int, text: str, status: str, option: int, score: int,
             tries: int, by: str, options: list, prompt: str, repeat: str, describe: str,
-            max_score: int}
+            max_score: int, helped: bool}
   option:
     description: One answer option of an item.
     attrs: {index: int, text: str, score: int}

@@ -7,7 +7,7 @@ patient: {id: P013, name: Francisco}
 clinician: {id: C002, name: Dr. Ruiz}
 default: {says: "help", then: {answer: 2, by: voice, after: 12s}}
 items:
-  feeding:   {says: "help", then: {says: "help", then: {answer: 3, by: touch, after: 10s}}}
+  feeding:   {says: "help", then: {says: "help", then: {answer: 3, by: touch, after: 5s}}}
   grooming:  {silent: true}
   bowels:    {says: "banana", then: {answer: 1, by: tablet, after: 6s}}
   bladder:   {silent: true}

@@ -198,7 +198,7 @@ cases:
         - "part {spoken: '', failed: '', kind: question, item: feeding}"
         - "!person -wants-> help"
         - "!person -waiting-> answer"
-        - "feeding {tries: 1}"
+        - "feeding {tries: 1, helped: true}"
         - "test -current-> feeding"
   - name: describe_options needs a help request
     given: snapshots/pelea_asked.yaml

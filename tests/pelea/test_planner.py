@@ -187,3 +187,13 @@ def test_items_sharing_an_order_are_asked_one_after_the_other_by_name(ontology):
     assert p.names()[4] == "goodbye"
     from clarc.pelea.twin import validate
     assert validate(g, p)[0]
+
+
+def test_an_item_is_explained_once(ontology):
+    g = barthel(ontology, answered=3, greeted=True, introduced=True)
+    with g.transaction():
+        g.update_node("dressing", tries=1, helped=True)  # explained already
+        g.insert_or_assign_edge("test", "dressing", "current")
+        g.insert_node("help", "status")
+        g.insert_or_assign_edge("person", "help", "wants")
+    assert "describe_options(dressing)" not in plan(g).names()
