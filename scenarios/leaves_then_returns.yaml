@@ -12,7 +12,7 @@ items:
   dressing: {says: "help", then: {answer: 2, by: voice}}
   bowels:   {says: "banana", then: {answer: 3, by: tablet}}   # misheard first
 events:
-  - {at: 2m30s, leaves_view: 30s}                  # out of the camera's view, then back
+  - {at: 4m, leaves_view: 30s}                    # out of the camera's view, then back
 expect:
   status: done
   answered: 9
