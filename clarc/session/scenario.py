@@ -165,9 +165,10 @@ class _Parser:
         top = Mark(self.source, 1, 1)
         raw = self.mapping(raw, top, "a scenario")
         self.keys(raw, TOP, "the scenario", top)
-        if "scenario" not in raw:
+        name = raw.get("scenario", Path(self.source).stem if not self.source.startswith("<") else None)
+        if name is None:
             raise self.fail(top, "a scenario needs a name: 'scenario: NAME'")
-        s = Scenario(name=str(raw["scenario"]), source=self.source)
+        s = Scenario(name=str(name), source=self.source)
         s.protocol = str(raw.get("protocol", "barthel"))
         s.lang = str(raw.get("lang", "en"))
         if s.lang not in ("en", "es", "fr"):

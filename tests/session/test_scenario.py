@@ -46,7 +46,6 @@ def test_design_md_scenario_reads_as_written():
     ("scenario: x\nevents:\n  - {at: 4m}\n", (3, 5), "needs 'at' and one of"),
     ("scenario: x\nlang: de\n", (2, 7), "unknown language"),
     ("scenario: x\npatinet: {id: P1}\n", (2, 1), "did you mean 'patient'"),
-    ("protocol: barthel\n", (1, 1), "needs a name"),
     ("scenario: x\nitems: [1, 2\n", (2, 0), ""),
 ])
 def test_a_broken_scenario_says_where_and_what(text, where, words):
@@ -102,3 +101,11 @@ def test_the_live_view_shows_item_speech_patient_and_time():
     for words in ("01:15.5", "1/10 items", "bathing", "says: Can you take a bath?", "with the robot",
                   "ask(bathing)", "replans: 2"):
         assert words in text, words
+
+
+def test_an_unnamed_scenario_file_is_named_after_the_file(tmp_path):
+    f = tmp_path / "quiet_patient.yaml"
+    f.write_text("protocol: barthel\ndefault: {silent: true}\n")
+    assert load_scenario(f).name == "quiet_patient"
+    with pytest.raises(ScenarioError, match="needs a name"):
+        loads_scenario("protocol: barthel\n")
