@@ -41,8 +41,8 @@ TOP = {"scenario", "protocol", "lang", "patient", "default", "items", "events", 
 # shares; or give each phase its time (`walk: {standing_up: 2s, ...}`).
 WALK = (("sitting", 0.04), ("standing_up", 0.10), ("walking_away", 0.30), ("turning", 0.10),
         ("walking_back", 0.28), ("sitting_down", 0.18))
-RESPONSE = {"answer", "by", "after", "silent", "says", "command", "then", "who", "confidence"}
-EVENT_KINDS = ("leaves_view", "relative_answers")
+RESPONSE = {"answer", "by", "after", "delay", "silent", "says", "command", "then", "who", "confidence"}
+EVENT_KINDS = ("leaves_view", "relative_answers", "relative")  # relative: short for relative_answers
 # answer: a number, or the option that scores best/worst, or any (drawn with the seed)
 CHOICES = ("any", "best", "worst")
 
@@ -235,7 +235,7 @@ class _Parser:
             raise self.fail(mark_of(d, "by", mark), f"{what}: unknown channel {by!r}"
                             + _suggest(by, list(CHANNELS)), hint="by: voice, touch or tablet")
         try:
-            after = parse_duration(d.get("after", base.after if base else 2.0))
+            after = parse_duration(d.get("after", d.get("delay", base.after if base else 2.0)))
         except ValueError as e:
             raise self.fail(mark_of(d, "after", mark), f"{what}: 'after': {e}", hint="e.g. after: 3s") from None
         answer = d.get("answer")
@@ -278,7 +278,7 @@ class _Parser:
                 duration = parse_duration(d[kinds[0]])
             except ValueError as e:
                 raise self.fail(em, f"an event: {e}", hint="durations like 30s, 4m, 1m30s") from None
-            out.append(TimedEvent(at, kinds[0], duration))
+            out.append(TimedEvent(at, "relative_answers" if kinds[0] == "relative" else kinds[0], duration))
         return sorted(out, key=lambda e: e.at)
 
 
