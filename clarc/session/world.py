@@ -31,7 +31,8 @@ def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, it
         items: the protocol's items in order, each with ``id``, ``order``,
             ``text``, ``repeat``, ``describe`` and ``options`` (each with
             ``index``, ``text``, ``score``). The robot asks an item with its
-            question and its options read out (``prompt``), as CLARC did.
+            question and its options read out (``prompt``), as CLARC did; an open
+            question (an item with a ``check``) with its question only.
         phrases: greeting, intro, call_back, goodbye, notify, in ``lang``.
         patient: ``id`` and ``name``.
     """
@@ -72,7 +73,10 @@ def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, it
         g.insert_or_assign_edge("clinician", "test", "supervises")
         for it in items:
             g.insert_node(it.id, "item", id=it.id, order=int(it.order), text=it.text,
-                          prompt=f"{it.text} {it.repeat}", repeat=it.repeat,
+                          # an open question (what day is it?) is asked without its answers
+                          # read out: they come as a cue on the second try
+                          prompt=it.text if getattr(it, "check", None) else f"{it.text} {it.repeat}",
+                          repeat=it.repeat,
                           describe=it.describe, options=[o.text for o in it.options], status="pending",
                           tries=0, max_score=max(o.score for o in it.options))
             g.insert_or_assign_edge("test", it.id, "has")
