@@ -79,8 +79,10 @@ def _list(store: Store, args: argparse.Namespace) -> int:
         return 0
     _table(["id", "patient", "protocol", "lang", "status", "started", "total", "final", "reviewed"],
            [[r["id"], _who(r["patient"], r["patient_name"]), r["protocol"], r["lang"], r["status"],
-             _when(r["started"] or r["scheduled_at"]), _of(r["total"], r["max_total"]),
-             _of(r["final_total"], r["max_total"]), r["reviewed"] or ""] for r in rows],
+             _when(r["started"] or r["scheduled_at"]),
+             f"{r['walk_s']} s" if r.get("walk_s") is not None else _of(r["total"], r["max_total"]),
+             "" if r.get("walk_s") is not None else _of(r["final_total"], r["max_total"]),
+             r["reviewed"] or ""] for r in rows],
            numeric={0, 6, 7, 8})
     return 0
 

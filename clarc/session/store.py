@@ -506,4 +506,8 @@ def _summary_row(row: sqlite3.Row) -> dict[str, Any]:
     if "final_sum" in row.keys():
         out["final_total"] = int(row["final_sum"] or 0) if has_results else None
     out["has_results"] = has_results
+    if has_results:  # a timed test's result is a time, kept in its results
+        walk = json.loads(row["results_json"]).get("walk_s")
+        if walk is not None:
+            out["walk_s"] = walk
     return out

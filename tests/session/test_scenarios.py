@@ -146,3 +146,14 @@ def test_calling_the_clinician_leaves_an_urgent_message(tmp_path):
         messages = [n["message"] for n in store.notifications(clinician="C001")]
     assert messages[0] == "CLARC asks for you in Room 1: two unanswered items."
     assert outcome.results["clinician_called"] and len(messages) == 2  # the call, then the results
+
+
+def test_a_timed_test_is_listed_with_its_time(tmp_path, capsys):
+    from clarc.cli import main
+
+    outcome = run(load_scenario(SCENARIOS / "get_up_and_go.yaml"), tmp_path)
+    assert main(["sessions", "list", "--db", str(tmp_path / "cga.db")]) == 0
+    listed = capsys.readouterr().out
+    assert "get_up_and_go" in listed and f"{outcome.results['walk_s']} s" in listed
+    assert main(["sessions", "show", str(outcome.session_id), "--db", str(tmp_path / "cga.db")]) == 0
+    assert "walk: 14.0 s (good mobility, independent)" in capsys.readouterr().out
