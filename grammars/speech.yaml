@@ -58,6 +58,13 @@ rules:
     before: ["person -waiting-> answer"]  # noqa: C401 (answers: voice, touch, tablet)
     after:  ["person -got-> answer {value: $value, by: 'voice'}"]  # noqa: C401 (answers: voice, touch, tablet)
 
+  - name: misheard
+    description: the recogniser heard words that are none of the options; the wait goes on
+    on: unrecognised(text=$heard)
+    match: {nodes: {person: person, answer: {type: status, name: answer}}}
+    before: ["person -waiting-> answer"]  # noqa: C401 (answers: voice, touch, tablet)
+    after: ["person -waiting-> answer", "answer {text: $heard}"]  # noqa: C401 (answers: voice, touch, tablet)
+
   - name: no_answer
     description: eight seconds of silence
     match: {nodes: {person: person, answer: {type: status, name: answer}}}

@@ -57,6 +57,7 @@ def collect(g: DSRGraph, records: list[Mapping[str, Any]], *, protocol: str, pat
         "band": band,
         "contingencies": {
             "silences": count(records, "speech", "no_answer"),
+            "misheard": count(records, "speech", "misheard"),
             "help_requests": count(records, "speech", "asks_for_help"),
             "replans": sum(1 for r in plans if r.get("event") == "replanned"),
             "agent_failures": len(failures),

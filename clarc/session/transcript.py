@@ -96,6 +96,8 @@ def _firing(r: Mapping[str, Any]) -> str | None:
         return f"Patient ({channel}): option {bindings.get(var, '?')}"
     if (agent, rule) == ("speech", "no_answer"):
         return "Patient: silence"
+    if (agent, rule) == ("speech", "misheard"):
+        return f"Patient (voice, not understood): {bindings.get('heard', '')!r}"
     if (agent, rule) == ("speech", "asks_for_help"):
         what = bindings.get("what")
         return f"Patient asks for help: {what}" if what else "Patient asks for help"

@@ -66,3 +66,9 @@ cases:
     expect:
       fires: [await_answer, listen]
       actions: [{listen: {options: ["Unable", "Needs help cutting, spreading butter", "Independent"]}}]
+  - name: words that are no option are noted, and the wait goes on
+    given: snapshots/waiting.yaml
+    events: ["unrecognised(text='banana')"]
+    expect:
+      fires: [listen, misheard]
+      after: ["person -waiting-> answer", "answer {text: 'banana'}"]
