@@ -1,13 +1,13 @@
 """Whole-session speed: a simulated Barthel session end to end, in virtual time.
 
-For each scenario (default: cooperative, leaves_then_returns, difficult —
-the last one about a quarter of an hour of robot time) it runs ``clarc
+For each scenario (default: cooperative, leaves_then_returns, difficult,
+quarter_hour — the last one 14 minutes of robot time, as long as a real session) it runs ``clarc
 run`` in a fresh process (imports included, as a user runs it) and reports
 the session's robot time, the wall time of the session itself and of the
 whole process, scheduler events per wall second, DSR change sets, and the
 process's peak memory. The TTS is espeak-ng when installed (each sentence
 synthesised to a WAV), vision is OpenCV's Haar cascades on synthetic
-frames, the video is encoded with OpenCV.
+frames, the video is encoded with OpenCV (a 320x240 frame every 2 s).
 
     .venv/bin/python tools/bench_session.py [--scenarios a,b] [--repeat 3]
 """
@@ -48,7 +48,7 @@ def child(scenario: str, out: str) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--scenarios", default="cooperative,leaves_then_returns,difficult")
+    ap.add_argument("--scenarios", default="cooperative,leaves_then_returns,difficult,quarter_hour")
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)

@@ -216,8 +216,8 @@ class SessionEngine:
         self.origin = 0.0
         devices = self._devices(clock)
         # In virtual time the video is a record of the session, not a live feed:
-        # one small frame per second keeps a 15-minute session's encoding cheap.
-        video = {} if self.config.realtime else {"video_fps": 1.0, "video_size": (320, 240)}
+        # a small frame every two seconds keeps a 15-minute session's encoding cheap.
+        video = {} if self.config.realtime else {"video_fps": 0.5, "video_size": (320, 240)}
         runtime = build_robot(g, devices, sched, journal=journal, out=self.out, lang=self.lang,
                               perception_period=self.config.perception_period, **video)
         if header is not None:

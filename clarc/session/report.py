@@ -2,20 +2,20 @@
 
 Built from ``results.json`` (see DESIGN.md, "Session engine") and the
 session's journal records: a header, the items' table, the total and its
-interpretation band, the contingencies met, a timeline drawn with
-matplotlib (inline SVG, no external assets) and the transcript. Every
-string that comes from the session is escaped.
+interpretation band, the contingencies met, a timeline (inline SVG from
+:mod:`clarc.session.timeline_svg`, no external assets) and the transcript.
+Every string that comes from the session is escaped.
 """
 
 from __future__ import annotations
 
-import io
 from datetime import datetime
 from html import escape
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from clarc.session.timeline import Timeline
+from clarc.session.timeline_svg import timeline_svg
 from clarc.session.transcript import clock, transcript
 
 CSS = """
@@ -31,12 +31,6 @@ tr.unfinished td { background: #eeeeee; color: #666; }
 .timeline svg { width: 100%; height: auto; }
 pre { white-space: pre-wrap; background: #fafafa; padding: 1em; border: 1px solid #eee; }
 """
-
-#: Colours of the timeline's bars, by outcome or label.
-COLOURS = {"answered": "#4caf50", "skipped": "#ff9800", "unfinished": "#9e9e9e",
-           "speaking": "#2196f3", "silence": "#e53935", "help": "#8e24aa", "wait": "#90caf9",
-           "absent": "#616161", "replan": "#d81b60"}
-
 
 def render_report(results: Mapping[str, Any], records: Sequence[Mapping[str, Any]], *,
                   protocol_name: str | None = None, band: str | None = None,
@@ -180,69 +174,6 @@ def _contingencies(results: Mapping[str, Any], tl: Timeline) -> str:
     if not entries:
         return "<p>None: the session ran without incident.</p>"
     return "<ul>\n" + "\n".join(f"<li>{escape(x)}</li>" for x in entries) + "\n</ul>"
-
-
-# --------------------------------------------------------------- timeline --
-
-def timeline_svg(tl: Timeline) -> str:
-    """The session's lanes drawn by matplotlib, as an inline ``<svg>`` element.
-
-    Without matplotlib, a note saying so (the rest of the report still renders).
-    """
-    try:
-        import matplotlib
-        from matplotlib.backends.backend_agg import FigureCanvasAgg
-        from matplotlib.figure import Figure
-        from matplotlib.patches import Patch
-        from matplotlib.ticker import FuncFormatter
-    except ImportError:
-        return "<p><em>No timeline: matplotlib is not installed (pip install matplotlib).</em></p>"
-
-    lanes = ["Items", "Speaking", "Waiting", "Patient absent"]
-    end = max(tl.duration, 1.0)
-    with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "clarc", "font.size": 8}):
-        fig = Figure(figsize=(10, 2.9))
-        FigureCanvasAgg(fig)
-        ax = fig.add_subplot()
-        y = {lane: len(lanes) - 1 - i for i, lane in enumerate(lanes)}
-        for span in tl.items:
-            _bars(ax, [(span.start, span.end)], y["Items"], COLOURS.get(span.outcome, "#9e9e9e"),
-                  hatch="//" if span.outcome == "skipped" else None)
-            ax.text((span.start + span.end) / 2, y["Items"], span.item, ha="center", va="center",
-                    fontsize=7, clip_on=True)
-        _bars(ax, [(s.start, s.end) for s in tl.speaking], y["Speaking"], COLOURS["speaking"])
-        for label in {s.label for s in tl.waiting}:
-            _bars(ax, [(s.start, s.end) for s in tl.waiting if s.label == label], y["Waiting"],
-                  COLOURS.get(label, COLOURS["wait"]))
-        _bars(ax, [(s.start, s.end) for s in tl.absent], y["Patient absent"], COLOURS["absent"])
-        for r in tl.replans:
-            ax.axvline(r.time, color=COLOURS["replan"], linestyle="--", linewidth=1)
-            ax.text(r.time, len(lanes) - 0.62, " replan", color=COLOURS["replan"], fontsize=6,
-                    ha="left", va="bottom")
-        ax.set_yticks(list(y.values()), list(y.keys()))
-        ax.set_ylim(-0.6, len(lanes) - 0.1)
-        ax.set_xlim(0, end)
-        ax.xaxis.set_major_formatter(FuncFormatter(lambda t, _: f"{int(t // 60):02d}:{int(t % 60):02d}"))
-        ax.set_xlabel("session time (mm:ss)")
-        ax.grid(axis="x", alpha=0.3)
-        legend = [Patch(facecolor=COLOURS[k], hatch="//" if k == "skipped" else None, label=k)
-                  for k in ("answered", "skipped", "unfinished", "speaking", "wait", "silence",
-                            "help", "absent")]
-        legend[4].set_label("waiting")
-        fig.legend(handles=legend, loc="lower center", ncol=len(legend), frameon=False, fontsize=7)
-        fig.tight_layout(rect=(0, 0.08, 1, 1))
-        out = io.StringIO()
-        fig.savefig(out, format="svg",  # no <metadata> block: only the drawing
-                    metadata={"Date": None, "Creator": None, "Format": None, "Type": None})
-    svg = out.getvalue()
-    return svg[svg.index("<svg"):]  # drop the XML prolog and DOCTYPE: inline in HTML
-
-
-def _bars(ax: Any, ranges: list[tuple[float, float]], y: float, colour: str,
-          hatch: str | None = None) -> None:
-    if ranges:
-        ax.broken_barh([(a, max(b - a, 0.0)) for a, b in ranges], (y - 0.35, 0.7),
-                       facecolors=colour, edgecolor="white", linewidth=0.5, hatch=hatch)
 
 
 __all__ = ["render_report", "timeline_svg", "write_report"]

@@ -188,7 +188,6 @@ def test_report_contents(journal: list[dict[str, Any]], results: dict[str, Any])
 
 def test_report_timeline_labels_items(journal: list[dict[str, Any]],
                                       results: dict[str, Any]) -> None:
-    pytest.importorskip("matplotlib")
     html = render_report(results, journal)
     svg = html[html.index("<svg"):html.index("</svg>")]
     for label in ("feeding", "grooming", "Speaking", "Waiting", "Patient absent", "replan"):
