@@ -30,7 +30,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    "default: a patient who answers every question by voice (--seed picks the options)")
     p.add_argument("--lang", choices=("en", "es", "fr"), help="language (default: the scenario's, or en)")
     p.add_argument("--out", help="output directory (default: runs/<time>-<scenario>)")
-    p.add_argument("--db", default="clarc.db", help="the CGAmed store, SQLite (default: ./clarc.db); "
+    p.add_argument("--db", help="the CGAmed store, SQLite (default: ./clarc.db; on --resume, the "
+                   "session's own); "
                    "'none' stores nothing")
     p.add_argument("--hal", default="sim", help="HAL profile: sim (default), desktop, or a file")
     p.add_argument("--realtime", action="store_true", help="run on the wall clock instead of virtual time")
@@ -50,14 +51,14 @@ def run(args: argparse.Namespace) -> int:
     if args.resume and (args.scenario or args.protocol):
         raise UsageError("--resume continues a session as it was started: give only --resume DIR")
     out = Path(args.resume or args.out or _default_out(scenario.name if scenario else "default-patient"))
-    db = None if args.db == "none" else Path(args.db)
+    db = None if args.db == "none" else Path(args.db or "clarc.db")
     live = None if (args.quiet or args.json) else _LiveView()
     config = SessionConfig(protocol=args.protocol, scenario=scenario, lang=args.lang, out=out, db=db,
                            hal=args.hal, realtime=args.realtime, seed=args.seed,
                            max_duration=args.max_minutes * 60.0, speed=args.speed,
                            progress=live.update if live else None)
     if args.resume:
-        config.db = db if args.db != "clarc.db" else None  # the journal says which store
+        config.db = db if args.db else None  # by default the journal says which store
     engine = SessionEngine(config)
     if args.resume:
         engine.scenario = _resumed_scenario(out)

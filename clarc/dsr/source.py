@@ -275,17 +275,24 @@ def load_yaml_text(text: str, file: str = "<string>") -> Any:
     return _Builder(file, auto_quoted).build(root)
 
 
+def read_source(path: str | Path) -> str:
+    """A source file's text.
+
+    Raises:
+        YAMLSourceError: the file cannot be read, or is not UTF-8.
+    """
+    try:
+        return Path(path).read_text(encoding="utf-8")
+    except OSError as e:
+        raise YAMLSourceError(f"cannot read file: {e.strerror or e}", file=str(path)) from e
+    except UnicodeDecodeError as e:
+        raise YAMLSourceError(f"file is not UTF-8 text: {e.reason}", file=str(path)) from e
+
+
 def load_yaml(path: str | Path) -> Any:
     """Read a YAML/JSON file into positioned data (see :func:`load_yaml_text`).
 
     Raises:
         YAMLSourceError: the file cannot be read or parsed.
     """
-    p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8")
-    except OSError as e:
-        raise YAMLSourceError(f"cannot read file: {e.strerror or e}", file=str(path)) from e
-    except UnicodeDecodeError as e:
-        raise YAMLSourceError(f"file is not UTF-8 text: {e.reason}", file=str(path)) from e
-    return load_yaml_text(text, str(path))
+    return load_yaml_text(read_source(path), str(path))

@@ -154,10 +154,6 @@ class Executive:
         assert self.runner is not None, "the executive is not part of a runtime yet"
         return self.runner.runtime.graph
 
-    def _now(self) -> float:
-        assert self.runner is not None
-        return self.runner.runtime.scheduler.now()
-
     # ---------------------------------------------------------- monitoring --
 
     def _changed(self, cs: ChangeSet) -> None:

@@ -107,16 +107,18 @@ SLACK = 3  # steps a plan may take beyond the lower bound before the windows are
 def _solve(program: str, asp_dir: Path, domain: str, slack: int, max_horizon: int, deadline: float,
            timeout: float) -> "Plan | int":
     """A plan with horizons lb .. lb + slack, or the lower bound when none fits."""
-    ctl = _control(asp_dir, slack, domain)
+    ctl, messages = _control(asp_dir, slack, domain)
     ctl.add("base", [], program)
-    _ground(ctl, [("base", [])], asp_dir / domain)
+    _ground(ctl, messages, [("base", [])], asp_dir / domain)
     start = min(_lower_bound(ctl), max_horizon)
     # Steps 1..lb in one ground call (much cheaper than one call per step).
-    _ground(ctl, [part for k in range(1, start + 1)
-                  for part in (("step", [clingo.Number(k)]), ("check", [clingo.Number(k)]))], asp_dir / domain)
+    steps = [part for k in range(1, start + 1)
+             for part in (("step", [clingo.Number(k)]), ("check", [clingo.Number(k)]))]
+    _ground(ctl, messages, steps, asp_dir / domain)
     for t in range(start, min(start + slack, max_horizon) + 1):
         if t > start:
-            _ground(ctl, [("step", [clingo.Number(t)]), ("check", [clingo.Number(t)])], asp_dir / domain)
+            _ground(ctl, messages, [("step", [clingo.Number(t)]), ("check", [clingo.Number(t)])],
+                    asp_dir / domain)
         ctl.assign_external(clingo.Function("query", [clingo.Number(t)]), True)
         found: list[list[clingo.Symbol]] = []
         with ctl.solve(on_model=lambda m: found.append(m.symbols(shown=True)), async_=True) as h:
@@ -166,26 +168,28 @@ def _states(symbols: list[clingo.Symbol], horizon: int) -> tuple[frozenset[str],
     return tuple(frozenset().union(*d.values()) for d in by_t)
 
 
-def _ground(ctl: clingo.Control, parts: list[Any], domain: Path) -> None:
+def _ground(ctl: clingo.Control, messages: list[str], parts: list[Any], domain: Path) -> None:
     try:
         ctl.ground(parts)
     except RuntimeError as e:
         raise PlanningError(f"the planning domain {domain} does not ground: "
-                            f"{getattr(ctl, '_clarc_log', [''])[-1] or e}") from e
+                            f"{messages[-1] if messages else e}") from e
 
 
-def _control(asp_dir: Path, slack: int = SLACK, domain: str = "cga.lp") -> clingo.Control:
+def _control(asp_dir: Path, slack: int = SLACK,
+             domain: str = "cga.lp") -> tuple[clingo.Control, list[str]]:
+    """A fresh Control with the programs loaded, and the list clingo's messages
+    (with their file:line) are logged to."""
     messages: list[str] = []
     ctl = clingo.Control(["--warn=none", "--opt-strategy=usc", "-c", f"slack={slack}"],
                          logger=lambda code, msg: messages.append(msg.strip()))
-    ctl._clarc_log = messages  # type: ignore[attr-defined]  # clingo's own message, with its file:line
     try:
         ctl.load(str(asp_dir / "lift.lp"))
         ctl.load(str(asp_dir / domain))
     except RuntimeError as e:
         where = "; ".join(messages) or str(e)
         raise PlanningError(f"the planning domain in {asp_dir} does not load: {where}") from e
-    return ctl
+    return ctl, messages
 
 
 def domain_of(g: Any) -> str:
@@ -199,9 +203,9 @@ def domain_of(g: Any) -> str:
 def observe(g: Any, *, asp_dir: Path = ASP, domain: str | None = None) -> frozenset[str]:
     """The fluents that hold in the DSR now (the planning model's state 0):
     ``lift.lp`` and the domain's state file (``cga_state.lp``), not the domain."""
-    ctl = _control(asp_dir, domain=(domain or domain_of(g)).replace(".lp", "_state.lp"))
+    ctl, messages = _control(asp_dir, domain=(domain or domain_of(g)).replace(".lp", "_state.lp"))
     ctl.add("base", [], "\n".join(facts(g, vocabulary(asp_dir / "lift.lp"))))
-    _ground(ctl, [("base", [])], asp_dir / "lift.lp")
+    _ground(ctl, messages, [("base", [])], asp_dir / "lift.lp")
     return frozenset(str(a.symbol.arguments[0]) for a in ctl.symbolic_atoms.by_signature("holds", 2)
                      if a.symbol.arguments[1].number == 0)
 

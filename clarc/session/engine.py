@@ -28,7 +28,6 @@ from pathlib import Path
 from typing import Any, Callable
 
 from clarc.agents.robot import GRAMMARS, build_robot
-from clarc.agents.runtime import Runtime
 from clarc.agents.scheduler import Scheduler
 from clarc.clock import RealClock, VirtualClock
 from clarc.dsr.graph import DSRGraph
@@ -94,7 +93,6 @@ class SessionEngine:
         self.store: Store | None = None
         self.started_wall = datetime.now(timezone.utc).astimezone()  # local time: "what day is it?"
         self.t0 = 0.0
-        self.status: Progress | None = None
         self.origin = 0.0
         self.protocol_file = ""
 
@@ -229,8 +227,8 @@ class SessionEngine:
             sched.stop()
 
         pelea = Executive(load_grammar(GRAMMARS / "pelea.yaml"), on_end=on_end,
-                          store=lambda graph, test: self._store_results(graph, runtime, inst, sched),
-                          notify=lambda graph, test: self._notify(graph, runtime, inst, sched),
+                          store=lambda graph, test: self._store_results(graph, inst, sched),
+                          notify=lambda graph, test: self._notify(graph, inst, sched),
                           call=lambda graph, reason: self._call(reason, sched))
         patient = None
         if "asr" in devices and hasattr(devices["asr"], "script"):
@@ -307,13 +305,13 @@ class SessionEngine:
                 res["band_note"] = f"the total {res['total']} is outside the protocol's bands"
         return res
 
-    def _store_results(self, g: DSRGraph, runtime: Runtime, inst: Instance, sched: Scheduler) -> int:
+    def _store_results(self, g: DSRGraph, inst: Instance, sched: Scheduler) -> int:
         res = self._results(g, inst, sched)
         if self.store is not None:
             self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out))
         return int(round(res["total"] or 0))
 
-    def _notify(self, g: DSRGraph, runtime: Runtime, inst: Instance, sched: Scheduler) -> str:
+    def _notify(self, g: DSRGraph, inst: Instance, sched: Scheduler) -> str:
         attrs = g.get_node("test").attrs
         message = inst.phrases.get("notify", "").replace("{total}", str(attrs.get("total"))) \
             .replace("{max_total}", str(inst.max_total))

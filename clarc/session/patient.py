@@ -54,6 +54,7 @@ class SimulatedPatient:
         self.relative_until = -1.0
         self.who: dict[str, str] = {}  # item -> who gave the answer the robot heard
         self.lost = 0
+        self._walked = False  # the Get Up & Go walk was started
 
     def attach(self, since: float = 0.0) -> Callable[[], None]:
         """Start acting; a session resumed at ``since`` skips the events already over."""
@@ -69,7 +70,6 @@ class SimulatedPatient:
                 self.sched.at(start, lambda d=left: self._leave(d))
             elif ev.kind == "relative_answers":
                 self.sched.at(start, lambda d=left: self._relative(d))
-        self._walked = False
         return self.g.subscribe(self._changed)
 
     # ----------------------------------------------------------- the waits --

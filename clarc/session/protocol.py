@@ -57,7 +57,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from clarc.dsr.errors import SourceError, YAMLSourceError
-from clarc.dsr.source import Mark, PosDict, PosList, load_yaml_text
+from clarc.dsr.source import Mark, PosDict, PosList, load_yaml_text, read_source
 
 PROTOCOLS_DIR = Path(__file__).resolve().parents[2] / "protocols"
 KINDS = ("questionnaire", "timed")
@@ -364,12 +364,7 @@ def load_protocol(name_or_path: str | Path) -> Protocol:
     """
     path = _locate(name_or_path)
     try:
-        source = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise ProtocolError(f"cannot read protocol file: {e.strerror or e}", file=str(path)) from e
-    except UnicodeDecodeError as e:
-        raise ProtocolError(f"protocol file is not UTF-8 text: {e.reason}", file=str(path)) from e
-    try:
+        source = read_source(path)
         data = load_yaml_text(source, str(path))
     except YAMLSourceError as e:
         raise ProtocolError(e.message, file=e.file, line=e.line, column=e.column, hint=e.hint) from e

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from clarc.dsr.graph import DSRGraph
-from clarc.dsr.journal import read_records, replay
+from clarc.dsr.journal import read_journal, read_records, replay
 from clarc.dsr.ontology import Ontology
 from clarc.errors import UsageError
 
@@ -52,7 +52,7 @@ def load(out: Path, ontology: Ontology) -> Interrupted:
         raise UsageError(f"{path} has no session start record: it is not a session journal")
     if ended:
         raise UsageError(f"the session in {out} ended already; nothing to resume")
-    g = replay(_changesets(path), ontology=ontology, agent="session")
+    g = replay(read_journal(path), ontology=ontology, agent="session")
     return Interrupted(header, g, last, records)
 
 
@@ -76,11 +76,6 @@ def _records(path: Path) -> Any:
                 f.seek(0, 2)
                 f.write(b"\n")
     return read_records(path)
-
-
-def _changesets(path: Path) -> Any:
-    from clarc.dsr.journal import read_journal
-    return read_journal(path)
 
 
 def settle(g: DSRGraph) -> None:

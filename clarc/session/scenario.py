@@ -23,12 +23,12 @@ refused before the session starts, with file:line:col and what to write.
 
 from __future__ import annotations
 
-import difflib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from clarc.dsr.errors import SourceError
+from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark, PosDict, key_mark_of, load_yaml, load_yaml_text, mark_of
 from clarc.grammar.durations import parse_duration
 
@@ -105,7 +105,7 @@ class Scenario:
         for item in self.items:
             if item not in options:
                 raise self._error(item, f"protocol {self.protocol!r} has no item {item!r}"
-                                  + _suggest(item, known), f"items: {', '.join(known)}")
+                                  + did_you_mean(item, known), f"items: {', '.join(known)}")
         for item, n in options.items():
             for r in self.responses(item):
                 if isinstance(r.answer, int) and r.answer > n:
@@ -133,7 +133,7 @@ def load_scenario(path: str | Path) -> Scenario:
         p = SCENARIOS / f"{p}.yaml"
     if not p.exists():
         known = sorted(x.stem for x in SCENARIOS.glob("*.yaml"))
-        raise ScenarioError(f"no scenario {str(path)!r}" + _suggest(str(path), known), file=str(path),
+        raise ScenarioError(f"no scenario {str(path)!r}" + did_you_mean(str(path), known), file=str(path),
                             hint=f"give a file, or one of: {', '.join(known)}")
     return _Parser(str(p)).scenario(load_yaml(p))
 
@@ -154,7 +154,7 @@ class _Parser:
         for k in raw:
             if k not in allowed:
                 raise self.fail(key_mark_of(raw, k, mark), f"unknown key {k!r} in {what}"
-                                + _suggest(str(k), sorted(allowed)), hint=f"keys: {', '.join(sorted(allowed))}")
+                                + did_you_mean(str(k), sorted(allowed)), hint=f"keys: {', '.join(sorted(allowed))}")
 
     def mapping(self, raw: Any, mark: Mark, what: str) -> dict[str, Any]:
         if not isinstance(raw, dict):
@@ -233,7 +233,7 @@ class _Parser:
         by = str(d.get("by", "voice"))
         if by not in CHANNELS:
             raise self.fail(mark_of(d, "by", mark), f"{what}: unknown channel {by!r}"
-                            + _suggest(by, list(CHANNELS)), hint="by: voice, touch or tablet")
+                            + did_you_mean(by, list(CHANNELS)), hint="by: voice, touch or tablet")
         try:
             after = parse_duration(d.get("after", d.get("delay", base.after if base else 2.0)))
         except ValueError as e:
@@ -250,7 +250,7 @@ class _Parser:
         command = d.get("command")
         if command is not None and command not in COMMANDS:
             raise self.fail(mark_of(d, "command", mark), f"{what}: unknown command {command!r}"
-                            + _suggest(str(command), list(COMMANDS)))
+                            + did_you_mean(str(command), list(COMMANDS)))
         who = str(d.get("who", "patient"))
         if who not in ("patient", "relative"):
             raise self.fail(mark_of(d, "who", mark), f"{what}: who is 'patient' or 'relative'")
@@ -280,8 +280,3 @@ class _Parser:
                 raise self.fail(em, f"an event: {e}", hint="durations like 30s, 4m, 1m30s") from None
             out.append(TimedEvent(at, "relative_answers" if kinds[0] == "relative" else kinds[0], duration))
         return sorted(out, key=lambda e: e.at)
-
-
-def _suggest(word: str, known: list[str]) -> str:
-    close = difflib.get_close_matches(word, known, n=1)
-    return f" (did you mean {close[0]!r}?)" if close else ""
