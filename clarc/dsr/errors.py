@@ -11,6 +11,30 @@ column (1-based), so editors and CI annotations can jump to them.
 
 from __future__ import annotations
 
+import reprlib
+from typing import Any
+
+_EXCERPT = reprlib.Repr()
+_EXCERPT.maxstring = _EXCERPT.maxother = 60
+_EXCERPT.maxlist = _EXCERPT.maxdict = _EXCERPT.maxtuple = 6
+_EXCERPT.maxlevel = 3
+
+
+def excerpt(value: Any) -> str:
+    """``repr(value)`` cut short: what an error message may quote of a file.
+
+    A message names the offending token, never more of the file (a path
+    pointed at a secret file must not echo it); long values are elided in
+    the middle.
+
+    >>> excerpt("x" * 1000)
+    "'xxxxxxxxxxxxxxxxxxxxxxxxxxx...xxxxxxxxxxxxxxxxxxxxxxxxxxxx'"
+    """
+    try:
+        return _EXCERPT.repr(value)
+    except ValueError:  # an int past Python's 4,300-digit str limit
+        return f"<an integer of {value.bit_length()} bits>" if isinstance(value, int) else "<value>"
+
 
 class ClarcError(Exception):
     """Root of every error CLARC raises on purpose."""

@@ -8,6 +8,13 @@ where each key, value and item stood in the file, so later checks can report
 rejected; the only application tag is ``!array`` (a numpy array, see
 ``clarc.dsr.values``). Duplicate keys are errors instead of silently keeping
 the last one.
+
+Every limit of :mod:`clarc.dsr.limits` is checked here, with the position of
+the offending token: file size, nesting depth, values per document (aliases
+expanded), string length and integer size. Bytes that are not UTF-8 and
+characters YAML forbids (NUL, other control characters) are reported at
+their ``line:col`` too, and an error message never quotes more of the file
+than the offending token.
 """
 
 from __future__ import annotations
@@ -19,7 +26,8 @@ from typing import Any
 
 import yaml
 
-from clarc.dsr.errors import YAMLSourceError
+from clarc.dsr import limits
+from clarc.dsr.errors import YAMLSourceError, excerpt
 
 ARRAY_TAG = "!array"
 
@@ -30,6 +38,7 @@ _PLAIN_TAGS = {
     "tag:yaml.org,2002:bool",
     "tag:yaml.org,2002:null",
 }
+_INT = "tag:yaml.org,2002:int"
 _TIMESTAMP = "tag:yaml.org,2002:timestamp"
 _MAP = "tag:yaml.org,2002:map"
 _SEQ = "tag:yaml.org,2002:seq"
@@ -104,14 +113,85 @@ def _mark(node: yaml.Node, file: str) -> Mark:
     return Mark(file, node.start_mark.line + 1, node.start_mark.column + 1)
 
 
+class _LimitError(yaml.MarkedYAMLError):
+    """A limit of :mod:`clarc.dsr.limits` was passed while composing the document."""
+
+    def __init__(self, mark: yaml.Mark, message: str, hint: str) -> None:
+        super().__init__(problem=message, problem_mark=mark)
+        self.hint = hint
+
+
 class _Loader(yaml.SafeLoader):
-    """SafeLoader with YAML 1.2 (core schema) scalars, as users expect.
+    """SafeLoader with YAML 1.2 (core schema) scalars, as users expect, and bounded.
 
     PyYAML follows YAML 1.1: ``on``/``off``/``yes``/``no`` are booleans (so a
     rule's ``on:`` key would become ``True``) and ``1e-12`` (JSON's float)
     is a string. Here only ``true``/``false`` are booleans, and exponent
     floats are floats.
+
+    Aliases are allowed but bounded, not refused: an anchor is the YAML way
+    to write a block once and use it twice (a scenario's common answers, a
+    snapshot's repeated pose), and refusing it would break valid files users
+    copy from elsewhere. What makes aliases dangerous is their expansion --
+    the builder shares what an alias points to, but every consumer (snapshot
+    values, rule tests, JSON output) walks it expanded. So each node's
+    expanded size and height are counted as it is composed, and an alias
+    that would take the document past :data:`~clarc.dsr.limits.MAX_VALUES`
+    values or :data:`~clarc.dsr.limits.MAX_DEPTH` levels, or that points
+    into the node it is in (a cycle), is an error at the alias.
     """
+
+    def __init__(self, stream: str) -> None:
+        super().__init__(stream)
+        self._depth = 0                       # nesting of the node being composed
+        self._values = 0                      # values so far, aliases expanded
+        self._size: dict[int, int] = {}       # id(node) -> values in it, expanded
+        self._height: dict[int, int] = {}     # id(node) -> levels in it, expanded
+        self._open: set[str] = set()          # anchors of the nodes being composed
+
+    def _count(self, mark: yaml.Mark, values: int) -> None:
+        self._values += values
+        if self._values > limits.MAX_VALUES:
+            raise _LimitError(mark, f"the document holds more than {limits.MAX_VALUES:,} values"
+                              " (aliases counted expanded)",
+                              "split the file, or write repeated blocks out instead of nesting aliases")
+
+    def compose_node(self, parent: yaml.Node | None, index: Any) -> yaml.Node:
+        if self.check_event(yaml.AliasEvent):
+            event = self.peek_event()
+            target = self.anchors.get(event.anchor)
+            if event.anchor in self._open:
+                raise _LimitError(event.start_mark, f"alias *{event.anchor} is inside the node "
+                                  f"&{event.anchor} it refers to (a recursive alias)",
+                                  "a value cannot contain itself; write the nested value out")
+            if target is not None:
+                if self._depth + self._height[id(target)] > limits.MAX_DEPTH:
+                    raise _LimitError(event.start_mark, f"alias *{event.anchor} nests values deeper "
+                                      f"than {limits.MAX_DEPTH} levels", "flatten the data")
+                self._count(event.start_mark, self._size[id(target)])
+            return super().compose_node(parent, index)  # an undefined alias is its error
+        event = self.peek_event()
+        if self._depth >= limits.MAX_DEPTH:
+            raise _LimitError(event.start_mark, f"values nested deeper than {limits.MAX_DEPTH} levels",
+                              "flatten the data: close some '[' or '{', or indent less")
+        self._count(event.start_mark, 1)
+        anchor = getattr(event, "anchor", None)
+        if anchor is not None:
+            self._open.add(anchor)
+        self._depth += 1
+        try:
+            node = super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+            self._open.discard(anchor)
+        if isinstance(node, yaml.ScalarNode):
+            self._size[id(node)], self._height[id(node)] = 1, 1
+        else:
+            children = ([c for pair in node.value for c in pair] if isinstance(node, yaml.MappingNode)
+                        else node.value)
+            self._size[id(node)] = 1 + sum(self._size[id(c)] for c in children)
+            self._height[id(node)] = 1 + max((self._height[id(c)] for c in children), default=0)
+        return node
 
 
 _Loader.yaml_implicit_resolvers = {
@@ -160,8 +240,19 @@ class _Builder:
             inner = self._untagged(node)
             return TaggedArray(inner, _mark(node, self.file))
         if isinstance(node, yaml.ScalarNode):
+            if len(node.value) > limits.MAX_STRING_CHARS:
+                raise self.error(node, f"a value of {len(node.value):,} characters (at most "
+                                 f"{limits.MAX_STRING_CHARS:,})", hint="shorten it, or keep long "
+                                 "texts in a file of their own")
+            if tag == _INT and sum(c.isalnum() for c in node.value) > limits.MAX_INT_DIGITS:
+                raise self.error(node, f"an integer of more than {limits.MAX_INT_DIGITS} digits",
+                                 hint="write it as a float (1e120) or as a string (quote it)")
             if tag in _PLAIN_TAGS:
-                return self.scalars.construct_object(node, deep=True)
+                value = self.scalars.construct_object(node, deep=True)
+                if tag == _INT and abs(value) >= limits.INT_BOUND:  # 0x... or 1:2:3 (base 60)
+                    raise self.error(node, f"an integer of more than {limits.MAX_INT_DIGITS} digits",
+                                     hint="write it as a float (1e120) or as a string (quote it)")
+                return value
             if tag == _TIMESTAMP:
                 return node.value  # keep dates as written; never build datetime objects
             raise self._bad_tag(node)
@@ -208,7 +299,7 @@ class _Builder:
                 raise self.error(knode, "mapping keys must be plain scalars")
             if key in out:
                 first = out.key_marks[key]
-                raise self.error(knode, f"duplicate key {key!r} (first at line {first.line})",
+                raise self.error(knode, f"duplicate key {excerpt(key)} (first at line {first.line})",
                                  hint="each key may appear once in a mapping; merge the two entries")
             out.key_marks[key] = _mark(knode, self.file)
             out.value_marks[key] = self.content_mark(vnode)
@@ -245,15 +336,41 @@ def quote_element_items(text: str) -> tuple[str, set[int]]:
     return "\n".join(lines), changed
 
 
-def load_yaml_text(text: str, file: str = "<string>") -> Any:
+# The characters YAML forbids in a stream (PyYAML's Reader.NON_PRINTABLE): found
+# here first, so the error says line:col instead of PyYAML's "position 980".
+_NON_PRINTABLE = re.compile("[^\x09\x0A\x0D\x20-\x7E\x85\xA0-\uD7FF\uE000-\uFFFD\U00010000-\U0010ffff]")
+
+
+def position(text: str, offset: int) -> tuple[int, int]:
+    """The 1-based (line, column) of character ``offset`` of ``text``."""
+    line = text.count("\n", 0, offset) + 1
+    return line, offset - (text.rfind("\n", 0, offset) + 1) + 1
+
+
+def load_yaml_text(text: str, file: str = "<string>", *, empty_ok: bool = True) -> Any:
     """Parse YAML (or JSON) text into plain positioned data.
 
     Unquoted list items holding a graph element with attributes (see
     :func:`quote_element_items`) are read as strings.
 
+    Args:
+        text: the YAML text.
+        file: the name errors give.
+        empty_ok: whether a text with no document (empty, or only comments)
+            gives ``None``; if not, it is an error.
+
     Raises:
-        YAMLSourceError: on a syntax error, a forbidden tag or a duplicate key.
+        YAMLSourceError: on a syntax error, a forbidden tag or character, a
+            duplicate key, a recursive alias, or a limit of
+            :mod:`clarc.dsr.limits` passed.
     """
+    bad = _NON_PRINTABLE.search(text)
+    if bad:
+        line, col = position(text, bad.start())
+        raise YAMLSourceError(f"character U+{ord(bad.group()):04X} is not allowed in a YAML file",
+                              file=file, line=line, column=col,
+                              hint="remove it; control characters (NUL, ...) cannot appear even in "
+                                   "quoted strings: write \"\\x00\" escapes in a double-quoted string")
     text, auto_quoted = quote_element_items(text)
     try:
         loader = _Loader(text)
@@ -261,38 +378,72 @@ def load_yaml_text(text: str, file: str = "<string>") -> Any:
             root = loader.get_single_node()
         finally:
             loader.dispose()
+    except _LimitError as e:
+        mark = e.problem_mark
+        raise YAMLSourceError(str(e.problem), file=file, line=mark.line + 1 if mark else 0,
+                              column=mark.column + 1 if mark else 0, hint=e.hint) from None
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         line = mark.line + 1 if mark else 0
         col = mark.column + 1 if mark else 0
+        # PyYAML's problem and context name the token only; str(e) would quote the line.
         problem = e.problem or e.context or "syntax error"
         raise YAMLSourceError(f"YAML syntax error: {problem}", file=file, line=line, column=col,
                               hint="check indentation, quotes and brackets around this position") from e
     except yaml.YAMLError as e:
-        raise YAMLSourceError(f"YAML error: {e}", file=file) from e
+        raise YAMLSourceError(f"YAML error: {type(e).__name__}", file=file) from e
+    except RecursionError:  # cannot happen under MAX_DEPTH; kept so that no input gives a traceback
+        raise YAMLSourceError(f"values nested too deeply", file=file,
+                              hint=f"at most {limits.MAX_DEPTH} levels") from None
     if root is None:
+        if not empty_ok:
+            raise YAMLSourceError("the file is empty (no YAML document in it)", file=file, line=1,
+                                  column=1, hint="write the document, e.g. a mapping 'key: value'")
         return None
     return _Builder(file, auto_quoted).build(root)
 
 
 def read_source(path: str | Path) -> str:
-    """A source file's text.
+    """A source file's text, at most :data:`~clarc.dsr.limits.MAX_FILE_BYTES` of UTF-8.
 
     Raises:
-        YAMLSourceError: the file cannot be read, or is not UTF-8.
+        YAMLSourceError: the file cannot be read, is too large, or is not UTF-8
+            (at the line and column of the first bad byte).
     """
     try:
-        return Path(path).read_text(encoding="utf-8")
+        with Path(path).open("rb") as f:
+            # Read one byte past the limit: never more, whatever the file
+            # (a pipe or /dev/zero has no size to ask for beforehand).
+            data = f.read(limits.MAX_FILE_BYTES + 1)
     except OSError as e:
-        raise YAMLSourceError(f"cannot read file: {e.strerror or e}", file=str(path)) from e
+        raise YAMLSourceError(f"cannot read file: {e.strerror or type(e).__name__}",
+                              file=str(path)) from None
+    if len(data) > limits.MAX_FILE_BYTES:
+        raise YAMLSourceError(f"the file is larger than {limits.MAX_FILE_BYTES:,} bytes",
+                              file=str(path), hint="data files are hand-written; split this one")
+    return decode_utf8(data, str(path))
+
+
+def decode_utf8(data: bytes, file: str, first_line: int = 1) -> str:
+    """``data`` as text, or an error at the line and column of its first bad byte.
+
+    Raises:
+        YAMLSourceError: ``data`` is not UTF-8.
+    """
+    try:
+        return data.decode("utf-8")
     except UnicodeDecodeError as e:
-        raise YAMLSourceError(f"file is not UTF-8 text: {e.reason}", file=str(path)) from e
+        good = data[:e.start].decode("utf-8")
+        line, col = position(good, len(good))
+        raise YAMLSourceError(f"invalid UTF-8 (byte 0x{data[e.start]:02x})",
+                              file=file, line=line + first_line - 1, column=col,
+                              hint="save the file as UTF-8") from None
 
 
 def load_yaml(path: str | Path) -> Any:
     """Read a YAML/JSON file into positioned data (see :func:`load_yaml_text`).
 
     Raises:
-        YAMLSourceError: the file cannot be read or parsed.
+        YAMLSourceError: the file cannot be read or parsed, or is empty.
     """
-    return load_yaml_text(read_source(path), str(path))
+    return load_yaml_text(read_source(path), str(path), empty_ok=False)
