@@ -22,7 +22,10 @@ Example (the silent backend, on a simulated clock)::
 
 from __future__ import annotations
 
+import contextlib
+import os
 import re
+import tempfile
 import threading
 import unicodedata
 import wave
@@ -88,14 +91,21 @@ def wav_duration(path: str | Path) -> float:
 
 
 def write_silence(path: str | Path, seconds: float, rate: int = 16000) -> Path:
-    """Write ``seconds`` of digital silence as a 16-bit mono WAV."""
+    """Write ``seconds`` of digital silence as a 16-bit mono WAV (mode 0600, atomically)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    with wave.open(str(path), "wb") as w:
-        w.setnchannels(1)
-        w.setsampwidth(2)
-        w.setframerate(rate)
-        w.writeframes(b"\x00\x00" * int(round(max(seconds, 0.0) * rate)))
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "wb") as f, wave.open(f, "wb") as w:
+            w.setnchannels(1)
+            w.setsampwidth(2)
+            w.setframerate(rate)
+            w.writeframes(b"\x00\x00" * int(round(max(seconds, 0.0) * rate)))
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
     return path
 
 

@@ -1,8 +1,36 @@
-"""espeak-ng through pyttsx3: real voices for en, es and fr.
+"""espeak-ng through pyttsx3, in a supervised worker process: real voices for en, es and fr.
 
-Synthesis goes through pyttsx3's espeak driver (``save_to_file`` then
-``runAndWait``; its ``finished-utterance`` callback says when the WAV is
-complete). Playback is ours, not the driver's: pyttsx3 2.9x plays by running
+Synthesis runs in a worker process (:mod:`hal.tts.worker`, pyttsx3 on
+libespeak-ng there), never in the robot's: a crash of espeak through
+ctypes once took a whole session down. The backend supervises it (through
+:class:`hal.tts.supervisor.Worker`): a crash (SIGSEGV, SIGKILL), a hang
+(no reply within ``timeout`` seconds plus 0.02 s a character) or a garbage
+answer (no protocol reply, a WAV that is not whole, audio far too short
+for its words) fails that one synthesis; the worker is killed, reaped and
+started anew, and the sentence is tried once more. If the retry fails too,
+or the worker cannot be restarted, speech is impossible here: for the rest
+of the session the backend behaves as :class:`hal.tts.silent.SilentTTS`
+(durations estimated from the text, WAVs of silence), and says so.
+
+What a session reads to say so (in its journal and its report):
+
+- ``tts.degraded: str | None`` -- None while the voice is real; once it has
+  fallen back to silence, one line saying why.
+- ``tts.notices: list[VoiceNotice]`` -- every incident in order, each with
+  its clock ``time``, its ``kind`` (:class:`NoticeKind`: ``FAILURE``,
+  ``RECOVERED``, ``DEGRADED``), its ``failure`` (:class:`FailureKind`:
+  ``CRASH``, ``TIMEOUT``, ``GARBAGE``, ``ERROR``, or None) and a ``message``.
+- ``on_notice``: a callable given to the constructor, called with each
+  notice as it happens (from the thread that was synthesizing).
+- ``tts.restarts`` (workers started after the first), ``tts.worker_pid``
+  (the worker's pid, None when there is none), ``tts.cache``
+  (:class:`hal.tts.cache.AudioCache` with its hit/miss/corrupt counts).
+
+Synthesized audio is cached on disk (see :mod:`hal.tts.cache`), keyed by
+the text, voice, rate, volume and the engine's versions; a session's own
+WAV (``synthesize(path=...)``) is a private copy (mode 0600) of the entry.
+
+Playback is ours, not the driver's: pyttsx3 2.9x plays by running
 ``aplay`` inside espeak's callback thread, which cannot be interrupted, fails
 silently where aplay is missing and prints to stdout. Here the WAV is played
 with sounddevice (PortAudio) or a player command that :meth:`cancel` can
@@ -16,24 +44,24 @@ duration of the synthesized audio (useful to time sessions on a server).
 from __future__ import annotations
 
 import contextlib
-import io
 import shutil
 import subprocess
 import tempfile
 import threading
-import time
 import wave
+import weakref
+from dataclasses import dataclass
+from collections.abc import Sequence
+from enum import Enum
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 from hal.base import BackendUnavailable, Clock, DeviceError
-from hal.tts import TTS, is_virtual, wav_duration
+from hal.tts import _WORD, TTS, is_virtual, wav_duration, write_silence
+from hal.tts.cache import AudioCache, copy_private, default_cache_dir
+from hal.tts.supervisor import FailureKind, FaultPlan, Worker, WorkerFailure
 
-__all__ = ["EspeakTTS"]
-
-# espeak-ng is one engine per process (pyttsx3 initialises it once and
-# shares it): every use of it goes through this lock.
-_ENGINE_LOCK = threading.Lock()
+__all__ = ["EspeakTTS", "FailureKind", "NoticeKind", "VoiceNotice"]
 
 #: Player commands tried by ``playback: auto``, after sounddevice.
 PLAYERS: dict[str, list[str]] = {
@@ -44,7 +72,69 @@ PLAYERS: dict[str, list[str]] = {
     "play": ["play", "-q"],
 }
 
-_INSTALL = "apt install espeak-ng"
+#: Seconds of render deadline per character, on top of ``timeout``: espeak
+#: renders some 50 times faster than speech (~1.5 ms a character), so this
+#: is a wide margin that still catches a hang within seconds.
+_PER_CHAR = 0.02
+
+
+class NoticeKind(str, Enum):
+    """What happened to the voice."""
+
+    FAILURE = "failure"
+    """A synthesis failed (see ``failure``); the worker was killed and is restarted."""
+    RECOVERED = "recovered"
+    """The sentence that failed was said by a new worker on its retry."""
+    DEGRADED = "degraded"
+    """Speech is impossible: silent from now on, with estimated durations."""
+
+
+@dataclass(frozen=True)
+class VoiceNotice:
+    """One incident of the voice, for the session's journal and report.
+
+    Attributes:
+        time: when (the device's clock).
+        kind: what happened.
+        message: one line, for a person.
+        failure: how the worker failed (FAILURE and DEGRADED), else None.
+    """
+
+    time: float
+    kind: NoticeKind
+    message: str
+    failure: FailureKind | None = None
+
+
+@dataclass(frozen=True)
+class _Audio:
+    """A whole WAV of a sentence; ``owned``: a scratch file to delete after use."""
+
+    path: Path
+    seconds: float
+    owned: bool
+
+    def release(self) -> None:
+        if self.owned:
+            self.path.unlink(missing_ok=True)
+
+
+class _Slot:
+    """The current worker and the scratch folder, closable without the backend
+    (the backend's finalizer must not hold the backend)."""
+
+    def __init__(self) -> None:
+        self.worker: Worker | None = None
+        self.scratch = Path(tempfile.mkdtemp(prefix="clarc-tts-"))  # mode 0700
+
+    def drop(self) -> None:
+        if self.worker is not None:
+            worker, self.worker = self.worker, None
+            worker.stop()
+
+    def close(self) -> None:
+        self.drop()
+        shutil.rmtree(self.scratch, ignore_errors=True)
 
 
 class EspeakTTS(TTS):
@@ -59,9 +149,20 @@ class EspeakTTS(TTS):
             ``"none"`` (no sound: ``say`` takes the audio's duration),
             ``"sounddevice"``, or a player command (``"aplay"``, ``"paplay"``...).
         voices: ``{lang: espeak voice id}`` overrides.
+        cache: the audio cache's folder; True (default): the user's cache
+            folder (see :func:`hal.tts.cache.default_cache_dir`); False: none.
+        timeout: seconds a render may take, plus 0.02 s a character of its
+            text; a worker's start may take three times as long.
+        python: the interpreter that runs the worker (default: this one), a
+            path or a command with options.
+        on_notice: called with each :class:`VoiceNotice` as it happens.
+        fault: faults to inject into the worker, for tests only (see
+            :class:`hal.tts.supervisor.FaultPlan`): ``"segv@3"`` crashes the
+            worker with SIGSEGV in the middle of the third sentence it renders.
 
     Raises:
-        BackendUnavailable: pyttsx3 or espeak-ng is missing.
+        BackendUnavailable: pyttsx3 or espeak-ng is missing, or the worker
+            cannot start (twice).
         DeviceError: a configured voice does not exist in espeak-ng.
     """
 
@@ -70,106 +171,200 @@ class EspeakTTS(TTS):
 
     def __init__(self, *, clock: Clock | None = None, emit: Any = None, rate: int = 150,
                  volume: float = 1.0, playback: str = "auto", wpm: float | None = None,
-                 **options: Any) -> None:
+                 cache: str | Path | bool | None = True, timeout: float = 5.0,
+                 python: str | Sequence[str] | None = None,
+                 on_notice: Callable[[VoiceNotice], None] | None = None,
+                 fault: str | None = None, **options: Any) -> None:
         if not 80 <= int(rate) <= 450:
             raise ValueError(f"espeak rate must be 80-450 words per minute, not {rate}")
         if not 0.0 <= float(volume) <= 1.0:
             raise ValueError(f"volume must be between 0.0 and 1.0, not {volume}")
+        if not float(timeout) > 0:
+            raise ValueError(f"timeout must be positive, not {timeout}")
         super().__init__(clock=clock, emit=emit, wpm=wpm if wpm is not None else rate,
                          **options)
         self.rate = int(rate)
         self.volume = float(volume)
         self.playback = playback
-        self._engine = _load_engine()
-        with _ENGINE_LOCK:
-            known = {v.id.lower() for v in self._engine.getProperty("voices")}
+        self.timeout = float(timeout)
+        self.python = python
+        self.on_notice = on_notice
+        self.degraded: str | None = None
+        self.notices: list[VoiceNotice] = []
+        self.restarts = 0
+        self.cache: AudioCache | None = None
+        if cache is not False:
+            self.cache = AudioCache(default_cache_dir() if cache in (True, None) else
+                                    Path(str(cache)))
+        self._faults = FaultPlan.parse(fault)
+        self._lock = threading.RLock()  # one request at a time; restarts are not raced
+        self._renders = 0
+        self._starts = 0
+        self._closed = False
+        self._slot = _Slot()
+        weakref.finalize(self, self._slot.close)  # also at exit: no worker outlives us
+        try:
+            worker = self._first_worker()
+        except BaseException:
+            self._slot.close()
+            raise
+        self.engine = worker.hello.engine
+        known = worker.hello.voices
         missing = {lang: v for lang, v in self.voices.items() if v.lower() not in known}
         if missing:
+            self._slot.close()
             raise DeviceError(f"espeak-ng has no voice {missing} (see `espeak-ng --voices`; "
                               f"the languages come with espeak-ng-data)")
+
+    @property
+    def worker_pid(self) -> int | None:
+        """The pid of the worker process, or None when none is running."""
+        worker = self._slot.worker
+        return worker.pid if worker is not None else None
+
+    def close(self) -> None:
+        """Stop the worker (and reap it) and remove the scratch files; idempotent."""
+        with self._lock:
+            self._closed = True
+            self._slot.close()
 
     # -- hooks ---------------------------------------------------------------
 
     def _synthesize(self, text: str, voice: str, lang: str,
                     path: Path | None) -> tuple[float, Path | None]:
-        if path is not None:
-            if not self._render(text, voice, path):
-                raise DeviceError(f"synthesis of {text!r} was interrupted")
-            return wav_duration(path), path
-        with tempfile.TemporaryDirectory(prefix="clarc-tts-") as tmp:
-            wav = Path(tmp) / "speech.wav"
-            if not self._render(text, voice, wav):
-                raise DeviceError(f"synthesis of {text!r} was interrupted")
-            return wav_duration(wav), None
+        if not text.strip():
+            return 0.0, (write_silence(path, 0.0, 22050) if path is not None else None)
+        audio = self._audio(text, voice)
+        if audio is None:  # degraded: the silent backend's behaviour
+            seconds = self.estimate(text, lang)
+            return seconds, (write_silence(path, seconds) if path is not None else None)
+        try:
+            if path is not None:
+                copy_private(audio.path, path)
+            return audio.seconds, path
+        finally:
+            audio.release()
 
     def _check_output(self) -> None:
         if not (is_virtual(self.clock) or self.playback == "none"):
             self._player()
 
     def _speak(self, text: str, voice: str, lang: str) -> float:
-        with tempfile.TemporaryDirectory(prefix="clarc-tts-") as tmp:
-            wav = Path(tmp) / "say.wav"
-            if not self._render(text, voice, wav) or self._cancel.is_set():
+        audio = self._audio(text, voice) if text.strip() else None
+        if audio is None:  # nothing to say, or degraded: silent, on the estimated time
+            return self._wait(self.estimate(text, lang))
+        try:
+            if self._cancel.is_set():
                 return 0.0
-            seconds = wav_duration(wav)
             if is_virtual(self.clock) or self.playback == "none":
-                return self._wait(seconds)
-            return self._play(wav, seconds)
+                return self._wait(audio.seconds)
+            return self._play(audio.path, audio.seconds)
+        finally:
+            audio.release()
 
     # No _stop hook: the playback loops watch the cancel event, and synthesis
-    # (some 50 times faster than speech) is left to finish. pyttsx3's
-    # engine.stop() from another thread races with the driver's loop: a stop
-    # that lands as an utterance ends leaves the driver "stopping", and the
-    # next utterance is cancelled at its start.
+    # (some 50 times faster than speech) is left to finish.
 
-    # -- synthesis -----------------------------------------------------------
+    # -- synthesis, supervised -------------------------------------------------
 
-    def _render(self, text: str, voice: str, path: Path) -> bool:
-        """Synthesize into ``path`` (22050 Hz 16-bit mono); False if stopped."""
-        if not text.strip():
-            with wave.open(str(path), "wb") as w:
-                w.setnchannels(1)
-                w.setsampwidth(2)
-                w.setframerate(22050)
-            return True
-        done = threading.Event()
-        outcome: dict[str, Any] = {}
+    def _audio(self, text: str, voice: str) -> _Audio | None:
+        """A whole WAV of ``text``: from the cache, else from the worker (then cached).
 
-        def finished(name: Any = None, completed: bool = True, **_: Any) -> None:
-            outcome["completed"] = completed
-            done.set()
-
-        def failed(name: Any = None, exception: Any = None, **_: Any) -> None:
-            outcome["error"] = exception
-            done.set()
-
-        engine = self._engine
-        with _ENGINE_LOCK:
-            tokens = [engine.connect("finished-utterance", finished),
-                      engine.connect("error", failed)]
+        None once the voice is degraded.
+        """
+        key = None
+        if self.cache is not None and self.degraded is None:
+            key = self.cache.key(text=text, voice=voice, rate=self.rate, volume=self.volume,
+                                 engine=self.engine)
+            hit = self.cache.get(key)
+            if hit is not None:
+                return _Audio(hit, wav_duration(hit), owned=False)
+        with self._lock:
+            rendered = self._render(text, voice) if self.degraded is None else None
+            if rendered is None or self.cache is None or key is None:
+                return rendered
             try:
-                _configure(engine, voice, self.rate, self.volume)
-                # The driver prints "Audio saved to ..." from espeak's thread.
-                with contextlib.redirect_stdout(io.StringIO()):
-                    engine.save_to_file(text, str(path))
-                    engine.runAndWait()
-                    # runAndWait may return before the audio is complete (its
-                    # first call does): the callback is the real end.
-                    finished_in_time = done.wait(max(10.0, len(text) / 20))
-                # The callback runs on espeak's thread, which is still busy when
-                # it fires; the next runAndWait would see it "playing" and cancel
-                # its own utterance. Let it go idle first.
-                _wait_idle()
-            finally:
-                for token in tokens:
-                    engine.disconnect(token)
-        if "error" in outcome:
-            raise DeviceError(f"espeak-ng failed on {text!r}: {outcome['error']}")
-        if not finished_in_time:
-            raise DeviceError(f"espeak-ng did not finish synthesizing {text!r}")
-        if outcome.get("completed", True) and not path.is_file():
-            raise DeviceError(f"espeak-ng wrote no audio to {path}")
-        return bool(outcome.get("completed", True))
+                entry = self.cache.put(key, rendered.path)
+            except OSError:  # a full or read-only cache does not silence the robot
+                return rendered
+            rendered.release()
+            return _Audio(entry, rendered.seconds, owned=False)
+
+    def _render(self, text: str, voice: str) -> _Audio | None:
+        """Render through the worker: a failure restarts it and retries once; a
+        second failure degrades the voice (None)."""
+        if self._closed:
+            raise DeviceError("the espeak voice is closed")
+        self._renders += 1
+        number = self._renders
+        failure: WorkerFailure | None = None
+        for attempt in (1, 2):
+            path = self._slot.scratch / f"{number}-{attempt}.wav"
+            try:
+                worker = self._slot.worker or self._restart()
+                seconds = worker.render(number, text, voice, self.rate, self.volume, path,
+                                        self.timeout + _PER_CHAR * len(text),
+                                        self._faults.render(number, attempt))
+                self._check_length(text, seconds)
+            except WorkerFailure as e:
+                failure = e
+                self._slot.drop()
+                path.unlink(missing_ok=True)
+                self._notice(NoticeKind.FAILURE, f"speech synthesis of {_quote(text)} failed "
+                             f"(try {attempt} of 2): {e}", e.kind)
+                continue
+            if failure is not None:
+                self._notice(NoticeKind.RECOVERED, f"{_quote(text)} said on its retry by a new "
+                             f"worker (pid {self.worker_pid})")
+            return _Audio(path, seconds, owned=True)
+        kind = failure.kind if failure is not None else None
+        self._degrade(f"speech synthesis failed twice ({failure}); speaking silently from "
+                      f"now on, with estimated durations", kind)
+        return None
+
+    def _first_worker(self) -> Worker:
+        """The first worker; a start that fails is tried once more, as a sentence is."""
+        try:
+            return self._start()
+        except WorkerFailure as e:
+            self._notice(NoticeKind.FAILURE, f"the voice's worker failed to start: {e}", e.kind)
+        try:
+            return self._restart()
+        except WorkerFailure as e:
+            raise BackendUnavailable(f"tts backend 'espeak': its worker process cannot start "
+                                     f"({e})") from e
+
+    def _start(self) -> Worker:
+        self._starts += 1
+        worker = Worker(python=self.python, timeout=3 * self.timeout,
+                        fault=self._faults.start(self._starts))
+        self._slot.worker = worker
+        return worker
+
+    def _restart(self) -> Worker:
+        self.restarts += 1
+        try:
+            return self._start()
+        except BackendUnavailable as e:  # espeak-ng went away meanwhile
+            raise WorkerFailure(FailureKind.ERROR, f"cannot restart the worker: {e}") from e
+
+    def _check_length(self, text: str, seconds: float) -> None:
+        """Garbage if the audio is far too short for its words (a tenth of their time)."""
+        words = len(_WORD.findall(text))
+        if words and seconds < words * 6.0 / self.rate:
+            raise WorkerFailure(FailureKind.GARBAGE, f"{seconds:.3f} s of audio for {words} "
+                                                     f"words")
+
+    def _degrade(self, reason: str, kind: FailureKind | None) -> None:
+        self.degraded = reason
+        self._slot.drop()
+        self._notice(NoticeKind.DEGRADED, reason, kind)
+
+    def _notice(self, kind: NoticeKind, message: str, failure: FailureKind | None = None) -> None:
+        notice = VoiceNotice(self.clock.now(), kind, message, failure)
+        self.notices.append(notice)
+        if self.on_notice is not None:
+            self.on_notice(notice)
 
     # -- playback ------------------------------------------------------------
 
@@ -243,63 +438,10 @@ class EspeakTTS(TTS):
                               f"option playback: none to time speech without sound")
 
 
-def _load_engine() -> Any:
-    """pyttsx3's shared espeak engine, or BackendUnavailable."""
-    try:
-        import pyttsx3
-    except ImportError as e:
-        raise BackendUnavailable("tts backend 'espeak' needs pyttsx3: pip install pyttsx3"
-                                 ) from e
-    try:
-        with _ENGINE_LOCK:
-            return pyttsx3.init("espeak")
-    except (ImportError, RuntimeError, OSError, AttributeError) as e:
-        raise BackendUnavailable(f"tts backend 'espeak' needs espeak-ng (libespeak-ng.so.1 "
-                                 f"not loadable): {_INSTALL}") from e
 
 
-def _wait_idle(timeout: float = 2.0) -> None:
-    """Until espeak's command thread is idle (its last callback has returned)."""
-    from pyttsx3.drivers import _espeak
-
-    deadline = time.monotonic() + timeout
-    while _espeak.IsPlaying() and time.monotonic() < deadline:
-        time.sleep(0.002)
-
-
-def _configure(engine: Any, voice: str, rate: int, volume: float,
-               timeout: float = 2.0) -> None:
-    """Set the voice, rate and volume; return once espeak uses them and is idle.
-
-    espeak runs parameter changes on its own thread, in order, and every
-    ``runAndWait`` begins with a ``stop()`` that cancels whatever is still
-    queued or running there (a change, and with it the next utterance).
-    Changes left over from elsewhere (a new pyttsx3 engine queues rate 200)
-    could also land after ours. So: queue the volume, then a rate one off
-    the target as a barrier, wait until espeak reports it (everything before
-    has run), set the rate itself, wait for it, then until espeak is idle.
-    Through the driver, not the engine, which queues properties while busy.
-    """
-    from pyttsx3.drivers import _espeak
-
-    driver = engine.proxy._driver
-    # pyttsx3's GetParameter binding drops the "current" argument: call the
-    # library (current=1: the value in effect, not the default).
-    current = _espeak.dll.espeak_GetParameter
-    deadline = time.monotonic() + timeout
-
-    def settle(value: int) -> None:
-        while current(_espeak.RATE, 1) != value and time.monotonic() < deadline:
-            time.sleep(0.001)
-
-    driver.setProperty("voice", voice)  # synchronous in espeak
-    driver.setProperty("volume", volume)
-    barrier = rate + 1 if rate < 450 else rate - 1
-    driver.setProperty("rate", barrier)
-    settle(barrier)
-    driver.setProperty("rate", rate)
-    settle(rate)
-    _wait_idle(max(0.0, deadline - time.monotonic()) + 0.5)
+def _quote(text: str, limit: int = 60) -> str:
+    return repr(text if len(text) <= limit else text[:limit] + "...")
 
 
 def _sounddevice_problem() -> str | None:

@@ -14,8 +14,9 @@ import numpy as np
 import pytest
 
 import hal
-from hal.base import BackendUnavailable, DeviceError, Event, WallClock
+from hal.base import DeviceError, Event, WallClock
 from hal.tts import TTS, Speech, is_virtual, wav_duration
+from hal.tts.cache import CACHE_ENV, AudioCache, default_cache_dir, wav_problem
 from hal.tts.silent import SilentTTS
 
 TEN_WORDS = "Do you need any help to eat your meals every day?"
@@ -136,6 +137,13 @@ def test_silent_synthesize_writes_a_wav_of_silence_of_that_length(tmp_path: Path
 
 # -- espeak-ng ---------------------------------------------------------------------
 
+@pytest.fixture(autouse=True)
+def private_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """Each test its own audio cache: never the user's."""
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "cache"))
+    return tmp_path / "cache"
+
+
 def espeak_or_skip(**options: object) -> TTS:
     if shutil.which("espeak-ng") is None:
         pytest.skip("espeak-ng is not installed (apt install espeak-ng)")
@@ -166,21 +174,21 @@ def test_espeak_speaks_spanish_and_french(tmp_path: Path, lang: str, text: str) 
 
 
 def test_espeak_rate_changes_the_duration() -> None:
-    slow = espeak_or_skip(rate=120).synthesize(TEN_WORDS).duration
-    fast = espeak_or_skip(rate=240).synthesize(TEN_WORDS).duration
-    again = espeak_or_skip(rate=120).synthesize(TEN_WORDS).duration
+    slow = espeak_or_skip(rate=120, cache=False).synthesize(TEN_WORDS).duration
+    fast = espeak_or_skip(rate=240, cache=False).synthesize(TEN_WORDS).duration
+    again = espeak_or_skip(rate=120, cache=False).synthesize(TEN_WORDS).duration
     assert fast < 0.75 * slow
     assert again == pytest.approx(slow, abs=0.1)
     with pytest.raises(ValueError, match="80-450"):
         espeak_or_skip(rate=10)
 
 
-def test_espeak_rate_holds_when_pyttsx3_makes_a_new_engine() -> None:
-    first = espeak_or_skip(rate=120)
+def test_espeak_rate_holds_in_a_new_worker() -> None:
+    first = espeak_or_skip(rate=120, cache=False)
     expected = first.synthesize(TEN_WORDS).duration
     del first
-    gc.collect()  # pyttsx3 keeps engines weakly: the next one starts from its defaults
-    assert espeak_or_skip(rate=120).synthesize(TEN_WORDS).duration == pytest.approx(
+    gc.collect()  # its worker stops; the next one starts from pyttsx3's defaults (rate 200)
+    assert espeak_or_skip(rate=120, cache=False).synthesize(TEN_WORDS).duration == pytest.approx(
         expected, abs=0.1)
 
 
@@ -219,19 +227,83 @@ def test_espeak_say_needs_an_audio_output_or_says_how_to_do_without() -> None:
     assert speech.completed and names(events) == ["started", "finished"]
 
 
-def test_espeak_missing_is_backend_unavailable(monkeypatch: pytest.MonkeyPatch) -> None:
-    pyttsx3 = pytest.importorskip("pyttsx3")
-    from hal.tts import espeak
-
-    def no_library(driver: str) -> None:
-        raise RuntimeError("This means you probably do not have eSpeak or eSpeak-ng installed!")
-
-    monkeypatch.setattr(pyttsx3, "init", no_library)
-    with pytest.raises(BackendUnavailable, match="apt install espeak-ng") as e:
-        espeak.EspeakTTS()
-    assert "\n" not in str(e.value)
-
-
 def test_wav_duration_reads_the_header(tmp_path: Path) -> None:
     path = SilentTTS().synthesize("one two", path=tmp_path / "a.wav").wav
     assert path is not None and wav_duration(path) == pytest.approx(0.8, abs=1e-3)
+
+
+# -- the audio cache -----------------------------------------------------------------
+
+def mode(path: Path) -> int:
+    return path.stat().st_mode & 0o777
+
+
+def test_espeak_says_a_sentence_once_and_then_takes_it_from_the_cache(
+        tmp_path: Path, private_cache: Path) -> None:
+    first = espeak_or_skip()
+    said = first.synthesize(TEN_WORDS, path=tmp_path / "a" / "1.wav")
+    assert first.cache is not None and (first.cache.hits, first.cache.misses) == (0, 1)
+    entries = list(private_cache.rglob("*.wav"))
+    assert len(entries) == 1 and entries[0].read_bytes() == said.wav.read_bytes()
+    assert mode(entries[0]) == 0o600 and mode(entries[0].parent) == mode(private_cache) == 0o700
+    # A voice whose every render would crash its worker: it speaks from the cache.
+    second = espeak_or_skip(fault="segv@*")
+    again = second.synthesize(TEN_WORDS, path=tmp_path / "b" / "1.wav")
+    assert second.cache is not None and (second.cache.hits, second.cache.misses) == (1, 0)
+    assert second.degraded is None and second.notices == []
+    assert again.duration == said.duration
+    assert again.wav.read_bytes() == said.wav.read_bytes()  # the session's own copy
+    assert mode(again.wav) == 0o600
+
+
+def test_the_cache_key_holds_the_rate_and_the_voice(private_cache: Path) -> None:
+    normal = espeak_or_skip().synthesize(TEN_WORDS).duration
+    faster = espeak_or_skip(rate=200)
+    assert faster.synthesize(TEN_WORDS).duration < 0.9 * normal
+    assert faster.cache is not None and faster.cache.misses == 1
+    other = espeak_or_skip(voices={"en": "gmw/en"})
+    other.synthesize(TEN_WORDS)
+    assert other.cache is not None and other.cache.misses == 1
+    assert len(list(private_cache.rglob("*.wav"))) == 3
+    key = AudioCache.key(text="a", voice="v", rate=150, volume=1.0, engine="espeak-ng 1.51")
+    assert key != AudioCache.key(text="a", voice="v", rate=150, volume=1.0,
+                                 engine="espeak-ng 1.52")
+
+
+def test_a_truncated_cache_entry_is_found_and_rendered_again(private_cache: Path,
+                                                              tmp_path: Path) -> None:
+    said = espeak_or_skip().synthesize(TEN_WORDS, path=tmp_path / "1.wav")
+    (entry,) = private_cache.rglob("*.wav")
+    whole = entry.read_bytes()
+    entry.write_bytes(whole[: len(whole) // 2])
+    assert wav_problem(entry) is not None and "truncated" in str(wav_problem(entry))
+    tts = espeak_or_skip()
+    again = tts.synthesize(TEN_WORDS, path=tmp_path / "2.wav")
+    assert tts.cache is not None and (tts.cache.corrupt, tts.cache.misses, tts.cache.hits) == (1, 1, 0)
+    assert entry.read_bytes() == whole and again.duration == said.duration
+
+
+def test_the_cache_goes_where_it_is_told(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv(CACHE_ENV)
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
+    assert default_cache_dir() == tmp_path / "xdg" / "clarc" / "tts"
+    monkeypatch.delenv("XDG_CACHE_HOME")
+    monkeypatch.setenv("HOME", str(tmp_path / "home"))
+    assert default_cache_dir() == tmp_path / "home" / ".cache" / "clarc" / "tts"
+    monkeypatch.setenv(CACHE_ENV, str(tmp_path / "env"))
+    assert default_cache_dir() == tmp_path / "env"
+    chosen = espeak_or_skip(cache=str(tmp_path / "chosen"))
+    chosen.synthesize("two")
+    assert len(list((tmp_path / "chosen").rglob("*.wav"))) == 1
+    none = espeak_or_skip(cache=False)
+    assert none.cache is None and none.synthesize("two").duration > 0.2
+    assert not (tmp_path / "env").exists() and not (tmp_path / "home" / ".cache").exists()
+
+
+def test_wav_problem_names_what_is_wrong(tmp_path: Path) -> None:
+    good = SilentTTS().synthesize("one two", path=tmp_path / "g.wav").wav
+    assert good is not None and wav_problem(good) is None
+    assert wav_problem(good, frames=3) is not None
+    assert wav_problem(tmp_path / "missing.wav") == "no such file"
+    (tmp_path / "junk.wav").write_bytes(b"Segmentation fault")
+    assert "not a WAV" in str(wav_problem(tmp_path / "junk.wav"))
