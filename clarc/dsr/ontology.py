@@ -29,7 +29,7 @@ from pathlib import Path
 from typing import Any
 
 from clarc.dsr import values
-from clarc.dsr.errors import OntologyError, OntologyFileError
+from clarc.dsr.errors import OntologyError, OntologyFileError, excerpt
 from clarc.dsr.geometry import RT, RT_ATTRS
 from clarc.dsr.source import Mark, PosDict, PosList, key_mark_of, load_yaml, mark_of
 
@@ -151,7 +151,7 @@ class Ontology:
             if not values.conforms(value, type_name):
                 raise OntologyError(
                     f"attribute {key!r} must be {type_name}, got {values.describe(value)} "
-                    f"{value!r}", element=element, rule="ontology-attribute-type", agent=agent)
+                    f"{excerpt(value)}", element=element, rule="ontology-attribute-type", agent=agent)
 
     def groups_of(self, label: str) -> list[ExclusiveGroup]:
         """The exclusive groups ``label`` belongs to."""
@@ -200,9 +200,9 @@ class _Reader:
         raw = self.mapping(spec.get("attrs"), _m(spec, "attrs"), f"attrs of {what}")
         out = {}
         for key, type_name in raw.items():
-            if type_name not in values.TYPE_NAMES:
-                raise self.fail(_m(raw, key), f"attribute {key!r} of {what} has unknown type "
-                                f"{type_name!r}", hint="use one of " + ", ".join(values.TYPE_NAMES))
+            if not isinstance(type_name, str) or type_name not in values.TYPE_NAMES:
+                raise self.fail(_m(raw, key), f"attribute {excerpt(key)} of {what} has unknown type "
+                                f"{excerpt(type_name)}", hint="use one of " + ", ".join(values.TYPE_NAMES))
             out[str(key)] = type_name
         return out
 
@@ -245,9 +245,9 @@ class _Reader:
             if not isinstance(glabels, list) or len(glabels) < 2:
                 raise self.fail(gm, "an exclusive group needs 'labels' with at least two labels")
             for j, label in enumerate(glabels):
-                if label not in labels:
+                if not isinstance(label, str) or label not in labels:
                     raise self.fail(mark_of(glabels, j, gm),  # type: ignore[arg-type]
-                                    f"exclusive group uses undeclared label {label!r}"
+                                    f"exclusive group uses undeclared label {excerpt(label)}"
                                     f"{did_you_mean(str(label), labels)}")
             between = g.get("between")
             pair = None
@@ -269,9 +269,13 @@ class _Reader:
             pm = mark_of(raw, i, mark) if mark else None  # type: ignore[arg-type]
             if not (isinstance(pair, list) and len(pair) == 2):
                 raise self.fail(pm, f"'between' of {what}: each entry is [src_type, dst_type]")
-            for t in pair:
+            for k, t in enumerate(pair):
+                if not isinstance(t, str):  # [[robot], status]: a list is no type name
+                    raise self.fail(mark_of(pair, k, pm) if pm else None,  # type: ignore[arg-type]
+                                    f"'between' of {what}: a type name is a string, not "
+                                    f"{excerpt(t)}", hint="write each entry as [src_type, dst_type]")
                 if t != WILDCARD and t not in types:
-                    raise self.fail(pm, f"'between' of {what} names unknown type {t!r}"
+                    raise self.fail(pm, f"'between' of {what} names unknown type {excerpt(t)}"
                                     f"{did_you_mean(str(t), types)}")
             out.append((str(pair[0]), str(pair[1])))
         return tuple(out)

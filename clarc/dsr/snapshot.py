@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any
 from clarc.dsr import values
 from clarc.dsr.changes import InsertNode, Op, SetEdge
 from clarc.dsr.elements import format_edge, format_flow, format_key, split_element, yaml_safe
-from clarc.dsr.errors import DSRError, SnapshotError, YAMLSourceError
+from clarc.dsr.errors import DSRError, SnapshotError, YAMLSourceError, excerpt
 from clarc.dsr.source import Mark, TaggedArray, key_mark_of, load_yaml, load_yaml_text, mark_of
 
 if TYPE_CHECKING:
@@ -127,13 +127,13 @@ class _Reader:
         if isinstance(v, TaggedArray):
             try:
                 return values.array_from_spec(v.content)
-            except TypeError as e:
+            except (TypeError, ValueError, OverflowError) as e:  # numpy's own, e.g. 10**30 as int64
                 raise self.fail(v.mark, f"{what}: {e}") from e
         if isinstance(v, dict):
             if set(v) == {values.ARRAY_KEY} or set(v) == {"__float__"}:
                 try:
                     return values.from_plain(v)
-                except (TypeError, ValueError) as e:
+                except (TypeError, ValueError, OverflowError) as e:
                     raise self.fail(mark, f"{what}: {e}") from e
             raise self.fail(mark, f"{what}: mappings are not attribute values",
                             hint="attribute values are strings, numbers, booleans, null, "
@@ -156,7 +156,7 @@ class _Reader:
         return out
 
     def read(self, data: Any) -> tuple[list[Op], dict[str, Mark | None]]:
-        root = getattr(data, "mark", None)
+        root = getattr(data, "mark", None) or Mark(self.source, 1, 1)
         if not isinstance(data, dict):
             raise self.fail(root, "a snapshot is a mapping with 'dsr: 1', 'nodes' and 'edges'")
         for key in data:
@@ -165,7 +165,7 @@ class _Reader:
                                 hint="a snapshot has only 'dsr', 'nodes' and 'edges'")
         if data.get("dsr") != VERSION:
             raise self.fail(mark_of(data, "dsr", root) if "dsr" in data else root,
-                            f"missing or unsupported snapshot version {data.get('dsr')!r}",
+                            f"missing or unsupported snapshot version {excerpt(data.get('dsr'))}",
                             hint="write 'dsr: 1' at the top")
         ops: list[Op] = []
         marks: dict[str, Mark | None] = {}
@@ -197,7 +197,7 @@ class _Reader:
                 raise self.fail(m, "each edge is a string 'SRC -LABEL-> DST {attrs}'")
             parts = split_element(text)
             if parts is None or parts.kind != "edge" or parts.negated:
-                raise self.fail(m, f"cannot read edge {text!r}",
+                raise self.fail(m, f"cannot read edge {excerpt(text)}",
                                 hint="write 'SRC -LABEL-> DST' optionally followed by {key: value}")
             attrs: dict[str, Any] = {}
             if parts.attrs:
@@ -205,7 +205,8 @@ class _Reader:
                 try:
                     raw = load_yaml_text(parts.attrs, self.source)
                 except YAMLSourceError as e:
-                    raise self.fail(amark, f"attributes of edge {text!r}: {e.message}") from e
+                    raise self.fail(amark, f"attributes of edge {excerpt(text)}: {e.message}",
+                                    hint=e.hint) from e
                 attrs = self.attrs(raw, amark, f"edge {parts.src} -{parts.label}-> {parts.dst}")
             marks[f"edge {parts.src} -{parts.label}-> {parts.dst}"] = m
             ops.append(SetEdge(parts.src, parts.dst, parts.label, attrs))

@@ -26,6 +26,14 @@ def test_project_ontology_declares_the_clarc_vocabulary(ontology):
     ("ontology: 1\ntypes: {a: {}}\nlabels:\n  l: {between: [[a, b]]}\n", 4, "unknown type 'b'"),
     ("ontology: 1\ntypes: {a: {}}\nlabels: {l: {}}\nexclusive:\n  - {labels: [l, m]}\n", 5,
      "undeclared label 'm'"),
+    # values of the wrong shape: each was a TypeError (unhashable PosList) before
+    ("ontology: 1\ntypes: {robot: {}, status: {}}\nlabels:\n  is: {between: [[[robot], status]]}\n",
+     4, "a type name is a string, not ['robot']"),
+    ("ontology: 1\ntypes:\n  a: {attrs: {x: [str]}}\n", 3, "unknown type ['str']"),
+    ("ontology: 1\ntypes: {a: {}}\nlabels: {l: {}, m: {}}\nexclusive:\n  - {labels: [l, [m]]}\n", 5,
+     "undeclared label ['m']"),
+    ("ontology: 1\ntypes: {a: {}}\nlabels: {l: {}, m: {}}\nexclusive:\n"
+     "  - {labels: [l, m], between: [a, {x: 1}]}\n", 5, "a type name is a string"),
 ])
 def test_malformed_ontology(tmp_path, text, line, message):
     p = tmp_path / "o.yaml"
