@@ -16,6 +16,7 @@ from typing import Any
 
 from clarc.commands.common import add_ontology_arguments, read_snapshot, resolve_ontology
 from clarc.dsr import DSRGraph, read_journal, values
+from clarc.dsr.errors import excerpt
 from clarc.errors import UsageError
 from clarc.grammar.loader import load_grammar
 from clarc.grammar.model import Rule
@@ -64,7 +65,9 @@ def run(args: argparse.Namespace) -> int:
         if found:
             print(f"{rule.name} ({where}): {len(found)} match{'es' if len(found) != 1 else ''}")
             for inst in found:
-                print("    " + ", ".join(f"${k} = {v!r}" for k, v in inst.names().items()))
+                names = inst.names()
+                print("    " + (", ".join(f"${k} = {excerpt(v)}" for k, v in names.items())
+                                or "(no variables: the rule has no positive pattern)"))
             if rule.on is not None:
                 print(f"    fires when event {rule.on} arrives")
             elif rule.for_ is not None:

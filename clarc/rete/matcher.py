@@ -88,17 +88,23 @@ class Matcher:
         self._token_key: dict[tuple[int, Token], tuple[int, tuple[Any, ...]]] = {}
         self._listeners: list[Listener] = []
         self._by_name: dict[str, int] = {}
+        # A rule with no positive pattern (no 'match:', or only negations) matches the
+        # network's root token as soon as it is compiled, before compile_lhs has returned
+        # its chain: those reports wait here until the chain is known.
+        self._early: list[tuple[bool, int, Token]] = []
         for i, rule in enumerate(self.rules):
             self._by_name.setdefault(rule.name, i)
             self._current.append({})
-            self.chains.append(compile_lhs(self.network, rule, i, self._on_add, self._on_remove))
+            self.chains.append(compile_lhs(self.network, rule, i, self._early_add, self._early_remove))
             if running and rule.action is not None:
                 rid = -(i + 1)  # running chains report under negative ids
                 self._running[i] = {}
-                self.running_chains[i] = compile_lhs(self.network, rule, rid, self._on_add,
-                                                     self._on_remove, state="during")
+                self.running_chains[i] = compile_lhs(self.network, rule, rid, self._early_add,
+                                                     self._early_remove, state="during")
+            self._replay_early()
         self._graph_unsubscribe: Callable[[], None] | None = None
-        self._flush()  # nothing is matched yet; forget what compiling reported
+        # What compiling matched (only rules without a positive pattern can match an
+        # empty graph) stays pending: it is published when a graph is attached.
 
     # ------------------------------------------------------------- input --
 
@@ -163,6 +169,26 @@ class Matcher:
         pos = chain.layout.pos
         return (tuple(wme_key(w) for w in t.wmes),
                 tuple(freeze(t.values[pos[v]]) for v in chain.attr_vars))
+
+    def _early_add(self, rule_id: int, t: Token) -> None:
+        if self._compiled(rule_id):
+            self._on_add(rule_id, t)
+        else:
+            self._early.append((True, rule_id, t))
+
+    def _early_remove(self, rule_id: int, t: Token) -> None:
+        if self._compiled(rule_id):
+            self._on_remove(rule_id, t)
+        else:
+            self._early.append((False, rule_id, t))
+
+    def _compiled(self, rule_id: int) -> bool:
+        return rule_id < len(self.chains) if rule_id >= 0 else -rule_id - 1 in self.running_chains
+
+    def _replay_early(self) -> None:
+        early, self._early = self._early, []
+        for added, rule_id, t in early:
+            (self._on_add if added else self._on_remove)(rule_id, t)
 
     def _on_add(self, rule_id: int, t: Token) -> None:
         # Only the key now: the match object is built at publication, for net changes.

@@ -184,3 +184,42 @@ cases:
     result = pytester.runpytest("-q")  # the plugin comes through its entry point
     result.assert_outcomes(passed=1, failed=1)
     result.stdout.fnmatch_lines(["*why not start_speaking*"])
+
+
+NO_MATCH = """\
+agent: speech
+rules:
+  - name: on_help
+    on: command(name='help')  # an event rule needs no DSR pattern
+    action: say(text='A clinician is coming')
+  - name: at_start
+    action: say(text='Hello')  # no pattern at all: fires once, when the agent starts
+"""
+
+
+def test_rules_without_match_fire_in_rule_tests(project: Path, capsys):
+    """They raised IndexError in rete/matcher.py while lint passed them."""
+    (project / "nomatch.yaml").write_text(NO_MATCH)
+    assert main(["lint", str(project / "nomatch.yaml")]) == 0
+    path = write(project, """\
+grammar: nomatch.yaml
+cases:
+  - name: greets once and answers each call for help
+    given: snapshots/idle.yaml
+    events: ["command(name='help')", "command(name='help')"]
+    expect:
+      fires: [at_start, on_help, on_help]
+      actions: [{say: {text: Hello}}, {say: {text: A clinician is coming}},
+                {say: {text: A clinician is coming}}]
+""")
+    capsys.readouterr()
+    assert main(["test", str(path)]) == 0, capsys.readouterr()
+    assert "1 passed, 0 failed" in capsys.readouterr().out
+
+
+def test_explain_shows_rules_without_match(project: Path, capsys):
+    (project / "nomatch.yaml").write_text(NO_MATCH)
+    assert main(["explain", str(project / "nomatch.yaml"), str(project / "snapshots" / "idle.yaml")]) == 0
+    out = capsys.readouterr().out
+    assert "on_help" in out and "fires when event command" in out
+    assert "at_start (" in out and "no variables" in out
