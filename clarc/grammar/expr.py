@@ -30,6 +30,13 @@ value); ``$v.a`` is its attribute ``a`` (``None`` if missing; ``$n.type`` and
 false) and give booleans. Type errors (``'a' < 1``, ``None + 1``, ``1 / 0``)
 raise :class:`~clarc.errors.ExprError` when evaluated.
 
+Evaluation is bounded in time and memory (:mod:`clarc.dsr.limits`): a guard
+has at most ``MAX_GUARD_TOKENS`` tokens, so its tree is small and shallow;
+there is no power operator and ``*`` applies to numbers only (no ``'a' *
+10**9``); an integer, written or computed, has at most ``MAX_INT_DIGITS``
+digits, and a string or list made by ``+`` at most ``MAX_STRING_CHARS``
+characters or items. Going past a bound is an ExprError, like ``1 / 0``.
+
 Example:
 
     >>> guard = parse_expr("$text != '' and len($text) < 80")
@@ -50,14 +57,14 @@ import functools
 import itertools
 import operator
 import re
-import reprlib
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Iterator, Mapping, NamedTuple, cast
 
 import numpy as np
 
-from clarc.dsr import values
+from clarc.dsr import limits, values
 from clarc.dsr.changes import Edge, Node
+from clarc.dsr.errors import excerpt
 from clarc.errors import ExprError, GrammarError
 
 __all__ = ["Attr", "Expr", "ExprNode", "Literal", "MAX_TOKENS", "Op", "Var", "parse_expr"]
@@ -65,7 +72,7 @@ __all__ = ["Attr", "Expr", "ExprNode", "Literal", "MAX_TOKENS", "Op", "Var", "pa
 Env = Mapping[str, Any]
 Compiled = Callable[[Env], Any]
 
-MAX_TOKENS = 256  # bounds the depth of the tree, so that no recursion can overflow the stack
+MAX_TOKENS = limits.MAX_GUARD_TOKENS  # bounds the depth of the tree, so that no recursion can overflow the stack
 
 # --------------------------------------------------------------------------- values ---
 
@@ -84,7 +91,7 @@ def _tname(v: Any) -> str:
 
 
 def _show(v: Any) -> str:
-    return f"{_tname(v)} {reprlib.repr(v)}"
+    return f"{_tname(v)} {excerpt(v)}"
 
 
 def _num(v: Any) -> bool:
@@ -113,13 +120,24 @@ def _attr(value: Any, var: str, attr: str) -> Any:
     raise _Fail(f"${var} is a {_tname(value)}, not a node or an edge: it has no attribute {attr!r}")
 
 
+def _bounded(v: Any) -> Any:
+    """``v``, unless it is an integer of more than MAX_INT_DIGITS digits."""
+    if type(v) is int and not -limits.INT_BOUND < v < limits.INT_BOUND:
+        raise _Fail(f"an integer of more than {limits.MAX_INT_DIGITS} digits")
+    return v
+
+
 def _arith(symbol: str, fn: Callable[[Any, Any], Any]) -> Callable[[Any, Any], Any]:
     def apply(a: Any, b: Any) -> Any:
         if _num(a) and _num(b):
             if symbol in "/%" and b == 0:
                 raise _Fail(f"division by zero in {_show(a)} {symbol} {_show(b)}")
-            return fn(a, b)
+            return _bounded(fn(a, b))
         if symbol == "+" and any(isinstance(a, t) and isinstance(b, t) for t in (str, list)):
+            # Checked before concatenating: the operands are bounded, so is the check's cost.
+            if len(a) + len(b) > limits.MAX_STRING_CHARS:
+                raise _Fail(f"a {_tname(a)} longer than {limits.MAX_STRING_CHARS:,} "
+                            f"{'characters' if isinstance(a, str) else 'items'}")
             return a + b
         raise _Fail(f"cannot apply '{symbol}' to {_show(a)} and {_show(b)}")
     return apply
@@ -189,7 +207,7 @@ def _call(name: str, *args: Any) -> Any:
     if not ok:
         raise _Fail(f"{name}() needs {needs}, not {', '.join(_show(x) for x in args)}")
     try:
-        return fn(args) if variadic else fn(args[0])
+        return _bounded(fn(args) if variadic else fn(args[0]))  # int('9' * 4000), int(1e300)
     except (ValueError, TypeError):  # int('abc'), float('x'), len() of a 0-d array
         raise _Fail(f"{name}() cannot convert {_show(args[0])}") from None
 
@@ -359,6 +377,8 @@ class Expr:
             return _evaluate(self.root, env)
         except (_Fail, ArithmeticError) as e:
             raise ExprError(f"guard {self.text!r}: {e}") from e
+        except RecursionError as e:  # only when called with the stack already nearly full
+            raise ExprError(f"guard {self.text!r}: nested too deeply to evaluate here") from e
 
     def compile(self) -> Compiled:
         """A function ``env -> value`` with the semantics of :meth:`evaluate`, made of
@@ -371,6 +391,8 @@ class Expr:
                     return fn(env)
                 except (_Fail, ArithmeticError) as e:
                     raise ExprError(f"guard {text!r}: {e}") from e
+                except RecursionError as e:  # only when called with the stack already nearly full
+                    raise ExprError(f"guard {text!r}: nested too deeply to evaluate here") from e
             object.__setattr__(self, "_compiled", run)
         return self._compiled  # type: ignore[return-value]
 
@@ -464,6 +486,9 @@ class _Parser:
                 tokens.append(_Tok("bad", text[pos], pos))
                 break
             kind, raw = m.lastgroup or "", m.group()
+            if kind == "num" and len(raw.partition("e")[0].partition("E")[0]) > limits.MAX_INT_DIGITS:
+                raise self.error(f"a number of more than {limits.MAX_INT_DIGITS} digits", pos,
+                                 "write a float with an exponent, such as 1e120")
             if kind == "num":
                 tokens.append(_Tok(kind, raw, pos, float(raw) if any(c in raw for c in ".eE") else int(raw)))
             elif kind == "str":
@@ -637,4 +662,8 @@ def parse_expr(text: str, *, file: str = "<string>", line: int = 1, column: int 
         GrammarError: the text is not a guard; ``line`` and ``column`` point at the
             offending token and ``hint`` says what to write instead.
     """
-    return Expr(text, _Parser(text, file, line, column).parse())
+    parser = _Parser(text, file, line, column)
+    try:
+        return Expr(text, parser.parse())
+    except RecursionError as e:  # MAX_TOKENS keeps the tree shallow; this is the last guard
+        raise parser.error("the guard is nested too deeply", 0, "split it into simpler parts") from e
