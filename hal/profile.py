@@ -24,7 +24,8 @@ together through :meth:`Devices.poll` and :meth:`Devices.next_event_time`.
 from __future__ import annotations
 
 import inspect
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterator, Mapping, Sequence
+from importlib import resources
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
@@ -35,8 +36,10 @@ from hal import catalog as _catalog  # noqa: F401  (fills the registry)
 from hal.base import (REGISTRY, BackendUnavailable, Clock, Device, DeviceError, Event, HALError, Sink,
                       WallClock, backend_class)
 
-PROFILES = Path(__file__).resolve().parent / "profiles"
-"""Where :func:`load_profile` looks for a profile given by name."""
+# importlib.resources, not the source file's folder: the profiles ship as
+# package data and are found wherever hal is installed.
+PROFILES = Path(str(resources.files("hal") / "profiles"))
+"""Where :func:`load_profile` looks for a profile given by name (after the caller's folders)."""
 
 _TOP_KEYS = ("profile", "description", "roles")
 _ROLE_KEYS = ("backend", "options", "fallback")
@@ -90,23 +93,25 @@ class Profile:
         return role in self.roles
 
 
-def available_profiles() -> list[str]:
-    """The names of the profiles in :data:`PROFILES`."""
-    return sorted(p.stem for p in PROFILES.glob("*.yaml"))
+def available_profiles(folders: Sequence[Path] = ()) -> list[str]:
+    """The names of the profiles in ``folders`` and :data:`PROFILES`."""
+    return sorted({p.stem for f in (*folders, PROFILES) for p in f.glob("*.yaml")})
 
 
-def load_profile(path_or_name: str | Path) -> Profile:
-    """Read and check a profile: a file, or a name (``"sim"``) looked up in :data:`PROFILES`.
+def load_profile(path_or_name: str | Path, folders: Sequence[Path] = ()) -> Profile:
+    """Read and check a profile: a file, or a name (``"sim"``) looked up in
+    ``folders``, then in :data:`PROFILES`.
 
     Raises:
         ProfileError: no such profile, bad YAML, unknown role, backend or key.
     """
     path = Path(path_or_name)
     if isinstance(path_or_name, str) and path.suffix == "" and len(path.parts) == 1:
-        path = PROFILES / f"{path_or_name}.yaml"
-        if not path.is_file():
+        found = [f / f"{path_or_name}.yaml" for f in (*folders, PROFILES) if (f / f"{path_or_name}.yaml").is_file()]
+        if not found:
             raise ProfileError(f"no profile named {path_or_name!r} "
-                               f"(known: {', '.join(available_profiles()) or 'none'})")
+                               f"(known: {', '.join(available_profiles(folders)) or 'none'})")
+        path = found[0]
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as e:

@@ -15,6 +15,7 @@ report.html (and the audio) in --out, and stores the results in --db.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from datetime import datetime
 from pathlib import Path
@@ -44,10 +45,12 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from clarc.resources import load_resources
     from clarc.session.engine import SessionConfig, SessionEngine
     from clarc.session.scenario import load_scenario
 
-    scenario = load_scenario(args.scenario) if args.scenario else None
+    res = load_resources()
+    scenario = load_scenario(args.scenario, res.folders("scenarios")) if args.scenario else None
     if args.resume and (args.scenario or args.protocol):
         raise UsageError("--resume continues a session as it was started: give only --resume DIR")
     out = Path(args.resume or args.out or _default_out(scenario.name if scenario else "default-patient"))
@@ -56,7 +59,8 @@ def run(args: argparse.Namespace) -> int:
     config = SessionConfig(protocol=args.protocol, scenario=scenario, lang=args.lang, out=out, db=db,
                            hal=args.hal, realtime=args.realtime, seed=args.seed,
                            max_duration=args.max_minutes * 60.0, speed=args.speed,
-                           progress=live.update if live else None)
+                           progress=live.update if live else None,
+                           resources=None if args.resume else res)
     if args.resume:
         config.db = db if args.db else None  # by default the journal says which store
     engine = SessionEngine(config)
@@ -78,7 +82,21 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _default_out(name: str) -> str:
-    return f"runs/{datetime.now().strftime('%Y%m%d-%H%M%S')}-{name}"
+    """``runs/<time>-<name>``: the name (a scenario's, written by anyone) made a
+    safe file name, so that it can never climb out of ``runs/``."""
+    return f"runs/{datetime.now().strftime('%Y%m%d-%H%M%S')}-{safe_name(name)}"
+
+
+def safe_name(name: str, limit: int = 60) -> str:
+    """``name`` as one path component: letters, digits, ``.``, ``_`` and ``-``
+    (anything else becomes ``-``), no leading dot, at most ``limit`` characters.
+
+    >>> safe_name("../../../../elsewhere/ESCAPED")
+    'elsewhere-ESCAPED'
+    """
+    out = re.sub(r"[^A-Za-z0-9._-]+", "-", name).strip("-.")
+    out = re.sub(r"\.{2,}", ".", out)[:limit].strip("-.")
+    return out or "session"
 
 
 def _resumed_scenario(out: Path) -> Any:

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any, Callable
 
 from clarc.agents.runtime import Agent, AgentRunner, Outcome, Done
@@ -99,6 +100,7 @@ class Executive:
         call: ``call(graph, reason) -> message``, the ``call`` action (the
             session engine leaves an urgent message in the store).
         on_end: called once with the final :class:`Progress` (finished or failed).
+        asp_dir: the folder of the planning programs (default: the package's ``asp/``).
     """
 
     def __init__(self, grammar: Grammar, *, test: str = "test",
@@ -106,7 +108,8 @@ class Executive:
                  notify: Callable[[DSRGraph, str], str] | None = None,
                  call: Callable[[DSRGraph, str], str] | None = None,
                  on_end: Callable[[Progress], None] | None = None,
-                 timeouts: dict[str, float] | None = None, planning_timeout: float = 10.0) -> None:
+                 timeouts: dict[str, float] | None = None, planning_timeout: float = 10.0,
+                 asp_dir: Path = ASP) -> None:
         self.grammar = grammar
         self.test = test
         self._store = store or _default_total
@@ -121,7 +124,8 @@ class Executive:
         self._token = 0  # bumps at every dispatch: stale timeouts are ignored
         self._gone: set[str] = set()  # fluents the step in flight has removed so far
         self._got: set[str] = set()  # ... and those it has achieved
-        self._vocabulary = vocabulary(ASP / "lift.lp") | _WATCHED
+        self.asp_dir = asp_dir
+        self._vocabulary = vocabulary(asp_dir / "lift.lp") | _WATCHED
         self.domain = "cga.lp"  # gug.lp for a timed test (set at setup from the test node)
 
     # --------------------------------------------------------------- agent --
@@ -171,7 +175,7 @@ class Executive:
         p = self.progress
         if p.status in ("finished", "failed") or self.test not in self.graph:
             return
-        obs = observe(self.graph, domain=self.domain)
+        obs = observe(self.graph, asp_dir=self.asp_dir, domain=self.domain)
         if p.plan is None:
             self._replan(obs, "start")
             return
@@ -213,7 +217,7 @@ class Executive:
         if p.attempts[step] > limit:
             self._end("failed", f"{reason}; gave up after {limit} attempts")
             return
-        self._replan(observe(self.graph, domain=self.domain), reason)
+        self._replan(observe(self.graph, asp_dir=self.asp_dir, domain=self.domain), reason)
 
     # ------------------------------------------------------------ planning --
 
@@ -222,7 +226,8 @@ class Executive:
         first = p.plan is None
         old = _rest(p.plan, p.k) if p.plan is not None else None
         try:
-            new = plan(self.graph, old=old, timeout=self.planning_timeout, domain=self.domain)
+            new = plan(self.graph, old=old, timeout=self.planning_timeout, asp_dir=self.asp_dir,
+                       domain=self.domain)
         except PlanningError as e:
             self._journal("failed", reason=f"{reason}: {e}")
             self._end("failed", str(e))

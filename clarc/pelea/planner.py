@@ -19,8 +19,10 @@ import clingo
 
 from clarc.errors import ClarcError
 from clarc.pelea.lift import facts, vocabulary
+from clarc.resources import package_dir
 
-ASP = Path(__file__).resolve().parents[2] / "asp"
+ASP = package_dir("asp")
+"""The package's planning programs (a project may give its own folder: ``asp_dir``)."""
 
 
 class PlanningError(ClarcError, RuntimeError):

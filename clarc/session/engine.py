@@ -22,12 +22,14 @@ import json
 import logging
 import os
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Any, Callable
 
-from clarc.agents.robot import GRAMMARS, build_robot
+from clarc.agents.robot import build_robot, grammar_file
 from clarc.agents.scheduler import Scheduler
 from clarc.clock import RealClock, VirtualClock
 from clarc.dsr.graph import DSRGraph
@@ -36,8 +38,9 @@ from clarc.dsr.ontology import Ontology
 from clarc.errors import ClarcError, UsageError
 from clarc.grammar.loader import load_grammar
 from clarc.pelea.executive import Executive, Progress
+from clarc.resources import Resources, load_resources
 from clarc.session import resume as resume_mod
-from clarc.session.patient import SimulatedPatient
+from clarc.session.patient import SimulatedPatient, answered_by
 from clarc.session.protocol import Instance, load_protocol
 from clarc.session.report import render_report
 from clarc.session.results import collect
@@ -47,8 +50,6 @@ from clarc.session.transcript import transcript
 from clarc.session.world import build_world
 
 log = logging.getLogger("clarc.session")
-ROOT = Path(__file__).resolve().parents[2]
-ONTOLOGY = ROOT / "rules" / "ontology.yaml"
 PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
 
 
@@ -67,6 +68,7 @@ class SessionConfig:
     place: str = PLACE
     speed: float | None = None  # virtual time at most this many times the wall clock (to watch it)
     progress: Callable[[dict[str, Any]], None] | None = None
+    resources: Resources | None = None  # default: the package's data, a project's overrides first
 
 
 @dataclass
@@ -95,11 +97,12 @@ class SessionEngine:
         self.t0 = 0.0
         self.origin = 0.0
         self.protocol_file = ""
+        self.res = config.resources or load_resources()
 
     # -------------------------------------------------------------- build --
 
     def _instance(self) -> Instance:
-        protocol = load_protocol(self.protocol_id)
+        protocol = load_protocol(self.protocol_id, self.res.folders("protocols"))
         self.protocol_file = str(Path(protocol.file).resolve())
         self.scenario.protocol = protocol.id  # what check_items names
         inst = protocol.for_session(self.lang, self.scenario.patient.get("name", ""), self.started_wall,
@@ -112,8 +115,8 @@ class SessionEngine:
         return clock, Scheduler(clock)
 
     def _devices(self, clock: Any) -> Any:
-        from hal.profile import open_devices
-        devices = open_devices(self.config.hal, clock=clock)
+        from hal.profile import load_profile, open_devices
+        devices = open_devices(load_profile(self.config.hal, self.res.folders("profiles")), clock=clock)
         tts = devices.get("tts")
         problem = tts.sound_problem() if tts is not None and hasattr(tts, "sound_problem") else None
         if problem and hasattr(tts, "playback"):
@@ -124,21 +127,30 @@ class SessionEngine:
 
     def run(self) -> SessionOutcome:
         """A new session; refuses an output directory that holds one already."""
-        if (self.out / "journal.jsonl").exists():
+        with private_files():
+            return self._run()
+
+    def resume(self) -> SessionOutcome:
+        """Continue the interrupted session in ``out`` from its journal, as it was started
+        (protocol, scenario, language, seed, HAL profile, clock, store)."""
+        with private_files():
+            return self._resume()
+
+    def _run(self) -> SessionOutcome:
+        if _has_records(self.out / "journal.jsonl"):
             raise UsageError(f"{self.out} holds a session already: continue it with "
                              f"'clarc run --resume {self.out}', or give another --out")
         try:
-            self.out.mkdir(parents=True, exist_ok=True)
+            self.out.mkdir(parents=True, exist_ok=True, mode=0o700)
+            os.chmod(self.out, 0o700)
         except OSError as e:
             raise UsageError(f"cannot make the output directory {self.out}: {e.strerror or e}") from e
         lock = _lock(self.out)
         inst = self._instance()
         clock, sched = self._clock()
-        g = build_world(Ontology.load(ONTOLOGY), protocol=inst.id, lang=self.lang, items=inst.items,
-                        phrases=inst.phrases, patient=self.scenario.patient, kind=inst.kind,
-                        clinician=self.scenario.clinician, clock=clock.now)
+        g = self._world(inst, clock)
         self._open_store(inst)
-        journal = JournalWriter(self.out / "journal.jsonl").attach(g)
+        journal = JournalWriter(self.out / "journal.jsonl")
         # The header goes first, before anything can fail: a journal is always resumable.
         journal.write_record({
             "kind": "session", "event": "start", "time": 0.0, "protocol": inst.id,
@@ -148,43 +160,71 @@ class SessionEngine:
             "session_id": self.session_id,
             "db": str(Path(self.config.db).resolve()) if self.config.db else None,
             "hal": self.config.hal, "started": self.started_wall.isoformat(timespec="seconds"),
-            "realtime": self.config.realtime, "place": self.config.place})
+            "realtime": self.config.realtime, "place": self.config.place,
+            "project": str(self.res.project) if self.res.project else None})
+        journal.attach(g)
         return self._go(g, inst, clock, sched, journal, None, lock)
 
-    def resume(self) -> SessionOutcome:
-        """Continue the interrupted session in ``out`` from its journal, as it was started
-        (protocol, scenario, language, seed, HAL profile, clock, store)."""
+    def _world(self, inst: Instance, clock: Any) -> DSRGraph:
+        return build_world(Ontology.load(self.res.ontology), protocol=inst.id, lang=self.lang, items=inst.items,
+                           phrases=inst.phrases, patient=self.scenario.patient, kind=inst.kind,
+                           clinician=self.scenario.clinician, clock=clock.now)
+
+    def _resume(self) -> SessionOutcome:
         if not (self.out / "journal.jsonl").is_file():
             raise UsageError(f"{self.out} holds no session to resume (no journal.jsonl): "
                              "give the --out directory of the interrupted run")
         lock = _lock(self.out)
-        state = resume_mod.load(self.out, Ontology.load(ONTOLOGY))
-        head = state.header
-        self.protocol_id = head.get("protocol_file") or head["protocol"]
-        self.lang = head["lang"]
-        self.config.seed = int(head.get("seed", 1))
-        self.config.place = head.get("place", PLACE)
-        self.config.hal = head.get("hal", self.config.hal)
-        self.config.realtime = bool(head.get("realtime", False))
-        self.started_wall = datetime.fromisoformat(head["started"])
-        if head.get("db") and self.config.db is None:
-            self.config.db = Path(head["db"])
-        self.session_id = head.get("session_id")
-        self.t0 = state.time
-        inst = self._instance()
+        try:
+            head = resume_mod.header(self.out)
+            if self.config.resources is None and head.get("project"):
+                # The data the session was started with: the project it was started in.
+                self.res = load_resources(Path(head["project"]).parent)
+            state = resume_mod.load(self.out, Ontology.load(self.res.ontology))
+            self.protocol_id = head.get("protocol_file") or head["protocol"]
+            self.lang = head["lang"]
+            self.config.seed = head.get("seed", 1)
+            self.config.place = head.get("place", PLACE)
+            self.config.hal = head.get("hal", self.config.hal)
+            self.config.realtime = head.get("realtime", False)
+            self.started_wall = datetime.fromisoformat(head["started"])
+            if head.get("db") and self.config.db is None:
+                self.config.db = Path(head["db"])
+            self.session_id = head.get("session_id")
+            self.t0 = state.time
+            inst = self._instance()
+            stored = self._open_store(inst, existing=self.session_id, ended=state.ended)
+            rebuild = state.ended or stored
+            if rebuild:
+                # The results are in the store, or the journal has its end: nothing is
+                # left to run, only the outputs (and the notification) a kill may have cut.
+                return self._rebuild(state, inst)
+        except BaseException:
+            rebuild = True
+            raise
+        finally:
+            if rebuild:
+                if self.store is not None:
+                    self.store.close()
+                lock.close()
         clock, sched = self._clock()
-        g = state.graph
-        g.clock = clock.now
-        self._open_store(inst, existing=self.session_id)
-        journal = JournalWriter(self.out / "journal.jsonl").follow(g)
+        if len(state.graph.nodes):
+            g = state.graph
+            g.clock = clock.now
+            journal = JournalWriter(self.out / "journal.jsonl").follow(g)
+        else:  # killed between the header and the world: the session starts from the beginning
+            g = self._world(inst, clock)
+            journal = JournalWriter(self.out / "journal.jsonl").attach(g)
         resume_mod.settle(g)  # what was going on when the session died is not going on now
         resumed = {k: v for k, v in head.items() if k != "time"}
         return self._go(g, inst, clock, sched, journal, {**resumed, "event": "resume"}, lock,
                         resumed=state)
 
-    def _open_store(self, inst: Instance, existing: int | None = None) -> None:
+    def _open_store(self, inst: Instance, existing: int | None = None, ended: bool = False) -> bool:
+        """Open the store; for a resumed session, check it has the session. True
+        when that session's results are stored already."""
         if self.config.db is None:
-            return
+            return False
         self.store = Store(self.config.db)
         p, c = self.scenario.patient, self.scenario.clinician
         self.store.ensure_patient(p.get("id", "P001"), p.get("name"))
@@ -196,13 +236,49 @@ class SessionEngine:
             except ClarcError as e:
                 raise UsageError(f"the store {self.config.db} has no session {existing} for this "
                                  f"journal ({e}); give the store it was started with: --db PATH") from e
-            if row.get("status") not in ("running", "interrupted") or row.get("protocol") != inst.id:
+            stored = self.store.has_results(existing)
+            if row.get("protocol") != inst.id or not (stored or ended or row.get("status") in
+                                                       ("running", "interrupted")):
                 raise UsageError(f"session {existing} in {self.config.db} is {row.get('status')} "
                                  f"({row.get('protocol')}): it cannot be continued from this journal")
-        if existing is None:
-            self.session_id = self.store.schedule(p.get("id", "P001"), inst.id, clinician=c.get("id"),
-                                                  room="room1", lang=self.lang)
-            self.store.start(self.session_id, self.started_wall.isoformat(timespec="seconds"))
+            return stored
+        self.session_id = self.store.schedule(p.get("id", "P001"), inst.id, clinician=c.get("id"),
+                                              room="room1", lang=self.lang)
+        self.store.start(self.session_id, self.started_wall.isoformat(timespec="seconds"))
+        return False
+
+    def _rebuild(self, state: Any, inst: Instance) -> SessionOutcome:
+        """The outputs of a session that is over, from its journal and the store.
+
+        A kill after the results were stored (or after the journal's end) may
+        have left results.json, transcript.txt or report.html unwritten, and
+        the clinician unnotified: write what is missing; the session is not run.
+        """
+        wall0 = time.perf_counter()
+        outputs = [self.out / f for f in OUTPUTS]
+        if state.ended and all(p.is_file() for p in outputs):
+            raise UsageError(f"the session in {self.out} ended already and its outputs are there; "
+                             "nothing to resume")
+        sched = Scheduler(VirtualClock(state.time))
+        end = next((r for r in reversed(state.records)
+                    if r.get("kind") == "session" and r.get("event") == "end"), None)
+        g = state.graph
+        finished = end.get("status") == "finished" if end else True  # stored: PELEA got there
+        res = self._results(g, inst, sched, status="done" if finished else "interrupted",
+                            reason=None if finished else str(end.get("reason") if end else ""),
+                            who=answered_by(state.records))
+        self._write_outputs(res, state.records, inst)
+        with JournalWriter(self.out / "journal.jsonl") as journal:
+            if finished and not _notified(state.records) and self.store is not None \
+                    and self.session_id is not None:
+                self._notify(g, inst, sched, total=res["total"])
+                journal.write_record({"kind": "session", "event": "notified", "time": state.time})
+            if end is None:
+                journal.write_record({"kind": "session", "event": "end", "time": state.time,
+                                      "status": "finished" if finished else "failed",
+                                      "reason": "rebuilt from the journal and the store after a kill"})
+        return SessionOutcome(res, self.out, self.session_id, time.perf_counter() - wall0, 0,
+                              ["the session was over: its outputs were rebuilt from the journal"])
 
     # ---------------------------------------------------------------- run --
 
@@ -217,7 +293,8 @@ class SessionEngine:
         # a small frame every two seconds keeps a 15-minute session's encoding cheap.
         video = {} if self.config.realtime else {"video_fps": 0.5, "video_size": (320, 240)}
         runtime = build_robot(g, devices, sched, journal=journal, out=self.out, lang=self.lang,
-                              perception_period=self.config.perception_period, **video)
+                              perception_period=self.config.perception_period,
+                              grammars=self.res.folders("grammars"), **video)
         if header is not None:
             runtime.note(header)
         ended: list[Progress] = []
@@ -226,7 +303,8 @@ class SessionEngine:
             ended.append(p)
             sched.stop()
 
-        pelea = Executive(load_grammar(GRAMMARS / "pelea.yaml"), on_end=on_end,
+        pelea = Executive(load_grammar(grammar_file("pelea.yaml", self.res.folders("grammars"))),
+                          on_end=on_end, asp_dir=self.res.folders("asp")[0],
                           store=lambda graph, test: self._store_results(graph, inst, sched),
                           notify=lambda graph, test: self._notify(graph, inst, sched),
                           call=lambda graph, reason: self._call(reason, sched))
@@ -311,9 +389,10 @@ class SessionEngine:
             self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out))
         return int(round(res["total"] or 0))
 
-    def _notify(self, g: DSRGraph, inst: Instance, sched: Scheduler) -> str:
-        attrs = g.get_node("test").attrs
-        message = inst.phrases.get("notify", "").replace("{total}", str(attrs.get("total"))) \
+    def _notify(self, g: DSRGraph, inst: Instance, sched: Scheduler, total: Any = None) -> str:
+        if total is None:
+            total = g.get_node("test").attrs.get("total")
+        message = inst.phrases.get("notify", "").replace("{total}", str(total)) \
             .replace("{max_total}", str(inst.max_total))
         if self.store is not None and self.session_id is not None:
             self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"), message,
@@ -325,12 +404,7 @@ class SessionEngine:
         ok = status is not None and status.status == "finished"
         res = self._results(g, inst, sched, status="done" if ok else "interrupted",
                             reason=None if ok else reason, who=patient.who if patient else None)
-        _write(self.out / "results.json", json.dumps(res, indent=2, ensure_ascii=False) + "\n")
-        records = [r for _, r in read_records(self.out / "journal.jsonl")]
-        _write(self.out / "transcript.txt", transcript(records) + "\n")
-        html = render_report(res, records, protocol_name=inst.name, band=res["band"],
-                             item_texts={i.id: i.text for i in inst.items})
-        _write(self.out / "report.html", html)
+        self._write_outputs(res, [r for _, r in read_records(self.out / "journal.jsonl")], inst)
         if ok or self.store is None or self.session_id is None:
             return
         try:
@@ -345,6 +419,13 @@ class SessionEngine:
                               self._times(sched)[1])
         except ClarcError as e:  # the outputs are written; the store says why it refused
             log.warning("the store did not take the interrupted session: %s", e)
+
+    def _write_outputs(self, res: dict[str, Any], records: list[dict[str, Any]], inst: Instance) -> None:
+        _write(self.out / "results.json", json.dumps(res, indent=2, ensure_ascii=False) + "\n")
+        _write(self.out / "transcript.txt", transcript(records) + "\n")
+        html = render_report(res, records, protocol_name=inst.name, band=res["band"],
+                             item_texts={i.id: i.text for i in inst.items})
+        _write(self.out / "report.html", html)
 
     def _call(self, reason: str, sched: Scheduler) -> str:
         """PELEA calls the clinician: an urgent message in the store."""
@@ -396,6 +477,17 @@ class SessionEngine:
         return done
 
 
+OUTPUTS = ("results.json", "transcript.txt", "report.html")
+"""The files a session writes at its end (the journal, audio and video as it goes)."""
+
+
+def _notified(records: list[dict[str, Any]]) -> bool:
+    """The clinician was told the session is over (PELEA's notify, or a rebuild's)."""
+    return any((r.get("kind") == "firing" and r.get("rule") == "notify_clinician"
+                and r.get("phase") == "done") or (r.get("kind") == "session" and r.get("event") == "notified")
+               for r in records)
+
+
 def _storable(res: dict[str, Any]) -> dict[str, Any]:
     """The store keeps answered and skipped items; items never asked are not results.
     A timed test has no items: its time stays in the stored results.json."""
@@ -417,6 +509,30 @@ def _write(path: Path, text: str) -> None:
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(text, encoding="utf-8")
     os.replace(tmp, path)
+
+
+def _has_records(journal: Path) -> bool:
+    """The journal holds a whole record (a kill while its first line was being
+    written leaves none: that session never began)."""
+    try:
+        with journal.open("rb") as f:
+            return b"\n" in f.read(1 << 16)
+    except FileNotFoundError:
+        return False
+
+
+@contextmanager
+def private_files() -> Iterator[None]:
+    """Everything a session creates is its owner's only: files 0600, folders
+    0700, whatever the umask (the store, the journal, the transcript, the
+    audio, the video and the results are patient data). The umask is the
+    process's, so devices' own writers (OpenCV's video, the voice's worker)
+    follow it too."""
+    old = os.umask(0o077)
+    try:
+        yield
+    finally:
+        os.umask(old)
 
 
 def _lock(out: Path) -> Any:

@@ -97,7 +97,7 @@ class SimulatedPatient:
         r = p.response
         if label in ("got", "wants") or (label == "none" and (r.silent or r.says is not None)):
             p.delivered = True
-            self.note({"kind": "patient", "event": "delivered", "item": p.item, "detail": str(r)})
+            self._delivered(p)
 
     def _current(self) -> str | None:
         for e in self.g.get_edges("test", label="current"):
@@ -129,11 +129,20 @@ class SimulatedPatient:
             self.sched.at(max(p.due, now), lambda: self._press(p))
 
     def recall(self, records: list[dict[str, Any]]) -> None:
-        """A resumed session: what the patient already gave is not given again."""
+        """A resumed session: what the patient already gave is not given again,
+        and who gave the answers heard before is remembered."""
         self.used = {}
         for rec in records:
             if rec.get("kind") == "patient" and rec.get("event") == "delivered" and rec.get("item"):
                 self.used[rec["item"]] = self.used.get(rec["item"], 0) + 1
+        self.who.update(answered_by(records))
+
+    def _delivered(self, p: _Pending) -> None:
+        r = p.response
+        rec: dict[str, Any] = {"kind": "patient", "event": "delivered", "item": p.item, "detail": str(r)}
+        if not r.silent and r.answer is not None:
+            rec["who"] = r.who  # the journal alone tells who answered (a rebuild, a resume)
+        self.note(rec)
 
     def _next(self, item: str) -> _Pending | None:
         chain = self.scenario.responses(item)
@@ -166,7 +175,7 @@ class SimulatedPatient:
         device = self.devices["panel" if p.response.by == "touch" else "tablet"]
         device.press(int(p.response.answer))  # type: ignore[arg-type]
         self._log(p.item, f"pressed {p.response.answer} on the {'panel' if p.response.by == 'touch' else 'tablet'}")
-        self.note({"kind": "patient", "event": "delivered", "item": p.item, "detail": str(p.response)})
+        self._delivered(p)
         self.pending = None
         self.rearm()
 
@@ -194,6 +203,16 @@ class SimulatedPatient:
 
     def _log(self, item: str | None, detail: str) -> None:
         self.note({"kind": "patient", "event": "act", "item": item, "detail": detail})
+
+
+def answered_by(records: list[dict[str, Any]]) -> dict[str, str]:
+    """Who gave each item's answer (``patient`` or ``relative``), from the journal's records."""
+    out: dict[str, str] = {}
+    for rec in records:
+        if rec.get("kind") == "patient" and rec.get("event") == "delivered" \
+                and isinstance(rec.get("item"), str) and isinstance(rec.get("who"), str):
+            out[rec["item"]] = rec["who"]
+    return out
 
 
 def _asr_response(r: Response, after: float) -> dict[str, Any]:

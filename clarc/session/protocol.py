@@ -50,7 +50,7 @@ import difflib
 import re
 import string
 import unicodedata
-from collections.abc import Callable, Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from datetime import datetime
 from pathlib import Path
@@ -58,8 +58,9 @@ from typing import Any, TypeVar
 
 from clarc.dsr.errors import SourceError, YAMLSourceError
 from clarc.dsr.source import Mark, PosDict, PosList, load_yaml_text, read_source
+from clarc.resources import package_dir
 
-PROTOCOLS_DIR = Path(__file__).resolve().parents[2] / "protocols"
+PROTOCOLS_DIR = package_dir("protocols")
 KINDS = ("questionnaire", "timed")
 
 #: The open-item checks, and how many options each gives.
@@ -350,19 +351,20 @@ def _did_you_mean(word: str, choices: Iterable[str], label: str) -> str:
 # ------------------------------------------------------------- loading ---
 
 
-def list_protocols() -> list[str]:
-    """The names of the protocols in the repository's ``protocols/`` folder."""
-    return sorted(p.stem for p in PROTOCOLS_DIR.glob("*.yaml"))
+def list_protocols(folders: Sequence[Path] = (PROTOCOLS_DIR,)) -> list[str]:
+    """The names of the protocols in ``folders`` (default: the package's)."""
+    return sorted({p.stem for folder in folders for p in folder.glob("*.yaml")})
 
 
-def load_protocol(name_or_path: str | Path) -> Protocol:
-    """Read and check a protocol: a bare name (``"barthel"``) from ``protocols/``, or a file.
+def load_protocol(name_or_path: str | Path, folders: Sequence[Path] = (PROTOCOLS_DIR,)) -> Protocol:
+    """Read and check a protocol: a bare name (``"barthel"``) looked up in
+    ``folders`` (the first that has it), or a file.
 
     Raises:
         ProtocolError: the file is missing, not YAML, or not a valid protocol
             (at ``file:line:col``, with a hint saying what to do).
     """
-    path = _locate(name_or_path)
+    path = _locate(name_or_path, folders)
     try:
         source = read_source(path)
         data = load_yaml_text(source, str(path))
@@ -371,15 +373,16 @@ def load_protocol(name_or_path: str | Path) -> Protocol:
     return _Reader(str(path), source).protocol(data)
 
 
-def _locate(name_or_path: str | Path) -> Path:
+def _locate(name_or_path: str | Path, folders: Sequence[Path]) -> Path:
     if isinstance(name_or_path, Path) or not _IDENT.match(name_or_path):
         return Path(name_or_path)
-    path = PROTOCOLS_DIR / f"{name_or_path}.yaml"
-    if not path.is_file():
-        raise ProtocolError(f"no protocol named {name_or_path!r}", file=str(PROTOCOLS_DIR),
-                            hint=_did_you_mean(name_or_path, list_protocols(), "known protocols")
-                            + " (or give the path of a .yaml file)")
-    return path
+    for folder in folders:
+        path = folder / f"{name_or_path}.yaml"
+        if path.is_file():
+            return path
+    raise ProtocolError(f"no protocol named {name_or_path!r}", file=str(folders[0]),
+                        hint=_did_you_mean(name_or_path, list_protocols(folders), "known protocols")
+                        + " (or give the path of a .yaml file)")
 
 
 class _Reader:
@@ -658,4 +661,11 @@ def _shape(value: Any) -> str:
         return "a mapping"
     if isinstance(value, PosList):
         return "a list" if value else "an empty list"
-    return "nothing" if value is None else repr(value)
+    if value is None:
+        return "nothing"
+    text = repr(value)
+    # The offending token only, never the file: a file that is one long
+    # scalar (a path pointed at some other file) must not be echoed back.
+    if len(text) > 40 or "\\n" in text:
+        return f"a value of {len(str(value))} characters"
+    return text

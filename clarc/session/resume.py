@@ -6,21 +6,43 @@ answered. What was under way then is not any more (no sentence is being
 said, no recogniser listens), so :func:`settle` puts those tokens back to
 rest; PELEA then plans the rest of the test from the observed state, which
 asks again the question that was interrupted without counting a try.
+
+A journal is checked before anything is built from it: the start record's
+fields have the types the engine wrote, and every record's time is a
+finite number of seconds, never earlier than the one before and at most
+:data:`MAX_TIME` (a journal edited by hand, or corrupted, is refused with
+its ``file:line:col`` instead of running a session at time ``1e308``).
 """
 
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
+from datetime import datetime
 from pathlib import Path
 from typing import Any
 
 from clarc.dsr.graph import DSRGraph
 from clarc.dsr.journal import read_journal, read_records, replay
 from clarc.dsr.ontology import Ontology
-from clarc.errors import UsageError
+from clarc.errors import JournalError, UsageError
 
 RESUME_AGENT = "session.resume"
+MAX_TIME = 7 * 24 * 3600.0
+"""The latest session time a journal may hold, in seconds (a week: a session
+is cut after an hour by default, and may be resumed many times)."""
+
+# The start record's fields: the types the engine writes (None allowed where
+# the engine writes None). Checked before any of them is used.
+_HEADER: dict[str, tuple[type, ...]] = {
+    "protocol": (str,), "protocol_file": (str, type(None)), "lang": (str,),
+    "patient": (str, type(None)), "scenario": (str, type(None)),
+    "scenario_file": (str, type(None)), "seed": (int,), "session_id": (int, type(None)),
+    "db": (str, type(None)), "hal": (str,), "started": (str,), "realtime": (bool,),
+    "place": (str,), "project": (str, type(None)),
+}
+_REQUIRED = ("protocol", "lang", "started")
 
 
 @dataclass
@@ -29,31 +51,95 @@ class Interrupted:
     graph: DSRGraph
     time: float  # the last moment the journal saw
     records: list[dict[str, Any]]  # everything journalled before
+    ended: bool = False  # the journal's last session record is its end
+
+
+def _journal(out: Path) -> Path:
+    path = Path(out) / "journal.jsonl"
+    if not path.is_file():
+        raise UsageError(f"{out} holds no session to resume (no journal.jsonl): "
+                         "give the --out directory of the interrupted run")
+    return path
+
+
+def _bad(path: Path, line: int, message: str, hint: str = "") -> JournalError:
+    return JournalError(message, file=str(path), line=line, column=1,
+                        hint=hint or "this journal was not written by clarc run as it is; "
+                                     "restore it from a copy, or start a new session")
+
+
+def header(out: Path) -> dict[str, Any]:
+    """The session's start record, checked field by field.
+
+    Raises:
+        UsageError: no journal in ``out``.
+        JournalError: no start record, or one with a field of the wrong type.
+    """
+    path = _journal(out)
+    for line, rec in _records(path):
+        if rec.get("kind") == "session" and rec.get("event") == "start":
+            return _checked_header(path, line, rec)
+    raise _bad(path, 1, "no session start record: this is not a session journal",
+               hint="give the --out directory of a clarc run")
+
+
+def _checked_header(path: Path, line: int, rec: dict[str, Any]) -> dict[str, Any]:
+    for key in _REQUIRED:
+        if key not in rec:
+            raise _bad(path, line, f"the session start record has no {key!r}")
+    for key, types in _HEADER.items():
+        if key not in rec:
+            continue
+        value = rec[key]
+        # JSON's true is no integer here, and 1 is no boolean.
+        if not isinstance(value, types) or isinstance(value, bool) != (bool in types):
+            want = " or ".join("null" if t is type(None) else t.__name__ for t in types)
+            raise _bad(path, line, f"the session start record's {key!r} must be {want}, "
+                                   f"not {type(rec[key]).__name__}")
+    if rec["lang"] not in ("en", "es", "fr"):
+        raise _bad(path, line, "the session start record's lang must be en, es or fr")
+    if not -2**63 <= rec.get("seed", 1) < 2**63 or not 0 < (rec.get("session_id") or 1) < 2**63:
+        raise _bad(path, line, "the session start record's seed or session_id is out of range")
+    try:
+        datetime.fromisoformat(rec["started"])
+    except ValueError:
+        raise _bad(path, line, "the session start record's 'started' is not an ISO date and time") from None
+    return rec
 
 
 def load(out: Path, ontology: Ontology) -> Interrupted:
-    path = Path(out) / "journal.jsonl"
-    if not path.exists():
-        raise UsageError(f"{out} holds no session to resume (no journal.jsonl): "
-                         "give the --out directory of the interrupted run")
-    header: dict[str, Any] | None = None
+    """The session in ``out`` as its journal left it: the DSR replayed, the records read.
+
+    Raises:
+        UsageError: no journal in ``out``.
+        JournalError: a malformed journal, a record's time that is not a
+            finite number of seconds, goes back, or is beyond :data:`MAX_TIME`.
+    """
+    path = _journal(out)
+    head: dict[str, Any] | None = None
     last = 0.0
     ended = False
     records = []
-    for _, rec in _records(path):
+    for line, rec in _records(path):
         records.append(rec)
         if rec.get("kind") == "session":
-            if rec.get("event") == "start" and header is None:
-                header = rec
+            if rec.get("event") == "start" and head is None:
+                head = _checked_header(path, line, rec)
             ended = rec.get("event") == "end"  # an abort (Ctrl-C) or a resume after it is not an end
-        if isinstance(rec.get("time"), (int, float)):
-            last = max(last, float(rec["time"]))
-    if header is None:
-        raise UsageError(f"{path} has no session start record: it is not a session journal")
-    if ended:
-        raise UsageError(f"the session in {out} ended already; nothing to resume")
+        if "time" in rec:
+            t = rec["time"]
+            if isinstance(t, bool) or not isinstance(t, (int, float)) or not math.isfinite(t) \
+                    or not 0 <= t <= MAX_TIME:
+                raise _bad(path, line, f"a record's time must be a number of seconds from 0 to "
+                                       f"{MAX_TIME:.0f}, not {str(t)[:30]}")
+            if t < last:
+                raise _bad(path, line, f"a record's time goes back ({t} after {last})")
+            last = float(t)
+    if head is None:
+        raise _bad(path, 1, "no session start record: this is not a session journal",
+                   hint="give the --out directory of a clarc run")
     g = replay(read_journal(path), ontology=ontology, agent="session")
-    return Interrupted(header, g, last, records)
+    return Interrupted(head, g, last, records, ended)
 
 
 def _records(path: Path) -> Any:
@@ -79,8 +165,14 @@ def _records(path: Path) -> Any:
 
 
 def settle(g: DSRGraph) -> None:
-    """Nothing is being said or awaited any more; the last sentence will be said again."""
+    """Nothing is being said or awaited any more; the last sentence will be said again.
+
+    A try the kill cut short (asked, but neither answered, nor met with a
+    silence or a request for help) is not counted: the patient gets it again
+    whole, with the time to answer counted from the question asked again.
+    """
     with g.transaction(agent=RESUME_AGENT):
+        _uncount_interrupted_try(g)
         for s in ("speaking", "recording", "moving"):
             if s in g and "robot" in g and g.get_edge("robot", s, "is") is not None:
                 g.delete_edge("robot", s, "is")
@@ -96,3 +188,19 @@ def settle(g: DSRGraph) -> None:
         if "test" in g and g.get_node("test").attrs.get("walking") and \
                 not g.get_node("test").attrs.get("walked"):
             g.update_node("test", walking=False)
+
+
+def _uncount_interrupted_try(g: DSRGraph) -> None:
+    if "test" not in g or "person" not in g or "answer" not in g:
+        return
+    current = next((e.dst for e in g.get_edges("test", label="current")), None)
+    if current is None:
+        return
+    item = g.get_node(current).attrs
+    tries = item.get("tries")
+    if item.get("status") != "asking" or not isinstance(tries, int) or tries < 2:
+        return  # a first try is asked again without counting one (PELEA's repeat_question)
+    if any(g.get_edge("person", "answer", label) is not None for label in ("got", "none")) \
+            or any(e.dst == "help" for e in g.get_edges("person", label="wants")):
+        return  # the try had its outcome before the kill: it counts
+    g.update_node(current, tries=tries - 1)

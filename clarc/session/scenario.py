@@ -25,14 +25,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 
 from clarc.dsr.errors import SourceError
 from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark, PosDict, key_mark_of, load_yaml, load_yaml_text, mark_of
 from clarc.grammar.durations import parse_duration
+from clarc.resources import package_dir
 
-SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+SCENARIOS = package_dir("scenarios")
+"""The package's scenarios (found by name; a project's ``[tool.clarc] scenarios`` first)."""
 CHANNELS = ("voice", "touch", "tablet")
 COMMANDS = ("help", "repeat", "dont_know")
 TOP = {"scenario", "protocol", "lang", "patient", "default", "items", "events", "description",
@@ -126,13 +128,13 @@ def default_scenario(protocol: str = "barthel", lang: str = "en") -> Scenario:
     return Scenario(name="default-patient", protocol=protocol, lang=lang)
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """A scenario file, or a bare name of one in ``scenarios/``."""
+def load_scenario(path: str | Path, folders: Sequence[Path] = (SCENARIOS,)) -> Scenario:
+    """A scenario file, or a bare name of one in ``folders`` (default: the package's)."""
     p = Path(path)
-    if not p.exists() and not p.suffix and (SCENARIOS / f"{p}.yaml").exists():
-        p = SCENARIOS / f"{p}.yaml"
+    if not p.exists() and not p.suffix and len(p.parts) == 1:
+        p = next((f / f"{p}.yaml" for f in folders if (f / f"{p}.yaml").is_file()), p)
     if not p.exists():
-        known = sorted(x.stem for x in SCENARIOS.glob("*.yaml"))
+        known = sorted({x.stem for f in folders for x in f.glob("*.yaml")})
         raise ScenarioError(f"no scenario {str(path)!r}" + did_you_mean(str(path), known), file=str(path),
                             hint=f"give a file, or one of: {', '.join(known)}")
     return _Parser(str(p)).scenario(load_yaml(p))

@@ -23,6 +23,7 @@ Example:
 from __future__ import annotations
 
 import json
+import os
 import sqlite3
 from collections.abc import Callable, Collection, Iterator, Mapping
 from contextlib import contextmanager
@@ -37,10 +38,10 @@ from clarc.errors import ClarcError
 SCHEMA_VERSION = 1
 
 _SCHEMA = """
-CREATE TABLE patients   (id TEXT PRIMARY KEY, name TEXT);
-CREATE TABLE clinicians (id TEXT PRIMARY KEY, name TEXT);
-CREATE TABLE rooms      (id TEXT PRIMARY KEY, name TEXT);
-CREATE TABLE sessions (
+CREATE TABLE IF NOT EXISTS patients   (id TEXT PRIMARY KEY, name TEXT);
+CREATE TABLE IF NOT EXISTS clinicians (id TEXT PRIMARY KEY, name TEXT);
+CREATE TABLE IF NOT EXISTS rooms      (id TEXT PRIMARY KEY, name TEXT);
+CREATE TABLE IF NOT EXISTS sessions (
     id INTEGER PRIMARY KEY,
     patient TEXT NOT NULL REFERENCES patients(id),
     clinician TEXT REFERENCES clinicians(id),
@@ -55,8 +56,8 @@ CREATE TABLE sessions (
     clinician_called INTEGER, patient_lost INTEGER,
     out_dir TEXT, results_json TEXT
 );
-CREATE INDEX sessions_patient ON sessions(patient, protocol);
-CREATE TABLE item_results (
+CREATE INDEX IF NOT EXISTS sessions_patient ON sessions(patient, protocol);
+CREATE TABLE IF NOT EXISTS item_results (
     session INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
     item TEXT NOT NULL,
     ord INTEGER NOT NULL,
@@ -67,7 +68,7 @@ CREATE TABLE item_results (
     tries INTEGER NOT NULL DEFAULT 0,
     PRIMARY KEY (session, item)
 );
-CREATE TABLE reviews (
+CREATE TABLE IF NOT EXISTS reviews (
     id INTEGER PRIMARY KEY,
     session INTEGER NOT NULL,
     item TEXT NOT NULL,
@@ -77,7 +78,7 @@ CREATE TABLE reviews (
     at TEXT NOT NULL,
     FOREIGN KEY (session, item) REFERENCES item_results(session, item) ON DELETE CASCADE
 );
-CREATE TABLE notifications (
+CREATE TABLE IF NOT EXISTS notifications (
     id INTEGER PRIMARY KEY,
     session INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
     clinician TEXT NOT NULL REFERENCES clinicians(id),
@@ -135,6 +136,24 @@ class InvalidResultsError(StoreError, ValueError):
     """A results dict or a review does not follow the results.json format."""
 
 
+BUSY_TIMEOUT_S = 30.0
+"""How long a write waits for another process's lock before the store gives up."""
+
+
+def _create_private(path: Path) -> None:
+    """Create the store file readable by its owner only (0600, whatever the
+    umask): it holds patient data. SQLite gives its journal files the
+    database file's permissions."""
+    if path.exists():
+        return
+    try:
+        fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+    except FileExistsError:
+        return  # another process made it first
+    os.close(fd)
+    os.chmod(path, 0o600)
+
+
 def _now() -> str:
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
@@ -156,8 +175,13 @@ class Store:
         self.path = str(path)
         self.possible_scores = possible_scores
         try:
+            if self.path != ":memory:":
+                _create_private(Path(self.path))
             # isolation_level=None: no implicit transactions, only the ones we open.
-            self._db = sqlite3.connect(self.path, isolation_level=None)
+            # timeout: another robot or the console may hold the write lock a moment.
+            self._db = sqlite3.connect(self.path, isolation_level=None, timeout=BUSY_TIMEOUT_S)
+        except OSError as e:
+            raise StoreError(f"{self.path}: cannot open the CGAmed store ({e.strerror or e})") from e
         except sqlite3.Error as e:
             raise StoreError(f"{self.path}: cannot open the CGAmed store ({e})") from e
         try:
@@ -172,14 +196,20 @@ class Store:
 
     def _migrate(self) -> None:
         version = self._db.execute("PRAGMA user_version").fetchone()[0]
+        if version == 0:
+            # Two first runs at once: both may read version 0; the write lock
+            # (BEGIN IMMEDIATE) lets one create the schema, and the other,
+            # reading the version again inside its own transaction, finds it made.
+            with self._tx() as db:
+                version = db.execute("PRAGMA user_version").fetchone()[0]
+                if version == 0:
+                    for stmt in filter(str.strip, _SCHEMA.split(";")):
+                        db.execute(stmt)
+                    db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
+                    version = SCHEMA_VERSION
         if version > SCHEMA_VERSION:
             raise StoreError(f"{self.path}: schema version {version} is newer than this clarc "
                              f"knows ({SCHEMA_VERSION}): upgrade clarc")
-        if version == 0:
-            with self._tx() as db:
-                for stmt in filter(str.strip, _SCHEMA.split(";")):
-                    db.execute(stmt)
-                db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
 
     def close(self) -> None:
         self._db.close()
@@ -207,6 +237,9 @@ class Store:
             self._db.execute("COMMIT")
         except sqlite3.Error as e:  # locked, disk full, read-only file...
             raise StoreError(f"{self.path}: {e}") from e
+        except UnicodeEncodeError as e:  # text from a terminal that was not UTF-8
+            raise InvalidResultsError(f"text that is not valid UTF-8 ({e.reason}): "
+                                      "retype it in UTF-8") from e
 
     # ------------------------------------------------------------ people, rooms ---
 
@@ -246,10 +279,17 @@ class Store:
             return int(cur.lastrowid or 0)
 
     def _row(self, session_id: int) -> sqlite3.Row:
+        if not _is_int(session_id) or not 0 < session_id < 2**63:  # SQLite's integers are 64-bit
+            raise UnknownSessionError(f"no session {str(session_id)[:30]} in {self.path} "
+                                      "(session ids are whole numbers from 1)")
         row = self._db.execute("SELECT * FROM sessions WHERE id = ?", (session_id,)).fetchone()
         if row is None:
             raise UnknownSessionError(f"no session {session_id} in {self.path}")
         return row
+
+    def has_results(self, session_id: int) -> bool:
+        """The session's results are stored (it is done, or was saved as interrupted)."""
+        return self._row(session_id)["results_json"] is not None
 
     def _move(self, session_id: int, to: SessionStatus, allowed: tuple[SessionStatus, ...],
               **fields: object) -> None:
