@@ -1,0 +1,48 @@
+#!/usr/bin/env bash
+# The package works once installed: build the wheel, install it (not editable)
+# into a fresh venv, and from a folder outside the checkout run a session,
+# `clarc lint` and `clarc test` on a user's project made there. CI runs it
+# after the test suite; run it yourself with `tools/check_installed.sh`.
+set -euo pipefail
+here=$(cd "$(dirname "$0")/.." && pwd)
+PY=${PYTHON:-python3}
+work=$(mktemp -d /tmp/clarc-installed.XXXXXX)
+trap 'rm -rf "$work"' EXIT
+say() { printf '\033[1m[installed]\033[0m %s\n' "$*" >&2; }
+
+say "building the wheel"
+"$PY" -m pip wheel -q --no-deps -w "$work/dist" "$here" >/dev/null
+wheel=$(ls "$work"/dist/clarc-*.whl)
+say "installing $(basename "$wheel") into a fresh venv"
+"$PY" -m venv "$work/venv"
+"$work/venv/bin/python" -m pip install -q --upgrade pip >/dev/null
+"$work/venv/bin/python" -m pip install -q "$wheel"
+clarc="$work/venv/bin/clarc"
+
+cd "$work"  # nowhere near the checkout: everything must come from the package
+if "$work/venv/bin/python" -c "import clarc, sys; sys.exit(not clarc.__file__.startswith('$here'))"; then
+  say "clarc is imported from the checkout, not the wheel"; exit 1
+fi
+
+say "a session (leaves_then_returns) from $work"
+"$clarc" run --scenario leaves_then_returns --out "$work/out" --db "$work/cga.db" --quiet
+"$work/venv/bin/python" - "$work/out/results.json" <<'EOF'
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["status"] == "done" and r["answered"] == 9 and r["skipped"] == 1, r
+print(f"results: {r['status']}, total {r['total']}/{r['max_total']}")
+EOF
+"$clarc" sessions list --db "$work/cga.db"
+
+say "a user's project: one of the package's grammars with its rule tests, linted and tested"
+data=$("$work/venv/bin/python" -c "from clarc.resources import package_dir; print(package_dir('grammars'))")
+onto=$("$work/venv/bin/python" -c "from clarc.resources import package_dir; print(package_dir('ontology'))")
+mkdir -p "$work/project/grammars/tests/snapshots"
+cp "$data/speech.yaml" "$work/project/grammars/"
+cp "$data/tests/speech.test.yaml" "$work/project/grammars/tests/"
+cp "$data"/tests/snapshots/*.yaml "$work/project/grammars/tests/snapshots/"
+printf '[tool.clarc]\nontology = "%s"\n' "$onto" > "$work/project/pyproject.toml"
+cd "$work/project"
+"$clarc" lint grammars/
+"$clarc" test grammars/tests/
+say "ok: the installed wheel runs a session, lints and tests"
