@@ -34,16 +34,28 @@ class VideoRecorder(Device):
     Args:
         codecs: replaces :data:`CODECS` (suffix -> FOURCC codes to try).
         timestamp: draw the time on every frame.
+        max_seconds: the longest video, in seconds of video (``frames / fps``).
+        max_bytes: the largest file. Past either limit the frames are
+            dropped (``limited`` says why): a session whose clock runs away
+            must never fill the disk.
 
-    Emits ``started(path=, codec=)`` and ``stopped(path=, frames=)``.
+    Emits ``started(path=, codec=)``, ``limit(path=, frames=, reason=)`` once
+    when a limit is reached, and ``stopped(path=, frames=)``.
     """
 
     role = "recorder"
     supports = frozenset({"video", "overlay", "timestamp"})
 
     def __init__(self, *, codecs: Mapping[str, Sequence[str]] | None = None,
-                 timestamp: bool = True, **kw: Any) -> None:
+                 timestamp: bool = True, max_seconds: float = 4 * 3600.0,
+                 max_bytes: int = 2 * 1024 ** 3, **kw: Any) -> None:
         super().__init__(**kw)
+        if max_seconds <= 0 or max_bytes <= 0:
+            raise DeviceError("recorder: max_seconds and max_bytes must be > 0")
+        self.max_seconds = float(max_seconds)
+        self.max_bytes = int(max_bytes)
+        self.limited: str | None = None  # why frames are being dropped, once a limit is reached
+        self._max_frames = 0
         self.codecs = {k.lower(): tuple(v) for k, v in (codecs or CODECS).items()}
         self.timestamp = timestamp
         self._writer: cv2.VideoWriter | None = None
@@ -98,6 +110,8 @@ class VideoRecorder(Device):
                               f"(is the path writable? does this OpenCV have the encoder?); "
                               f"'.avi' with MJPG is the most widely available")
         self._writer, self._path, self._size, self._frames = writer, path, (w, h), 0
+        self._max_frames = max(1, int(fps * self.max_seconds))
+        self.limited = None
         self.codec = fourcc
         self.emit("started", path=str(path), codec=fourcc)
 
@@ -108,6 +122,12 @@ class VideoRecorder(Device):
         """
         if self._writer is None:
             raise DeviceError("recorder: write() while not recording; start() first")
+        if self.limited is None:
+            self.limited = self._limit()
+            if self.limited is not None:
+                self.emit("limit", path=str(self._path), frames=self._frames, reason=self.limited)
+        if self.limited is not None:
+            return
         if isinstance(frame, Frame):
             image, t = frame.image, frame.time
         else:
@@ -121,6 +141,15 @@ class VideoRecorder(Device):
         annotate(image, overlay, t if self.timestamp else None)
         self._writer.write(image)
         self._frames += 1
+
+    def _limit(self) -> str | None:
+        if self._frames >= self._max_frames:
+            return f"{self._frames} frames ({self.max_seconds:g} s of video)"
+        # The file's size is read every 64 frames: cheap, and a frame is small.
+        if self._frames % 64 == 0 and self._path is not None and self._path.exists() \
+                and self._path.stat().st_size >= self.max_bytes:
+            return f"{self._path.stat().st_size} bytes"
+        return None
 
     def stop(self) -> Path:
         """Close the file and return its path.

@@ -100,15 +100,13 @@ def safe_name(name: str, limit: int = 60) -> str:
 
 
 def _resumed_scenario(out: Path) -> Any:
-    from clarc.dsr.journal import read_records
+    from clarc.session.resume import header
     from clarc.session.scenario import default_scenario, load_scenario
-    for _, rec in read_records(out / "journal.jsonl"):
-        if rec.get("kind") == "session" and rec.get("event") == "start":
-            src = rec.get("scenario_file")
-            if src and src != "<default>":
-                return load_scenario(src)
-            return default_scenario(rec.get("protocol", "barthel"), rec.get("lang", "en"))
-    raise UsageError(f"{out}/journal.jsonl has no session start record")
+    rec = header(out)  # checked: a hand-edited journal is refused with its line
+    src = rec.get("scenario_file")
+    if src and src != "<default>":
+        return load_scenario(src)
+    return default_scenario(rec["protocol"], rec["lang"])
 
 
 def _summary(outcome: Any) -> None:
