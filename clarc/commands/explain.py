@@ -15,8 +15,9 @@ from pathlib import Path
 from typing import Any
 
 from clarc.commands.common import add_ontology_arguments, read_snapshot, resolve_ontology
-from clarc.dsr import DSRGraph, read_journal, values
-from clarc.dsr.errors import excerpt
+from clarc.dsr import DSRGraph, values
+from clarc.dsr.errors import DSRError, JournalError, excerpt
+from clarc.dsr.journal import read_journal_lines
 from clarc.errors import UsageError
 from clarc.grammar.loader import load_grammar
 from clarc.grammar.model import Rule
@@ -99,6 +100,10 @@ def _watch(args: argparse.Namespace, rules: list[Rule]) -> int:
                       + "\n")
 
     m.subscribe(show)
-    for cs in read_journal(path):
-        g.apply(cs)
+    for lineno, cs in read_journal_lines(path):
+        try:
+            g.apply(cs)
+        except DSRError as e:
+            raise JournalError(f"change set #{cs.seq} cannot be replayed: {e}", file=str(path),
+                               line=lineno, column=1) from e
     return 0

@@ -121,13 +121,8 @@ class _LimitError(yaml.MarkedYAMLError):
         self.hint = hint
 
 
-class _Loader(yaml.SafeLoader):
-    """SafeLoader with YAML 1.2 (core schema) scalars, as users expect, and bounded.
-
-    PyYAML follows YAML 1.1: ``on``/``off``/``yes``/``no`` are booleans (so a
-    rule's ``on:`` key would become ``True``) and ``1e-12`` (JSON's float)
-    is a string. Here only ``true``/``false`` are booleans, and exponent
-    floats are floats.
+class _BoundedComposer(yaml.composer.Composer):
+    """PyYAML's composer, counting what aliases expand to.
 
     Aliases are allowed but bounded, not refused: an anchor is the YAML way
     to write a block once and use it twice (a scenario's common answers, a
@@ -141,8 +136,8 @@ class _Loader(yaml.SafeLoader):
     into the node it is in (a cycle), is an error at the alias.
     """
 
-    def __init__(self, stream: str) -> None:
-        super().__init__(stream)
+    def __init__(self) -> None:
+        super().__init__()
         self._depth = 0                       # nesting of the node being composed
         self._values = 0                      # values so far, aliases expanded
         self._size: dict[int, int] = {}       # id(node) -> values in it, expanded
@@ -194,14 +189,59 @@ class _Loader(yaml.SafeLoader):
         return node
 
 
-_Loader.yaml_implicit_resolvers = {
+class _YAML12Resolver(yaml.resolver.Resolver):
+    """YAML 1.2 (core schema) scalars, as users expect.
+
+    PyYAML follows YAML 1.1: ``on``/``off``/``yes``/``no`` are booleans (so a
+    rule's ``on:`` key would become ``True``) and ``1e-12`` (JSON's float)
+    is a string. Here only ``true``/``false`` are booleans, and exponent
+    floats are floats.
+    """
+
+
+_YAML12Resolver.yaml_implicit_resolvers = {
     first: [(tag, rx) for tag, rx in resolvers if tag != "tag:yaml.org,2002:bool"]
-    for first, resolvers in yaml.SafeLoader.yaml_implicit_resolvers.items()}
-_Loader.add_implicit_resolver(
+    for first, resolvers in yaml.resolver.Resolver.yaml_implicit_resolvers.items()}
+_YAML12Resolver.add_implicit_resolver(
     "tag:yaml.org,2002:bool", re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$"), list("tTfF"))
-_Loader.add_implicit_resolver(
+_YAML12Resolver.add_implicit_resolver(
     "tag:yaml.org,2002:float", re.compile(r"^[-+]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)[eE][-+]?[0-9]+$"),
     list("-+0123456789."))
+
+try:  # libyaml's scanner and parser, when PyYAML was built with it: 10-20 times faster
+    from yaml._yaml import CParser as _EventSource
+except ImportError:  # pragma: no cover -- PyYAML without libyaml
+    _EventSource = None
+
+
+class _PyLoader(yaml.reader.Reader, yaml.scanner.Scanner, yaml.parser.Parser, _BoundedComposer,
+                yaml.constructor.SafeConstructor, _YAML12Resolver):
+    """The loader in pure Python (PyYAML's SafeLoader, bounded and YAML 1.2)."""
+
+    def __init__(self, stream: str) -> None:
+        yaml.reader.Reader.__init__(self, stream)
+        yaml.scanner.Scanner.__init__(self)
+        yaml.parser.Parser.__init__(self)
+        _BoundedComposer.__init__(self)
+        yaml.constructor.SafeConstructor.__init__(self)
+        _YAML12Resolver.__init__(self)
+
+
+if _EventSource is not None:
+    class _CLoader(_BoundedComposer, _EventSource, yaml.constructor.SafeConstructor,  # type: ignore[misc, valid-type]
+                   _YAML12Resolver):
+        """Events from libyaml, composed in Python by the bounded composer (which comes
+        first in the MRO, so libyaml's own unbounded composer is never used)."""
+
+        def __init__(self, stream: str) -> None:
+            _EventSource.__init__(self, stream)
+            _BoundedComposer.__init__(self)
+            yaml.constructor.SafeConstructor.__init__(self)
+            _YAML12Resolver.__init__(self)
+
+    _Loader: type = _CLoader
+else:  # pragma: no cover
+    _Loader = _PyLoader
 
 
 class _Builder:
@@ -336,6 +376,32 @@ def quote_element_items(text: str) -> tuple[str, set[int]]:
     return "\n".join(lines), changed
 
 
+def _compose(text: str) -> yaml.Node | None:
+    """The document's node tree (libyaml's events when available, else pure Python).
+
+    libyaml's syntax errors are terser than PyYAML's ("did not find expected
+    key" where PyYAML names the token found), so a text libyaml rejects is
+    parsed again in Python for its message: the cost of an error only.
+    """
+    try:
+        return _parse_with(_Loader, text)
+    except _LimitError:
+        raise
+    except yaml.MarkedYAMLError:
+        if _Loader is _PyLoader:
+            raise
+        _parse_with(_PyLoader, text)  # raises the clearer error, in all but odd cases
+        raise
+
+
+def _parse_with(loader_class: type, text: str) -> yaml.Node | None:
+    loader = loader_class(text)
+    try:
+        return loader.get_single_node()  # type: ignore[no-any-return]
+    finally:
+        loader.dispose()
+
+
 # The characters YAML forbids in a stream (PyYAML's Reader.NON_PRINTABLE): found
 # here first, so the error says line:col instead of PyYAML's "position 980".
 _NON_PRINTABLE = re.compile("[^\x09\x0A\x0D\x20-\x7E\x85\xA0-\uD7FF\uE000-\uFFFD\U00010000-\U0010ffff]")
@@ -373,15 +439,11 @@ def load_yaml_text(text: str, file: str = "<string>", *, empty_ok: bool = True) 
                                    "quoted strings: write \"\\x00\" escapes in a double-quoted string")
     text, auto_quoted = quote_element_items(text)
     try:
-        loader = _Loader(text)
-        try:
-            root = loader.get_single_node()
-        finally:
-            loader.dispose()
+        root = _compose(text)
     except _LimitError as e:
         mark = e.problem_mark
         raise YAMLSourceError(str(e.problem), file=file, line=mark.line + 1 if mark else 0,
-                              column=mark.column + 1 if mark else 0, hint=e.hint) from None
+                              column=mark.column + 1 if mark else 0, hint=e.hint) from e
     except yaml.MarkedYAMLError as e:
         mark = e.problem_mark or e.context_mark
         line = mark.line + 1 if mark else 0
