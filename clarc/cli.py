@@ -2,17 +2,22 @@
 
 Each subcommand lives in ``clarc.commands.<name>`` with
 ``add_arguments(parser)`` and ``run(args) -> int``. Exit codes: 0 success,
-1 the command ran and found problems, 2 usage or input error.
+1 the command ran and found problems, 2 usage or input error. Errors are
+one line (``clarc CMD: file:line:col: message`` and a hint), never a
+traceback; an unexpected exception (a bug) is reported the same way, and
+``CLARC_DEBUG=1`` lets it through with its traceback.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from typing import Sequence
 
 from clarc import __version__
+from clarc.dsr.errors import excerpt
 from clarc.errors import ClarcError
 from hal.base import HALError
 
@@ -63,6 +68,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except Exception as e:  # a bug: still one line for the user, the traceback on request
+        if os.environ.get("CLARC_DEBUG"):
+            raise
+        print(f"clarc {args.command}: internal error: {type(e).__name__}: {excerpt(str(e))[1:-1]}\n"
+              "  hint: this is a bug in clarc; please report it with the command line "
+              "(CLARC_DEBUG=1 shows the traceback)", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

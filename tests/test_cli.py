@@ -69,3 +69,20 @@ def test_replay_rebuilds_a_session_at_an_instant(tmp_path, capsys):
     assert load_snapshot(out).get_edge("robot", "speaking", "is") is not None
     assert main(["replay", str(journal), "--at", "soon"]) == 2
     assert main(["replay", str(tmp_path / "none.jsonl")]) == 2
+
+
+def test_a_bug_is_one_line_not_a_traceback(monkeypatch, capsys):
+    import clarc.commands.show as show
+
+    def broken(args):
+        raise TypeError("unhashable type: 'PosList'")
+    monkeypatch.setattr(show, "run", broken)
+    monkeypatch.delenv("CLARC_DEBUG", raising=False)
+    assert main(["show", EXAMPLE]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("clarc show: internal error: TypeError: unhashable type: 'PosList'\n")
+    assert "Traceback" not in err and "CLARC_DEBUG=1" in err
+    monkeypatch.setenv("CLARC_DEBUG", "1")
+    import pytest
+    with pytest.raises(TypeError):
+        main(["show", EXAMPLE])

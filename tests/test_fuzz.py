@@ -9,7 +9,8 @@ or deleted, lines duplicated or dropped, tokens replaced by hostile ones
 through ``clarc.cli.main`` in-process by the commands that read it. Then
 hypothesis drives the CLI's arguments. Every case must:
 
-- return 0, 1 or 2, with no exception escaping ``main``;
+- return 0, 1 or 2, with no exception escaping ``main`` (run with
+  ``CLARC_DEBUG=1``, so that main's last-resort handler lets a bug through);
 - print no traceback;
 - write every error as ``file:line:col:`` lines (a few messages are about
   a whole file and name only the file, see :data:`WHOLE_FILE`);
@@ -184,6 +185,8 @@ def problems(o: Outcome, *, usage: bool = False) -> list[str]:
         found.append(f"exception escaped main: {type(o.escaped).__name__}: {str(o.escaped)[:300]}")
     elif o.code not in (0, 1, 2):
         found.append(f"exit code {o.code!r}")
+    if "internal error:" in o.err:
+        found.append(f"internal error (an exception main caught): {o.err[:500]!r}")
     for stream in (o.err, o.out):
         if "Traceback" in stream:
             found.append("traceback printed:\n" + stream[-2000:])
@@ -266,6 +269,7 @@ def _report(failures: list[str]) -> str:
 def test_mutated_files_give_clear_errors(workspace: Path, tmp_path: Path,
                                          monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)  # anything a command writes by default lands here
+    monkeypatch.setenv("CLARC_DEBUG", "1")  # a bug escapes main, with its type, instead of one line
     rng = random.Random(SEED)
     failures: list[str] = []
     cases = 0
@@ -293,6 +297,7 @@ def test_mutated_files_give_clear_errors(workspace: Path, tmp_path: Path,
 def test_mutated_scenarios_and_protocols_run_or_give_clear_errors(
         workspace: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("CLARC_DEBUG", "1")
     rng = random.Random(SEED + 1)
     failures: list[str] = []
     scenarios = sorted((workspace / "scenarios").glob("*.yaml"))
@@ -335,6 +340,7 @@ def _paths(ws: Path) -> list[str]:
 def test_cli_arguments_never_give_a_traceback(workspace: Path, tmp_path: Path,
                                                monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("CLARC_DEBUG", "1")
     paths = _paths(workspace)
     word = st.one_of(st.sampled_from(_OPTIONS), st.sampled_from(paths),
                      st.text(st.characters(blacklist_categories=("Cs",), blacklist_characters="\x00"),
