@@ -9,6 +9,12 @@ process's peak memory. The TTS is espeak-ng when installed (each sentence
 synthesised to a WAV), vision is OpenCV's Haar cascades on synthetic
 frames, the video is encoded with OpenCV (a 320x240 frame every 2 s).
 
+The voice's audio cache (``hal.tts.cache``) is measured too: each repeat
+runs the scenario with an empty cache of its own (cold: every sentence is
+rendered by espeak-ng's worker process), then again with the cache that
+run filled (warm: every sentence is read back). The user's own cache is
+never touched (``CLARC_TTS_CACHE`` points each child at a temporary one).
+
     .venv/bin/python tools/bench_session.py [--scenarios a,b] [--repeat 3]
 """
 
@@ -26,15 +32,34 @@ import tempfile
 import time
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
+CACHE_ENV = "CLARC_TTS_CACHE"  # hal.tts.cache.CACHE_ENV (not imported: the parent stays light)
 
 
 def child(scenario: str, out: str) -> None:
     sys.path.insert(0, str(ROOT))
     from clarc.session.engine import SessionConfig, SessionEngine
     from clarc.session.scenario import load_scenario
+    from hal.tts import TTS
 
+    # The voice's own share of the wall time: every synthesize() and say()
+    # timed (the session's wall time is too noisy to show a few hundred ms).
+    voice = {"s": 0.0, "calls": 0}
+
+    def timed(method: Any) -> Any:
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            start = time.perf_counter()
+            try:
+                return method(*args, **kwargs)
+            finally:
+                voice["s"] += time.perf_counter() - start
+                voice["calls"] += 1
+        return wrapper
+
+    TTS.synthesize = timed(TTS.synthesize)  # type: ignore[method-assign]
+    TTS.say = timed(TTS.say)  # type: ignore[method-assign]
     t0 = time.perf_counter()
     outcome = SessionEngine(SessionConfig(scenario=load_scenario(scenario), out=Path(out),
                                           db=Path(out) / "cga.db")).run()
@@ -43,7 +68,19 @@ def child(scenario: str, out: str) -> None:
     print(json.dumps({"robot_s": outcome.results["duration_s"], "session_wall_s": outcome.wall_s,
                       "run_wall_s": wall, "events": outcome.events, "changesets": changesets,
                       "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
-                      "status": outcome.results["status"]}))
+                      "status": outcome.results["status"], "voice_s": voice["s"],
+                      "voice_calls": voice["calls"]}))
+
+
+def run_child(name: str, out: Path, cache: Path) -> dict:
+    """One session in a fresh process, its audio cache at ``cache``; the child's figures."""
+    env = {**os.environ, CACHE_ENV: str(cache)}
+    t0 = time.perf_counter()
+    proc = subprocess.run([sys.executable, __file__, "--child", name, str(out)],
+                          capture_output=True, text=True, check=True, env=env)
+    r = json.loads(proc.stdout.strip().splitlines()[-1])
+    r["process_s"] = time.perf_counter() - t0
+    return r
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -57,23 +94,28 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     print(f"# {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC, {platform.processor() or platform.machine()}, "
           f"{os.cpu_count()} CPUs, Python {platform.python_version()}")
-    print("| scenario | robot time | session wall (median) | process wall | events/s | change sets | peak memory |")
-    print("|---|---|---|---|---|---|---|")
+    print("| scenario | robot time | session wall, cold cache (median) | warm cache (median) | saved "
+          "| voice's time, cold / warm (median) | sentences said (distinct, cached) | process wall (cold) "
+          "| events/s (cold) | change sets | peak memory |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|")
     for name in args.scenarios.split(","):
-        runs = []
+        cold, warm, entries = [], [], 0
         for _ in range(args.repeat):
             with tempfile.TemporaryDirectory() as tmp:
-                t0 = time.perf_counter()
-                out = subprocess.run([sys.executable, __file__, "--child", name, str(Path(tmp) / "out")],
-                                     capture_output=True, text=True, check=True)
-                r = json.loads(out.stdout.strip().splitlines()[-1])
-                r["process_s"] = time.perf_counter() - t0
-                runs.append(r)
-        med = statistics.median(r["session_wall_s"] for r in runs)
-        r = runs[0]
-        print(f"| {name} | {r['robot_s'] / 60:.1f} min | {med:.2f} s | "
-              f"{statistics.median(x['process_s'] for x in runs):.2f} s | {r['events'] / med:,.0f} | "
-              f"{r['changesets']:,} | {max(x['peak_mb'] for x in runs):.0f} MB |")
+                cache = Path(tmp) / "tts-cache"  # empty: the cold run fills it
+                cold.append(run_child(name, Path(tmp) / "cold", cache))
+                entries = sum(1 for _ in cache.rglob("*.wav"))
+                warm.append(run_child(name, Path(tmp) / "warm", cache))
+        med_cold = statistics.median(r["session_wall_s"] for r in cold)
+        med_warm = statistics.median(r["session_wall_s"] for r in warm)
+        r = cold[0]
+        print(f"| {name} | {r['robot_s'] / 60:.1f} min | {med_cold:.2f} s | {med_warm:.2f} s | "
+              f"{med_cold - med_warm:.2f} s ({1 - med_warm / med_cold:.0%}) | "
+              f"{statistics.median(x['voice_s'] for x in cold):.3f} s / "
+              f"{statistics.median(x['voice_s'] for x in warm):.3f} s | "
+              f"{r['voice_calls']} ({entries}) | "
+              f"{statistics.median(x['process_s'] for x in cold):.2f} s | {r['events'] / med_cold:,.0f} | "
+              f"{r['changesets']:,} | {max(x['peak_mb'] for x in cold + warm):.0f} MB |")
     return 0
 
 

@@ -44,6 +44,8 @@ duration of the synthesized audio (useful to time sessions on a server).
 from __future__ import annotations
 
 import contextlib
+import logging
+import os
 import shutil
 import subprocess
 import tempfile
@@ -62,6 +64,8 @@ from hal.tts.cache import AudioCache, copy_private, default_cache_dir
 from hal.tts.supervisor import FailureKind, FaultPlan, Worker, WorkerFailure
 
 __all__ = ["EspeakTTS", "FailureKind", "NoticeKind", "VoiceNotice"]
+
+log = logging.getLogger("hal.tts")
 
 #: Player commands tried by ``playback: auto``, after sounddevice.
 PLAYERS: dict[str, list[str]] = {
@@ -126,6 +130,7 @@ class _Slot:
     def __init__(self) -> None:
         self.worker: Worker | None = None
         self.scratch = Path(tempfile.mkdtemp(prefix="clarc-tts-"))  # mode 0700
+        self.pid = os.getpid()
 
     def drop(self) -> None:
         if self.worker is not None:
@@ -133,6 +138,8 @@ class _Slot:
             worker.stop()
 
     def close(self) -> None:
+        if os.getpid() != self.pid:  # in a forked copy: the worker and folder are the parent's
+            return
         self.drop()
         shutil.rmtree(self.scratch, ignore_errors=True)
 
@@ -295,6 +302,9 @@ class EspeakTTS(TTS):
         second failure degrades the voice (None)."""
         if self._closed:
             raise DeviceError("the espeak voice is closed")
+        if self._slot.pid != os.getpid():  # a forked copy: the worker is the parent's, not ours
+            self._slot = _Slot()
+            weakref.finalize(self, self._slot.close)
         self._renders += 1
         number = self._renders
         failure: WorkerFailure | None = None
@@ -363,8 +373,12 @@ class EspeakTTS(TTS):
     def _notice(self, kind: NoticeKind, message: str, failure: FailureKind | None = None) -> None:
         notice = VoiceNotice(self.clock.now(), kind, message, failure)
         self.notices.append(notice)
+        log.warning("tts: %s", message)
         if self.on_notice is not None:
-            self.on_notice(notice)
+            try:
+                self.on_notice(notice)
+            except Exception:  # a listener's bug must not fail the sentence; it is in notices
+                log.exception("tts: the on_notice callback failed")
 
     # -- playback ------------------------------------------------------------
 

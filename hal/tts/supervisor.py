@@ -159,9 +159,16 @@ class Worker:
         command = [*interpreter, "-m", "hal.tts.worker"]
         if fault:
             command += ["--fault", fault]
-        self._proc = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
-                                      stderr=self._log, bufsize=0, env=_environment(),
-                                      close_fds=True)
+        try:
+            # close_fds: no other child of ours holds the worker's stdin, so
+            # its EOF really means that we closed it or died.
+            self._proc = subprocess.Popen(command, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                          stderr=self._log, bufsize=0, env=_environment(),
+                                          close_fds=True)
+        except OSError as e:
+            self._log.close()
+            raise BackendUnavailable(f"cannot run the voice's worker with {interpreter[0]!r}: "
+                                     f"{e.strerror or e}") from e
         try:
             self.hello = self._hello(time.monotonic() + timeout)
         except BaseException:
