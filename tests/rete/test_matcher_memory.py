@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from typing import Any, Iterator
 
+import pytest
+
 from clarc.dsr import DSRGraph, loads_snapshot
 from clarc.grammar.loader import loads_grammar
 from clarc.rete.engine import Engine
@@ -274,3 +276,15 @@ def test_a_value_changing_from_1_to_true_is_a_new_match_that_fires_again() -> No
     fired = [(f.rule.name, f.names()["a"], f.names()["v"]) for f in e.run() if f.rule.name == "seen"]
     assert fired == [("seen", "a", True)]
     assert type(fired[0][2]) is bool
+
+
+# In the DSR NaN equals NaN (values.equal, and the guard's ==), so a join on
+# an attribute holding NaN must match as a guard comparing the two would.
+# Today the hash index keys on the float itself, and NaN != NaN as a dict key.
+@pytest.mark.xfail(strict=True, reason="bug: rete.network.freeze() keeps NaN as the join key; "
+                   "fix: map a NaN float to one sentinel in freeze()")
+def test_nan_joins_with_nan() -> None:
+    _, m = flags(float("nan"), float("nan"))
+    assert pairs(m, "same") == {("a", "b"), ("b", "a")}
+    _, m = flags([1.0, float("nan")], [1.0, float("nan")])
+    assert pairs(m, "same") == {("a", "b"), ("b", "a")}
