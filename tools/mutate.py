@@ -285,19 +285,22 @@ def _quiet(call: ast.Call) -> bool:
 
 
 def mutants_of(root: Path, path: str) -> list[Mutant]:
+    """Every candidate mutant of one file (not yet checked to parse: see :func:`valid`)."""
     source = (root / path).read_text()
     finder = _Finder(path, source)
     finder.visit(ast.parse(source))
-    out = []
-    for m in finder.out:  # a mutant must still be Python, and must change the text
-        try:
-            new = m.apply(source)
-            if new != source:
-                ast.parse(new)
-                out.append(m)
-        except SyntaxError:
-            pass
-    return sorted(set(out), key=lambda m: (m.line, m.col, m.op))
+    return sorted(set(finder.out), key=lambda m: (m.line, m.col, m.op))
+
+
+def valid(root: Path, m: Mutant) -> bool:
+    """A mutant must change the text and still be Python."""
+    source = (root / m.path).read_text()
+    new = m.apply(source)
+    try:
+        ast.parse(new)
+    except SyntaxError:
+        return False
+    return new != source
 
 
 def files_of(root: Path, module: str) -> list[str]:
@@ -399,10 +402,16 @@ def select(root: Path, modules: Sequence[str], per_module: int | None, seed: int
         pool = [m for f in files_of(root, module) for m in mutants_of(root, f)]
         if ids:
             chosen += [m for m in pool if m.id in ids]
-        elif per_module is not None and per_module < len(pool):
-            chosen += sorted(random.Random(f"{seed}:{module}").sample(pool, per_module), key=lambda m: m.id)
-        else:
-            chosen += pool
+            continue
+        # Sample first, check after (parsing every candidate takes a minute).
+        random.Random(f"{seed}:{module}").shuffle(pool)
+        picked: list[Mutant] = []
+        for m in pool:
+            if per_module is not None and len(picked) >= per_module:
+                break
+            if valid(root, m):
+                picked.append(m)
+        chosen += sorted(picked, key=lambda m: (m.path, m.line, m.col, m.op))
     return chosen
 
 
@@ -511,7 +520,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             else:
                 Path(args.json).write_text(text + "\n")
         unknown = sorted(set(equivalent) - {m.id for f in modules for x in files_of(repo, f)
-                                            for m in mutants_of(repo, x)})
+                                            for m in mutants_of(repo, x)}) if equivalent else []
         for u in unknown:
             print(f"mutate: {EQUIVALENT.name}: {u} is no mutant of the source any more", file=sys.stderr)
         return 0
