@@ -23,6 +23,7 @@ Example (the silent backend, on a simulated clock)::
 from __future__ import annotations
 
 import contextlib
+import logging
 import os
 import re
 import tempfile
@@ -30,14 +31,18 @@ import threading
 import unicodedata
 import wave
 from dataclasses import dataclass
+from enum import Enum
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from hal.base import Clock, Device, DeviceError, WallClock
 
-__all__ = ["Speech", "TTS", "is_virtual", "write_silence", "wav_duration"]
+__all__ = ["FailureKind", "NoticeKind", "Speech", "TTS", "VoiceNotice", "is_virtual",
+           "write_silence", "wav_duration"]
 
 LANGUAGES = ("en", "es", "fr")
+
+log = logging.getLogger("hal.tts")
 
 _WORD = re.compile(r"\w+(?:['’]\w+)*")
 _COMMA = re.compile(r"[,;:—–]")
@@ -62,6 +67,47 @@ class Speech:
     duration: float
     wav: Path | None = None
     completed: bool = True
+
+
+class FailureKind(str, Enum):
+    """How a voice's synthesis failed (see :mod:`hal.tts.espeak`)."""
+
+    CRASH = "crash"
+    """Its worker died: a signal (SIGSEGV in espeak, SIGKILL from outside) or an exit."""
+    TIMEOUT = "timeout"
+    """No reply within the deadline: the worker was killed."""
+    GARBAGE = "garbage"
+    """A reply that is not the protocol's, or a WAV that is not whole."""
+    ERROR = "error"
+    """The synthesis reported an error, or the worker could not be restarted."""
+
+
+class NoticeKind(str, Enum):
+    """What happened to the voice."""
+
+    FAILURE = "failure"
+    """A synthesis failed (see ``failure``); the worker was killed and is restarted."""
+    RECOVERED = "recovered"
+    """The sentence that failed was said by a new worker on its retry."""
+    DEGRADED = "degraded"
+    """Speech is impossible: silent from now on, with estimated durations."""
+
+
+@dataclass(frozen=True)
+class VoiceNotice:
+    """One incident of the voice, for the session's journal and report.
+
+    Attributes:
+        time: when (the device's clock).
+        kind: what happened.
+        message: one line, for a person.
+        failure: how the synthesis failed (FAILURE and DEGRADED), else None.
+    """
+
+    time: float
+    kind: NoticeKind
+    message: str
+    failure: FailureKind | None = None
 
 
 def is_virtual(clock: Clock) -> bool:
@@ -118,9 +164,22 @@ class TTS(Device):
         comma_pause, sentence_pause: seconds :meth:`estimate` adds for each
             ``, ; :`` and each sentence end.
 
+        on_notice: called with each :class:`VoiceNotice` as it happens (from
+            the thread that was synthesizing; it must not call the voice).
+
     Events: ``started(text=...)``, then ``finished(text=..., duration=...)``
     or ``cancelled(text=...)``.
+
+    Incidents (every backend has these; only a backend with a worker, as
+    :mod:`hal.tts.espeak`, has incidents to report):
+
+    Attributes:
+        degraded: None while the voice works as configured; once it has
+            fallen back to silence (estimated durations), why, in one line.
+        notices: every :class:`VoiceNotice`, in order.
     """
+
+    degraded: str | None = None
 
     role = "tts"
     supports: frozenset[str] = frozenset({"speak", "synthesize", "estimate", "cancel"})
@@ -131,8 +190,11 @@ class TTS(Device):
     def __init__(self, *, clock: Clock | None = None, emit: Any = None,
                  voices: Mapping[str, str] | None = None, wpm: float | None = None,
                  comma_pause: float = 0.2, sentence_pause: float = 0.35,
+                 on_notice: Callable[[VoiceNotice], None] | None = None,
                  **options: Any) -> None:
         super().__init__(clock=clock, emit=emit, **options)
+        self.on_notice = on_notice
+        self.notices: list[VoiceNotice] = []
         self.voices: dict[str, str] = {**self.default_voices, **(voices or {})}
         self.wpm = float(wpm if wpm is not None else self.default_wpm)
         if self.wpm <= 0:
@@ -263,6 +325,17 @@ class TTS(Device):
         """Interrupt :meth:`_speak` (called from another thread)."""
 
     # -- helpers for backends ----------------------------------------------------
+
+    def _notice(self, kind: NoticeKind, message: str, failure: FailureKind | None = None) -> None:
+        """Record an incident (``notices``), log it and tell ``on_notice``."""
+        notice = VoiceNotice(self.clock.now(), kind, message, failure)
+        self.notices.append(notice)
+        log.warning("tts: %s", message)
+        if self.on_notice is not None:
+            try:
+                self.on_notice(notice)
+            except Exception:  # a listener's bug must not fail the sentence; it is in notices
+                log.exception("tts: the on_notice callback failed")
 
     def _wait(self, seconds: float) -> float:
         """Let ``seconds`` of speech pass on the clock; return how many passed.

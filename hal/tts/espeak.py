@@ -12,16 +12,19 @@ or the worker cannot be restarted, speech is impossible here: for the rest
 of the session the backend behaves as :class:`hal.tts.silent.SilentTTS`
 (durations estimated from the text, WAVs of silence), and says so.
 
-What a session reads to say so (in its journal and its report):
+What a session reads to say so (in its journal and its report); the names
+are :class:`hal.tts.TTS`'s, so every TTS backend has them (only this one
+ever has incidents to report):
 
 - ``tts.degraded: str | None`` -- None while the voice is real; once it has
   fallen back to silence, one line saying why.
-- ``tts.notices: list[VoiceNotice]`` -- every incident in order, each with
-  its clock ``time``, its ``kind`` (:class:`NoticeKind`: ``FAILURE``,
-  ``RECOVERED``, ``DEGRADED``), its ``failure`` (:class:`FailureKind`:
-  ``CRASH``, ``TIMEOUT``, ``GARBAGE``, ``ERROR``, or None) and a ``message``.
-- ``on_notice``: a callable given to the constructor, called with each
-  notice as it happens (from the thread that was synthesizing).
+- ``tts.notices: list[hal.tts.VoiceNotice]`` -- every incident in order,
+  each with its clock ``time``, its ``kind`` (:class:`hal.tts.NoticeKind`:
+  ``FAILURE``, ``RECOVERED``, ``DEGRADED``), its ``failure``
+  (:class:`hal.tts.FailureKind`: ``CRASH``, ``TIMEOUT``, ``GARBAGE``,
+  ``ERROR``, or None) and a ``message``; each is also logged (``hal.tts``).
+- ``tts.on_notice``: a callable (constructor option or attribute) called
+  with each notice as it happens, from the thread that was synthesizing.
 - ``tts.restarts`` (workers started after the first), ``tts.worker_pid``
   (the worker's pid, None when there is none), ``tts.cache``
   (:class:`hal.tts.cache.AudioCache` with its hit/miss/corrupt counts).
@@ -44,7 +47,6 @@ duration of the synthesized audio (useful to time sessions on a server).
 from __future__ import annotations
 
 import contextlib
-import logging
 import os
 import shutil
 import subprocess
@@ -52,20 +54,18 @@ import tempfile
 import threading
 import wave
 import weakref
-from dataclasses import dataclass
 from collections.abc import Sequence
-from enum import Enum
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from hal.base import BackendUnavailable, Clock, DeviceError
-from hal.tts import _WORD, TTS, is_virtual, wav_duration, write_silence
+from hal.tts import (_WORD, TTS, FailureKind, NoticeKind, VoiceNotice, is_virtual, wav_duration,
+                     write_silence)
 from hal.tts.cache import AudioCache, copy_private, default_cache_dir
-from hal.tts.supervisor import FailureKind, FaultPlan, Worker, WorkerFailure
+from hal.tts.supervisor import FaultPlan, Worker, WorkerFailure
 
 __all__ = ["EspeakTTS", "FailureKind", "NoticeKind", "VoiceNotice"]
-
-log = logging.getLogger("hal.tts")
 
 #: Player commands tried by ``playback: auto``, after sounddevice.
 PLAYERS: dict[str, list[str]] = {
@@ -80,34 +80,6 @@ PLAYERS: dict[str, list[str]] = {
 #: renders some 50 times faster than speech (~1.5 ms a character), so this
 #: is a wide margin that still catches a hang within seconds.
 _PER_CHAR = 0.02
-
-
-class NoticeKind(str, Enum):
-    """What happened to the voice."""
-
-    FAILURE = "failure"
-    """A synthesis failed (see ``failure``); the worker was killed and is restarted."""
-    RECOVERED = "recovered"
-    """The sentence that failed was said by a new worker on its retry."""
-    DEGRADED = "degraded"
-    """Speech is impossible: silent from now on, with estimated durations."""
-
-
-@dataclass(frozen=True)
-class VoiceNotice:
-    """One incident of the voice, for the session's journal and report.
-
-    Attributes:
-        time: when (the device's clock).
-        kind: what happened.
-        message: one line, for a person.
-        failure: how the worker failed (FAILURE and DEGRADED), else None.
-    """
-
-    time: float
-    kind: NoticeKind
-    message: str
-    failure: FailureKind | None = None
 
 
 @dataclass(frozen=True)
@@ -162,7 +134,6 @@ class EspeakTTS(TTS):
             text; a worker's start may take three times as long.
         python: the interpreter that runs the worker (default: this one), a
             path or a command with options.
-        on_notice: called with each :class:`VoiceNotice` as it happens.
         fault: faults to inject into the worker, for tests only (see
             :class:`hal.tts.supervisor.FaultPlan`): ``"segv@3"`` crashes the
             worker with SIGSEGV in the middle of the third sentence it renders.
@@ -179,9 +150,8 @@ class EspeakTTS(TTS):
     def __init__(self, *, clock: Clock | None = None, emit: Any = None, rate: int = 150,
                  volume: float = 1.0, playback: str = "auto", wpm: float | None = None,
                  cache: str | Path | bool | None = True, timeout: float = 5.0,
-                 python: str | Sequence[str] | None = None,
-                 on_notice: Callable[[VoiceNotice], None] | None = None,
-                 fault: str | None = None, **options: Any) -> None:
+                 python: str | Sequence[str] | None = None, fault: str | None = None,
+                 **options: Any) -> None:
         if not 80 <= int(rate) <= 450:
             raise ValueError(f"espeak rate must be 80-450 words per minute, not {rate}")
         if not 0.0 <= float(volume) <= 1.0:
@@ -195,9 +165,6 @@ class EspeakTTS(TTS):
         self.playback = playback
         self.timeout = float(timeout)
         self.python = python
-        self.on_notice = on_notice
-        self.degraded: str | None = None
-        self.notices: list[VoiceNotice] = []
         self.restarts = 0
         self.cache: AudioCache | None = None
         if cache is not False:
@@ -369,16 +336,6 @@ class EspeakTTS(TTS):
         self.degraded = reason
         self._slot.drop()
         self._notice(NoticeKind.DEGRADED, reason, kind)
-
-    def _notice(self, kind: NoticeKind, message: str, failure: FailureKind | None = None) -> None:
-        notice = VoiceNotice(self.clock.now(), kind, message, failure)
-        self.notices.append(notice)
-        log.warning("tts: %s", message)
-        if self.on_notice is not None:
-            try:
-                self.on_notice(notice)
-            except Exception:  # a listener's bug must not fail the sentence; it is in notices
-                log.exception("tts: the on_notice callback failed")
 
     # -- playback ------------------------------------------------------------
 

@@ -32,32 +32,19 @@ import sys
 import tempfile
 import time
 from dataclasses import dataclass
-from enum import Enum
 from collections.abc import Sequence
 from pathlib import Path
 from typing import IO, Any, cast
 
 import hal
 from hal.base import BackendUnavailable, DeviceError
+from hal.tts import FailureKind
 from hal.tts import worker as _worker
 
 __all__ = ["FailureKind", "FaultPlan", "Hello", "Worker", "WorkerFailure"]
 
 #: The longest reply line taken: a worker that streams without newlines is garbage.
 _MAX_LINE = 1 << 20
-
-
-class FailureKind(str, Enum):
-    """How a worker failed a request (or its start)."""
-
-    CRASH = "crash"
-    """It died: a signal (SIGSEGV in espeak, SIGKILL from outside) or an exit."""
-    TIMEOUT = "timeout"
-    """No reply within the deadline: it was killed."""
-    GARBAGE = "garbage"
-    """A reply that is not the protocol's, or a WAV that is not whole."""
-    ERROR = "error"
-    """The worker reported that the synthesis failed."""
 
 
 class WorkerFailure(DeviceError):

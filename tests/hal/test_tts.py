@@ -124,6 +124,11 @@ def test_cancel_when_idle_does_not_cut_the_next_utterance() -> None:
     assert tts.say("one two").completed
 
 
+def test_every_voice_says_whether_it_is_degraded() -> None:
+    tts = SilentTTS(on_notice=print)
+    assert tts.degraded is None and tts.notices == [] and tts.on_notice is print
+
+
 def test_silent_synthesize_writes_a_wav_of_silence_of_that_length(tmp_path: Path) -> None:
     tts = SilentTTS()
     assert tts.synthesize("one two three").wav is None
@@ -133,6 +138,8 @@ def test_silent_synthesize_writes_a_wav_of_silence_of_that_length(tmp_path: Path
     assert (channels, width) == (1, 2)
     assert len(samples) / rate == pytest.approx(speech.duration, abs=1e-3)
     assert not samples.any()
+    assert speech.wav.stat().st_mode & 0o777 == 0o600  # patient data, whatever the umask
+    assert [p.name for p in speech.wav.parent.iterdir()] == ["s.wav"]  # no temporary left
 
 
 # -- espeak-ng ---------------------------------------------------------------------

@@ -26,9 +26,9 @@ import pytest
 
 from hal.base import BackendUnavailable
 from hal.profile import open_devices, parse_profile
-from hal.tts import wav_duration
+from hal.tts import FailureKind, NoticeKind, wav_duration
 from hal.tts.cache import CACHE_ENV
-from hal.tts.espeak import EspeakTTS, FailureKind, NoticeKind
+from hal.tts.espeak import EspeakTTS
 from hal.tts.silent import SilentTTS
 from hal.tts.supervisor import FaultPlan
 
@@ -170,6 +170,17 @@ def test_a_worker_that_always_crashes_leaves_a_silent_voice_that_says_why(tmp_pa
     # For the rest of the session: no more workers, no more notices.
     assert tts.say("Thank you.").duration == silent.estimate("Thank you.")
     assert tts.restarts == 1 and len(tts.notices) == 3 and tts.worker_pid is None
+    tts.close()
+
+
+def test_a_listener_that_raises_does_not_fail_the_sentence(reference: dict[str, bytes],
+                                                           tmp_path: Path) -> None:
+    def broken(notice: object) -> None:
+        raise RuntimeError("a bug in the listener")
+
+    tts = voice(cache=False, fault="segv@1", on_notice=broken)
+    assert frames(tts.synthesize(SENTENCE, path=tmp_path / "s.wav").wav) == reference[SENTENCE]
+    assert [k for k, _ in kinds(tts)] == [NoticeKind.FAILURE, NoticeKind.RECOVERED]
     tts.close()
 
 

@@ -21,7 +21,8 @@ import yaml
 import hal.profile
 from clarc.session.engine import SessionConfig, SessionEngine
 from clarc.session.scenario import SCENARIOS, load_scenario
-from hal.tts.espeak import EspeakTTS, FailureKind, NoticeKind
+from hal.tts import FailureKind, NoticeKind
+from hal.tts.espeak import EspeakTTS
 
 pytestmark = pytest.mark.skipif(shutil.which("espeak-ng") is None,
                                 reason="espeak-ng is not installed (apt install espeak-ng)")
