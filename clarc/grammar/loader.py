@@ -15,7 +15,7 @@ from typing import Any, Iterable
 
 from clarc.dsr import values
 from clarc.dsr.elements import split_element
-from clarc.dsr.errors import YAMLSourceError
+from clarc.dsr.errors import YAMLSourceError, excerpt
 from clarc.dsr.geometry import RT
 from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark, PosDict, PosList, key_mark_of, load_yaml, load_yaml_text, mark_of
@@ -172,7 +172,7 @@ class GrammarLoader:
                        hint="an event rule fires when the event arrives; use two rules")
         priority = raw.get("priority", 0)
         if not isinstance(priority, int) or isinstance(priority, bool):
-            self.error(mark_of(raw, "priority", mark), f"'priority' must be an integer, got {priority!r}")
+            self.error(mark_of(raw, "priority", mark), f"'priority' must be an integer, got {excerpt(priority)}")
             priority = 0
         if action is None and states["during"] is not None:
             self.error(mark_of(raw, "during", mark), "'during' without an 'action'",
@@ -318,7 +318,7 @@ class GrammarLoader:
     def element(self, text: str, mark: Mark, what: str, node_vars: set[str]) -> Element | None:
         parts = split_element(text)
         if parts is None:
-            self.error(mark, f"cannot read {text!r} in {what}",
+            self.error(mark, f"cannot read {excerpt(text)} in {what}",
                        hint="write 'SRC -LABEL-> DST', optionally with {key: value}, or 'VAR {key: value}'")
             return None
         attrs: dict[str, Term] = {}
@@ -328,7 +328,7 @@ class GrammarLoader:
             try:
                 raw = load_yaml_text(parts.attrs, self.source)
             except YAMLSourceError as e:
-                self.error(am, f"attributes of {text!r}: {e.message}")
+                self.error(am, f"attributes of {excerpt(text)}: {e.message}")
                 return None
             attrs = self.term_map(raw, am, repr(text))
         ends = [parts.src] if parts.kind == "node" else [parts.src, parts.dst]
@@ -363,7 +363,7 @@ class GrammarLoader:
         if isinstance(v, str) and v.startswith("$"):
             m = _VAR.match(v)
             if not m:
-                self.error(mark, f"{what}: {v!r} is not a variable", hint="write $name or $node.attr")
+                self.error(mark, f"{what}: {excerpt(v)} is not a variable", hint="write $name or $node.attr")
                 return None
             return Ref(m.group(1), m.group(2)) if m.group(2) else Var(m.group(1))
         if isinstance(v, list) and any(isinstance(x, str) and x.startswith("$") for x in v):
@@ -391,7 +391,7 @@ class GrammarLoader:
             return None
         m = _CALL.match(raw)
         if not m:
-            self.error(mark, f"cannot read {what} {raw!r}", hint="write NAME(arg=value, ...), e.g. say(text=$text)")
+            self.error(mark, f"cannot read {what} {excerpt(raw)}", hint="write NAME(arg=value, ...), e.g. say(text=$text)")
             return None
         name, body, result = m.group(1), m.group(2), m.group(3)
         base = m.start(2)
@@ -399,7 +399,7 @@ class GrammarLoader:
         for piece, offset in _split_args(body):
             if not piece.strip():
                 if body.strip():
-                    self.error(_shift(mark, base + offset), f"empty argument in {raw!r}")
+                    self.error(_shift(mark, base + offset), f"empty argument in {excerpt(raw)}")
                 continue
             if "=" not in piece or piece.split("=", 1)[0].strip() == "" or \
                     not _IDENT.match(piece.split("=", 1)[0].strip()) or piece.split("=", 1)[1].startswith("="):

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from clarc.dsr.elements import split_element
-from clarc.dsr.errors import YAMLSourceError
+from clarc.dsr.errors import YAMLSourceError, excerpt
 from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark, key_mark_of, load_yaml, load_yaml_text, mark_of
 from clarc.errors import SourceError
@@ -200,7 +200,7 @@ class _Reader:
 
     def event(self, e: Any, mark: Mark) -> Event:
         if not isinstance(e, str) or not _CALL.match(e):
-            raise self.fail(mark, f"cannot read event {e!r}", hint="write NAME(arg=value), e.g. answer(value=2)")
+            raise self.fail(mark, f"cannot read event {excerpt(e)}", hint="write NAME(arg=value), e.g. answer(value=2)")
         m = _CALL.match(e)
         assert m is not None
         args: dict[str, Any] = {}
@@ -209,9 +209,9 @@ class _Reader:
             try:
                 parsed = load_yaml_text("{" + re.sub(r"(\w+)\s*=", r"\1: ", body) + "}", self.source)
             except YAMLSourceError as err:
-                raise self.fail(mark, f"cannot read the arguments of {e!r}: {err.message}") from err
+                raise self.fail(mark, f"cannot read the arguments of {excerpt(e)}: {err.message}") from err
             if not isinstance(parsed, dict):
-                raise self.fail(mark, f"cannot read the arguments of {e!r}")
+                raise self.fail(mark, f"cannot read the arguments of {excerpt(e)}")
             args = dict(parsed)
         return Event(m.group(1), args, mark)
 
@@ -275,14 +275,14 @@ class _Reader:
             m = mark_of(raw, i, mark)
             parts = split_element(text) if isinstance(text, str) else None
             if parts is None:
-                raise self.fail(m, f"cannot read {text!r} in {what}",
+                raise self.fail(m, f"cannot read {excerpt(text)} in {what}",
                                 hint="write 'SRC -LABEL-> DST' (or '!SRC -LABEL-> DST'), with {attrs} if needed")
             attrs: dict[str, Any] = {}
             if parts.attrs:
                 try:
                     parsed = load_yaml_text(parts.attrs, self.source)
                 except YAMLSourceError as e:
-                    raise self.fail(m, f"attributes of {text!r}: {e.message}") from e
+                    raise self.fail(m, f"attributes of {excerpt(text)}: {e.message}") from e
                 attrs = dict(parsed)
             out.append(EdgeExpect(text, parts.negated, parts.kind, parts.src, parts.label,
                                   parts.dst, attrs, m))

@@ -157,3 +157,20 @@ def test_syntax_errors_do_not_quote_the_file():
 def test_excerpt_quotes_a_token_not_a_file():
     assert len(excerpt("x" * 10_000)) < 80
     assert excerpt(10 ** 5000).startswith("<an integer")
+
+
+def test_messages_quote_a_long_value_elided(tmp_path: Path):
+    from clarc.errors import GrammarError
+    from clarc.grammar.loader import load_grammar
+
+    secret = "s3cr3t" * 2000
+    g = tmp_path / "g.yaml"
+    g.write_text(f"agent: a\nrules:\n  - name: r\n    priority: '{secret}'\n    action: '{secret}('\n")
+    with pytest.raises(GrammarError) as info:
+        load_grammar(g)
+    assert str(info.value).startswith(f"{g}:5:14: cannot read action 's3cr3ts3cr3t")
+    assert len(str(info.value)) < 300
+    snap = f"dsr: 1\nnodes: {{a: {{type: x}}}}\nedges:\n  - 'a -{secret}'\n"
+    with pytest.raises(SnapshotError) as info2:
+        loads_snapshot(snap, source="s.yaml")
+    assert info2.value.line == 4 and len(str(info2.value)) < 300

@@ -5,6 +5,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Iterator
 
 from clarc.dsr import values
+from clarc.dsr.errors import excerpt
 from clarc.dsr.geometry import RT, RT_ATTRS
 from clarc.dsr.ontology import did_you_mean
 from clarc.grammar.model import Const
@@ -136,7 +137,7 @@ class UnknownAttribute(Check):
                                     hint="fix the name, or declare the attribute in the ontology")
             elif isinstance(term, Const) and not values.conforms(term.value, declared[k]):
                 yield self.diag(mark, file, f"attribute {k!r} of {what} is {declared[k]}, "
-                                f"not {values.describe(term.value)} {term.value!r}")
+                                f"not {values.describe(term.value)} {excerpt(term.value)}")
 
 
 class EndpointTypes(Check):

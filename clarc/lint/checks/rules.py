@@ -7,6 +7,7 @@ from typing import TYPE_CHECKING, Iterator
 
 from clarc.agents.catalog import CATALOG
 from clarc.dsr import values
+from clarc.dsr.errors import excerpt
 from clarc.dsr.ontology import did_you_mean
 from clarc.grammar.model import Const, EdgePattern, NodeAttrs, Ref, Rule, Var
 from clarc.lint.checks.base import Check
@@ -366,7 +367,7 @@ class WrongArguments(_CatalogCheck):
                         continue
                     if isinstance(arg, Const) and not values.conforms(arg.value, want):
                         yield self.diag(call.mark, str(gf.path),
-                                        f"argument {a} of {call.name} is {want}, not {arg.value!r}")
+                                        f"argument {a} of {call.name} is {want}, not {excerpt(arg.value)}")
                     elif hasattr(arg, "infer_type"):
                         t, _ = arg.infer_type(_var_types(ctx, rule))
                         if not _compatible(t, want):
