@@ -573,14 +573,22 @@ class Network:
                     succ.right_activate(self, w)
 
     def retract_wme(self, w: WME) -> None:
+        # Out of the alpha memories first, then the tokens that hold it (as in
+        # Doorenbos 1995, remove-wme). Removing a token can unblock an NCC
+        # node, whose new token joins again at once: while ``w`` still sat in
+        # an alpha memory, such a join could take it into a token that was
+        # registered too late to be removed, a stale negation result.
+        # Per alpha memory, its negative nodes are told right after it lost
+        # ``w``: a token they count is one that was counted with ``w`` there.
         k = wme_key(w)
-        for t in list(self.wme_tokens.pop(k, {})):
-            if not t.dead:
-                self.remove_token(t)
-        for am in self.wme_alphas.pop(k, []):
+        for am in self.wme_alphas.pop(k, ()):
             am.remove(k[1])
             for succ in am.successors:
                 succ.right_retract(self, w)
+        # Every token holding w exists by now: no alpha memory can join it any more.
+        for t in list(self.wme_tokens.pop(k, ())):
+            if not t.dead:
+                self.remove_token(t)
 
     def remove_token(self, t: Token) -> None:
         """Remove ``t`` and everything below it."""
