@@ -86,3 +86,33 @@ def test_a_bug_is_one_line_not_a_traceback(monkeypatch, capsys):
     import pytest
     with pytest.raises(TypeError):
         main(["show", EXAMPLE])
+
+
+def test_an_empty_journal_is_a_clear_error(tmp_path, capsys):
+    journal = tmp_path / "journal.jsonl"
+    journal.write_text("\n")
+    assert main(["replay", str(journal), "--no-ontology"]) == 2
+    assert capsys.readouterr().err.startswith(f"clarc replay: {journal}:1:1: the journal holds no change set")
+
+
+def _bomb(indent: str) -> str:
+    lines = [f"{indent}l0: &l0 [lol, lol, lol, lol, lol, lol, lol, lol, lol, lol]"]
+    lines += [f"{indent}l{i}: &l{i} [{', '.join([f'*l{i - 1}'] * 10)}]" for i in range(1, 9)]
+    return "\n".join(lines) + "\n"
+
+
+def test_alias_bombs_in_rule_tests_and_grammars_stop_at_once(tmp_path, capsys):
+    import time
+
+    grammar = tmp_path / "g.yaml"
+    grammar.write_text("bombs:\n" + _bomb("  ") + "agent: a\nrules:\n  - name: r\n    match:\n"
+                       "      nodes:\n        n: {type: robot, attrs: {x: *l8}}\n    action: say(text='x')\n")
+    tests = tmp_path / "g.test.yaml"
+    tests.write_text("bombs:\n" + _bomb("  ") + "grammar: g.yaml\ncases:\n  - name: c\n    given:\n"
+                     "      dsr: 1\n      nodes: {r: {type: robot, attrs: {x: *l8}}}\n    expect: {fires: []}\n")
+    for argv in (["lint", str(grammar)], ["test", str(tests)], ["lint", str(tests)]):
+        start = time.perf_counter()
+        assert main([*argv, "--no-ontology"]) in (1, 2)
+        assert time.perf_counter() - start < 5
+        out = capsys.readouterr()
+        assert "more than 100,000 values" in out.out + out.err and "Traceback" not in out.err

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from clarc.commands.common import add_ontology_arguments, resolve_ontology
 from clarc.dsr import draw, read_journal, replay, save_snapshot
+from clarc.dsr.errors import JournalError
 from clarc.errors import UsageError
 from clarc.grammar.durations import parse_duration
 
@@ -29,14 +30,19 @@ def run(args: argparse.Namespace) -> int:
     path = Path(args.journal)
     if not path.is_file():
         raise UsageError(f"no such journal: {args.journal}")
+    first = next(iter(read_journal(path)), None)
+    if first is None:
+        raise JournalError("the journal holds no change set (it is empty, or has other records only)",
+                           file=str(path), line=1, column=1,
+                           hint="a session's journal.jsonl starts with the DSR's content: was the "
+                                "session stopped before it began?")
     until = None
     if args.at is not None:
         try:
             until = parse_duration(float(args.at) if args.at.replace(".", "", 1).isdigit() else args.at)
         except ValueError as e:
             raise UsageError(f"--at: {e}") from e
-        first = next(iter(read_journal(path)), None)
-        if first is not None and first.time > 1e6:  # wall-clock stamps: --at counts from the start
+        if first.time > 1e6:  # wall-clock stamps: --at counts from the start
             until += first.time
     g = replay(path, until, ontology=resolve_ontology(args, path))
     if not args.output:
