@@ -69,6 +69,11 @@ MODULES = ["clarc/dsr", "clarc/rete", "clarc/pelea", "clarc/session/results.py",
 COPY = ["clarc", "hal", "tests", "asp", "grammars", "rules", "protocols", "scenarios", "profiles",
         "examples", "pyproject.toml", "README.md"]
 SKIP_DIRS = {"__pycache__", ".pytest_cache", ".mypy_cache", ".hypothesis"}
+# Functions not mutated, and why (reported by --list as excluded, never scored).
+EXCLUDE: dict[str, dict[str, str]] = {
+    "clarc/dsr/draw.py": {"draw": "matplotlib geometry and styling: a picture, checked by eye; "
+                                  "to_text, to_dot and layers, which it is built on, are mutated"},
+}
 # Calls whose deletion no test should be asked to notice (they only log or format).
 QUIET_CALLS = {"debug", "info", "warning", "log", "exception"}
 
@@ -154,7 +159,7 @@ class _Finder(ast.NodeVisitor):
             self.visit(stmt)
 
     def visit_FunctionDef(self, node: ast.FunctionDef | ast.AsyncFunctionDef) -> None:
-        if node.name in ("__repr__", "__str__") or any(
+        if node.name in EXCLUDE.get(self.path, {}) or node.name in ("__repr__", "__str__") or any(
                 isinstance(d, ast.Name) and d.id == "overload" for d in node.decorator_list):
             return
         self._mark_docstring(node.body)
