@@ -372,11 +372,22 @@ class Result:
     tail: str = ""
 
 
-def run_tests(repo: Path, tests: list[str], timeout: float) -> tuple[str, float, str]:
+# Loaded into the tests' pytest (-p): the property tests run fewer, derandomised
+# examples, so that every mutant meets the same ones and a run stays bounded.
+PLUGIN = """\
+from hypothesis import settings
+settings.register_profile("mutate", max_examples={examples}, derandomize=True, database=None,
+                          deadline=None)
+"""
+
+
+def run_tests(repo: Path, tests: list[str], timeout: float, examples: int = 25) -> tuple[str, float, str]:
     """('passed' | 'failed' | 'timeout' | 'error', seconds, the output's last lines)."""
-    env = {**os.environ, "PYTHONPATH": str(repo), "PYTHONDONTWRITEBYTECODE": "1", "CI": "1"}
-    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "--no-header", "-o",
-           "addopts=", *tests]
+    (repo / "_mutate_profile.py").write_text(PLUGIN.format(examples=examples))
+    env = {k: v for k, v in os.environ.items() if k != "CI"}  # CI would load the suite's own profile
+    env.update(PYTHONPATH=str(repo), PYTHONDONTWRITEBYTECODE="1")
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "_mutate_profile",
+           "--hypothesis-profile=mutate", "--no-header", "-o", "addopts=", *tests]
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=repo, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                             text=True, start_new_session=True)
@@ -421,7 +432,7 @@ def select(root: Path, modules: Sequence[str], per_module: int | None, seed: int
 
 
 def run(mutants: list[Mutant], modules: Sequence[str], repo: Path, equivalent: dict[str, str],
-        timeout_factor: float, verbose: bool) -> Iterator[Result]:
+        timeout_factor: float, verbose: bool, examples: int = 25) -> Iterator[Result]:
     baseline: dict[tuple[str, ...], float] = {}
     for m in mutants:
         module = module_of(m.path, modules)
@@ -432,7 +443,7 @@ def run(mutants: list[Mutant], modules: Sequence[str], repo: Path, equivalent: d
             continue
         key = tuple(tests)
         if key not in baseline:
-            status, seconds, tail = run_tests(repo, tests, 1800.0)
+            status, seconds, tail = run_tests(repo, tests, 1800.0, examples)
             if status != "passed":
                 raise SystemExit(f"mutate: the unmutated tests fail ({' '.join(tests)}):\n{tail}")
             baseline[key] = seconds
@@ -443,7 +454,7 @@ def run(mutants: list[Mutant], modules: Sequence[str], repo: Path, equivalent: d
         diff = m.diff(original)
         target.write_text(m.apply(original))
         try:
-            status, seconds, tail = run_tests(repo, tests, timeout_factor * baseline[key] + 15.0)
+            status, seconds, tail = run_tests(repo, tests, timeout_factor * baseline[key] + 15.0, examples)
         finally:
             target.write_text(original)
         status = {"failed": "killed", "passed": "survived"}.get(status, status)
@@ -474,6 +485,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--rev", help="mutate a git revision (git archive) instead of the working tree")
     p.add_argument("--timeout-factor", type=float, default=3.0,
                    help="a mutant's time limit: this times the unmutated tests' time, plus 15 s")
+    p.add_argument("--examples", type=int, default=25,
+                   help="hypothesis examples per property test (derandomised; default 25)")
     p.add_argument("--list", action="store_true", help="list the selected mutants and exit")
     p.add_argument("--json", metavar="FILE", help="write every result and the summary to FILE ('-': stdout)")
     p.add_argument("--keep", action="store_true", help="keep the scratch copy")
@@ -502,7 +515,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         check_copy(repo)
         t0 = time.perf_counter()
         results: list[Result] = []
-        for i, r in enumerate(run(mutants, modules, repo, equivalent, args.timeout_factor, args.verbose), 1):
+        for i, r in enumerate(run(mutants, modules, repo, equivalent, args.timeout_factor, args.verbose,
+                                  args.examples), 1):
             results.append(r)
             print(f"[{i}/{len(mutants)}] {r.status:10} {r.seconds:6.1f} s  {r.id}", file=sys.stderr, flush=True)
         summary = summarise(results, modules)
@@ -518,6 +532,7 @@ def main(argv: Sequence[str] | None = None) -> int:
                 print(f"\n--- {r.status}: {r.id}\n{r.diff}{r.tail}")
         if args.json:
             doc = {"date": time.strftime("%Y-%m-%d"), "seed": args.seed, "per_module": args.per_module,
+                   "examples": args.examples,
                    "wall_s": round(wall, 1), "summary": summary, "results": [asdict(r) for r in results]}
             text = json.dumps(doc, indent=1)
             if args.json == "-":
