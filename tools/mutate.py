@@ -372,12 +372,19 @@ class Result:
     tail: str = ""
 
 
-# Loaded into the tests' pytest (-p): the property tests run fewer, derandomised
-# examples, so that every mutant meets the same ones and a run stays bounded.
+# Loaded into the tests' pytest (-p): the property tests run at most N
+# derandomised examples (their own @settings are clamped, not only the
+# default), so that every mutant meets the same ones and a run stays bounded.
 PLUGIN = """\
 from hypothesis import settings
 settings.register_profile("mutate", max_examples={examples}, derandomize=True, database=None,
                           deadline=None)
+_init = settings.__init__
+def _clamped(self, parent=None, **kw):
+    if kw.get("max_examples", 0) > {examples}:
+        kw["max_examples"] = {examples}
+    _init(self, parent, **kw)
+settings.__init__ = _clamped
 """
 
 
@@ -486,7 +493,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--timeout-factor", type=float, default=3.0,
                    help="a mutant's time limit: this times the unmutated tests' time, plus 15 s")
     p.add_argument("--examples", type=int, default=25,
-                   help="hypothesis examples per property test (derandomised; default 25)")
+                   help="at most this many hypothesis examples per property test (derandomised; default 25)")
     p.add_argument("--list", action="store_true", help="list the selected mutants and exit")
     p.add_argument("--json", metavar="FILE", help="write every result and the summary to FILE ('-': stdout)")
     p.add_argument("--keep", action="store_true", help="keep the scratch copy")
