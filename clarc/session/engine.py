@@ -263,15 +263,22 @@ class SessionEngine:
         end = next((r for r in reversed(state.records)
                     if r.get("kind") == "session" and r.get("event") == "end"), None)
         g = state.graph
-        finished = end.get("status") == "finished" if end else True  # stored: PELEA got there
+        if end is not None:
+            finished, reason = end.get("status") == "finished", str(end.get("reason") or "")
+        else:  # no end, but the results are stored: as the store has them (done, or interrupted)
+            stored = self.store.session(self.session_id) if self.store and self.session_id else {}
+            finished = stored.get("status", "done") == "done"
+            reason = str(stored.get("reason") or "")
         res = self._results(g, inst, sched, status="done" if finished else "interrupted",
-                            reason=None if finished else str(end.get("reason") if end else ""),
-                            who=answered_by(state.records))
+                            reason=None if finished else reason, who=answered_by(state.records))
         self._write_outputs(res, state.records, inst)
         with JournalWriter(self.out / "journal.jsonl") as journal:
-            if finished and not _notified(state.records) and self.store is not None \
-                    and self.session_id is not None:
-                self._notify(g, inst, sched, total=res["total"])
+            if not _notified(state.records) and self.store is not None and self.session_id is not None:
+                if finished:
+                    self._notify(g, inst, sched, total=res["total"])
+                elif not any(n["session"] == self.session_id and "interrupted" in n["message"]
+                             for n in self.store.notifications()):
+                    self._notify_interrupted(inst, res, reason, sched)
                 journal.write_record({"kind": "session", "event": "notified", "time": state.time})
             if end is None:
                 journal.write_record({"kind": "session", "event": "end", "time": state.time,
@@ -327,6 +334,7 @@ class SessionEngine:
             aborted = e
         try:
             status = ended[0] if ended else None
+            _journal_voice(devices.get("tts"), runtime)
             if watch:
                 watch()
             if aborted is not None:
@@ -362,10 +370,15 @@ class SessionEngine:
                  reason: str | None = None, who: dict[str, str] | None = None) -> dict[str, Any]:
         records = [r for _, r in read_records(self.out / "journal.jsonl")]
         started, ended, duration = self._times(sched)
+        voice = [r for r in records if r.get("kind") == "voice"]
         res = collect(g, records, protocol=inst.id, patient=self.scenario.patient.get("id", ""),
                       lang=self.lang, max_total=inst.max_total, started=started, ended=ended,
                       duration_s=duration, status=status, reason=reason, scenario=self.scenario.name,
                       who=who)
+        if voice:  # the voice failed during the session: say so beside the results
+            degraded = [r for r in voice if r.get("event") == "degraded"]
+            res["voice"] = {"incidents": len(voice),
+                            "degraded": degraded[-1].get("message") if degraded else None}
         if inst.kind == "timed":  # the result is the walk's time, in seconds
             walk_s = g.get_node("test").attrs.get("walk_s")
             res.update(total=walk_s, max_total=None, walk_s=walk_s, answered=0, skipped=0)
@@ -412,13 +425,18 @@ class SessionEngine:
                 self.store.mark_interrupted(self.session_id)  # no results yet: it can go on
             else:
                 self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out))
-            answered = sum(i["status"] == "answered" for i in res["items"].values())
-            self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"),
-                              f"The {inst.name} session of {self.scenario.patient.get('name', '')} was "
-                              f"interrupted ({reason}); {answered} of {len(inst.items)} items answered.",
-                              self._times(sched)[1])
+            self._notify_interrupted(inst, res, reason, sched)
         except ClarcError as e:  # the outputs are written; the store says why it refused
             log.warning("the store did not take the interrupted session: %s", e)
+
+    def _notify_interrupted(self, inst: Instance, res: dict[str, Any], reason: str, sched: Scheduler) -> None:
+        if self.store is None or self.session_id is None:
+            return
+        answered = sum(i["status"] == "answered" for i in res["items"].values())
+        self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"),
+                          f"The {inst.name} session of {self.scenario.patient.get('name', '')} was "
+                          f"interrupted ({reason}); {answered} of {len(inst.items)} items answered.",
+                          self._times(sched)[1])
 
     def _write_outputs(self, res: dict[str, Any], records: list[dict[str, Any]], inst: Instance) -> None:
         _write(self.out / "results.json", json.dumps(res, indent=2, ensure_ascii=False) + "\n")
@@ -475,6 +493,14 @@ class SessionEngine:
             unsubscribe()
             show(snapshot())
         return done
+
+
+def _journal_voice(tts: Any, runtime: Any) -> None:
+    """The voice's incidents (a crashed or hung synthesis worker, speech given
+    up for silence) into the journal, with the time each happened."""
+    for n in getattr(tts, "notices", ()):
+        runtime.note({"kind": "voice", "event": n.kind.value, "at": n.time, "message": n.message,
+                      "failure": n.failure.value if n.failure is not None else None})
 
 
 OUTPUTS = ("results.json", "transcript.txt", "report.html")

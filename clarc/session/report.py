@@ -167,6 +167,12 @@ def _contingencies(results: Mapping[str, Any], tl: Timeline) -> str:
     if tl.replans:
         reasons = "; ".join(f"{clock(r.time)[1:-1]} {r.reason}" for r in tl.replans)
         entries.append(f"Replans: {len(tl.replans)} ({reasons})")
+    voice = results.get("voice")
+    if isinstance(voice, Mapping):
+        entries.append(f"Voice: {voice.get('incidents')} incident(s) of the speech synthesis"
+                       + (f"; speech was impossible and the session went on in silence "
+                          f"({voice['degraded']})" if voice.get("degraded") else
+                          "; each sentence was said on a retry"))
     failures = [e for e in tl.events if e.kind == "failure"]
     if failures:
         entries.append(f"Agent failures: {len(failures)} ("

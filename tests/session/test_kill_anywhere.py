@@ -26,8 +26,9 @@ DRIVER = Path(__file__).with_name("kill_at_record.py")
 EVERY_NTH = 16  # kill points spread evenly over the run
 
 
-def clarc_run(out: Path, db: Path, *extra: str, kill_at: int | None = None) -> subprocess.CompletedProcess[str]:
-    args = ["run", "--scenario", SCENARIO, "--out", str(out), "--db", str(db), "--quiet", "--json", *extra]
+def clarc_run(out: Path, db: Path, *extra: str, kill_at: int | str | None = None,
+              scenario: str = SCENARIO) -> subprocess.CompletedProcess[str]:
+    args = ["run", "--scenario", scenario, "--out", str(out), "--db", str(db), "--quiet", "--json", *extra]
     cmd = [sys.executable, str(DRIVER), str(kill_at), *args] if kill_at else \
         [sys.executable, "-m", "clarc.cli", *args]
     return subprocess.run(cmd, capture_output=True, text=True, timeout=240)
@@ -129,3 +130,21 @@ def test_results_stored_but_outputs_missing_are_rebuilt_by_resume(reference, tmp
     again = subprocess.run([sys.executable, "-m", "clarc.cli", "run", "--resume", str(out), "--quiet"],
                            capture_output=True, text=True, timeout=120)
     assert again.returncode == 2 and "ended already" in again.stderr
+
+
+def test_an_interrupted_session_killed_after_storing_is_finished_by_resume(tmp_path):
+    """The patient never came back: the session is stored as interrupted, then the
+    kill comes before the journal's end and before the clinician is told."""
+    out, db = tmp_path / "run", tmp_path / "cga.db"
+    killed = clarc_run(out, db, kill_at="clarc.session.store:Store.save_results", scenario="long_absence")
+    assert killed.returncode == -9
+    resumed = subprocess.run([sys.executable, "-m", "clarc.cli", "run", "--resume", str(out), "--quiet",
+                              "--json"], capture_output=True, text=True, timeout=240)
+    assert resumed.returncode == 1, resumed.stderr  # an interrupted session: exit 1, as the run would
+    results = json.loads((out / "results.json").read_text())
+    assert results["status"] == "interrupted" and results["reason"]
+    from clarc.session.store import Store
+    with Store(db) as store:
+        (row,) = store.sessions()
+        assert row["status"] == "interrupted"
+        assert [n for n in store.notifications() if "was interrupted" in n["message"]]
