@@ -74,6 +74,10 @@ def test_the_first_plan_is_not_a_replan(session: Session) -> None:
     session.run()
     assert session.ended == ["finished"]
     assert [p["event"] for p in session.plans()] == ["planned"]
+    # The journal's copy of the plan, as `clarc replay` and the report read it.
+    assert session.plans()[0]["steps"][:3] == [{"t": 1, "action": "greet", "args": []},
+                                               {"t": 2, "action": "introduce", "args": []},
+                                               {"t": 3, "action": "ask", "args": ["feeding"]}]
     assert session.pelea.progress.replans == 0
     assert session.g.get_node("plan").attrs["replans"] == 0
 
