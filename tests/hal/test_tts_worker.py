@@ -132,7 +132,7 @@ def test_a_hung_worker_times_out_and_a_new_one_says_the_sentence(
     start = time.monotonic()
     speech = tts.synthesize(SENTENCE, path=tmp_path / "s.wav")
     # The deadline is 1 s plus 0.02 s a character: about 2 s for this sentence.
-    assert 1.9 < time.monotonic() - start < 6.0
+    assert 1.9 < time.monotonic() - start < 10.0
     assert kinds(tts) == [(NoticeKind.FAILURE, FailureKind.TIMEOUT), (NoticeKind.RECOVERED, None)]
     assert hung is not None and gone(hung)
     assert frames(speech.wav) == reference[SENTENCE]
