@@ -290,6 +290,10 @@ class EspeakTTS(TTS):
                 self._notice(NoticeKind.FAILURE, f"speech synthesis of {_quote(text)} failed "
                              f"(try {attempt} of 2): {e}", e.kind)
                 continue
+            except BaseException:  # interrupted (Ctrl-C): the next sentence gets a fresh worker
+                self._slot.drop()
+                path.unlink(missing_ok=True)
+                raise
             if failure is not None:
                 self._notice(NoticeKind.RECOVERED, f"{_quote(text)} said on its retry by a new "
                              f"worker (pid {self.worker_pid})")

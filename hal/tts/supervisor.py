@@ -31,8 +31,8 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import dataclass
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, Any, cast
 
@@ -40,6 +40,7 @@ import hal
 from hal.base import BackendUnavailable, DeviceError
 from hal.tts import FailureKind
 from hal.tts import worker as _worker
+from hal.tts.cache import wav_problem
 
 __all__ = ["FailureKind", "FaultPlan", "Hello", "Worker", "WorkerFailure"]
 
@@ -167,11 +168,6 @@ class Worker:
         """The worker's process id."""
         return self._proc.pid
 
-    @property
-    def alive(self) -> bool:
-        """Whether the process is still running."""
-        return self._proc.poll() is None
-
     def render(self, rid: int, text: str, voice: str, rate: int, volume: float, path: Path,
                timeout: float, fault: str | None = None) -> float:
         """Render ``text`` into ``path``; return the seconds of audio written.
@@ -191,12 +187,11 @@ class Worker:
                     isinstance(frames, int) and isinstance(rate_hz, int) and rate_hz > 0):
                 raise WorkerFailure(FailureKind.GARBAGE, f"an answer that is no reply to "
                                                          f"request {rid}: {_excerpt(reply)}")
-            from hal.tts.cache import wav_problem
             problem = wav_problem(path, frames)
             if problem is not None:
                 raise WorkerFailure(FailureKind.GARBAGE, f"its WAV is not whole: {problem}")
             return frames / rate_hz
-        except WorkerFailure:
+        except BaseException:  # a failure, or an interruption (Ctrl-C) mid-request: never reuse it
             self.stop()
             raise
 
@@ -241,7 +236,7 @@ class Worker:
     def _send(self, message: dict[str, Any]) -> None:
         try:
             cast(IO[bytes], self._proc.stdin).write((json.dumps(message) + "\n").encode("ascii"))
-        except (BrokenPipeError, OSError):
+        except (OSError, ValueError):  # ValueError: its stdin was closed by stop()
             raise self._died("before the request") from None
 
     def _reply(self, deadline: float, starting: bool = False) -> dict[str, Any]:
