@@ -14,8 +14,9 @@ temporary file in the same folder, then :func:`os.replace`), with mode
 0600 in folders of mode 0700: what a patient was asked is patient data.
 An entry that is not a complete WAV (a torn write, a truncated copy) is
 detected when it is read, deleted and counted as ``corrupt``; the caller
-renders it again. Nothing is ever evicted: a sentence is some 100 KB and
-a protocol has a few hundred of them; delete the folder to reclaim it.
+renders it again. Nothing is ever evicted: a question read out with its
+options is some 400 KB (22 kHz, 16-bit), the 18 scenarios of the library
+say about 150 distinct sentences (57 MB); delete the folder to reclaim it.
 
 Example::
 
