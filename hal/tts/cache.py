@@ -15,8 +15,8 @@ temporary file in the same folder, then :func:`os.replace`), with mode
 An entry that is not a complete WAV (a torn write, a truncated copy) is
 detected when it is read, deleted and counted as ``corrupt``; the caller
 renders it again. Nothing is ever evicted: a question read out with its
-options is some 400 KB (22 kHz, 16-bit), the 18 scenarios of the library
-say about 150 distinct sentences (57 MB); delete the folder to reclaim it.
+options is some 400 KB (22 kHz, 16-bit); a whole run of the test suite
+leaves some 150 distinct sentences (57 MB). Delete the folder to reclaim it.
 
 Example::
 
