@@ -41,7 +41,7 @@ from clarc.pelea.executive import Executive, Progress
 from clarc.resources import Resources, load_resources
 from clarc.session import resume as resume_mod
 from clarc.session.patient import SimulatedPatient, answered_by
-from clarc.session.protocol import Instance, load_protocol
+from clarc.session.protocol import Instance, UnknownProtocolError, load_protocol
 from clarc.session.report import render_report
 from clarc.session.results import collect
 from clarc.session.scenario import Scenario, default_scenario
@@ -102,7 +102,12 @@ class SessionEngine:
     # -------------------------------------------------------------- build --
 
     def _instance(self) -> Instance:
-        protocol = load_protocol(self.protocol_id, self.res.folders("protocols"))
+        try:
+            protocol = load_protocol(self.protocol_id, self.res.folders("protocols"))
+        except UnknownProtocolError as e:
+            if self.config.protocol is None and self.scenario.protocol_mark is not None:
+                raise self.scenario.protocol_error(e.message, e.hint) from e  # the scenario's line
+            raise
         self.protocol_file = str(Path(protocol.file).resolve())
         self.scenario.protocol = protocol.id  # what check_items names
         inst = protocol.for_session(self.lang, self.scenario.patient.get("name", ""), self.started_wall,

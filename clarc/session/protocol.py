@@ -105,6 +105,10 @@ class ProtocolError(SourceError):
     """A protocol file is malformed, or a protocol cannot be used as asked."""
 
 
+class UnknownProtocolError(ProtocolError):
+    """No protocol of that name in the folders searched."""
+
+
 # ----------------------------------------------------------- instances ---
 
 
@@ -380,7 +384,7 @@ def _locate(name_or_path: str | Path, folders: Sequence[Path]) -> Path:
         path = folder / f"{name_or_path}.yaml"
         if path.is_file():
             return path
-    raise ProtocolError(f"no protocol named {name_or_path!r}", file=str(folders[0]),
+    raise UnknownProtocolError(f"no protocol named {name_or_path!r}", file=str(folders[0]),
                         hint=_did_you_mean(name_or_path, list_protocols(folders), "known protocols")
                         + " (or give the path of a .yaml file)")
 

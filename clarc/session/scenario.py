@@ -96,6 +96,7 @@ class Scenario:
     walk: tuple[tuple[str, float], ...] = tuple((p, 12.0 * f) for p, f in WALK)  # 12 s
     source: str = "<default>"
     marks: dict[str, Mark] = field(default_factory=dict)  # item id -> where it is written
+    protocol_mark: Mark | None = None  # where 'protocol:' is written
 
     def responses(self, item: str) -> tuple[Response, ...]:
         return self.items.get(item, self.default)
@@ -116,6 +117,12 @@ class Scenario:
                                       f"{'(the default) ' if where == 'default' else ''}is not one of them",
                                       f"answer 1 to {n}, or best / worst / any"
                                       + (f"; or give {item!r} its own answer" if where == "default" else ""))
+
+    def protocol_error(self, message: str, hint: str) -> ScenarioError:
+        """An error about the protocol the scenario names, at its ``protocol:``."""
+        m = self.protocol_mark
+        return ScenarioError(message, file=self.source, line=m.line if m else 0,
+                             column=m.column if m else 0, hint=hint)
 
     def _error(self, key: str, message: str, hint: str) -> ScenarioError:
         m = self.marks.get(key)
@@ -172,6 +179,7 @@ class _Parser:
             raise self.fail(top, "a scenario needs a name: 'scenario: NAME'")
         s = Scenario(name=str(name), source=self.source)
         s.protocol = str(raw.get("protocol", "barthel"))
+        s.protocol_mark = mark_of(raw, "protocol", top) if "protocol" in raw else None
         s.lang = str(raw.get("lang", "en"))
         if s.lang not in ("en", "es", "fr"):
             raise self.fail(mark_of(raw, "lang", top), f"unknown language {s.lang!r}", hint="en, es or fr")
