@@ -58,10 +58,15 @@ TESTS: dict[str, list[str]] = {
     "clarc/dsr": ["tests/dsr"],
     "clarc/rete": ["tests/rete"],
     "clarc/pelea": ["tests/pelea"],
-    "clarc/pelea/executive.py": ["tests/pelea/test_executive_retries.py", "tests/pelea/test_executive.py",
-                                 "tests/pelea/test_mid_session.py"],
+    "clarc/pelea/executive.py": ["tests/pelea/test_monitoring_wakeups.py", "tests/pelea/test_executive.py",
+                                 "tests/pelea/test_executive_retries.py", "tests/pelea/test_mid_session.py"],
+    "clarc/pelea/twin.py": ["tests/pelea/test_twin_problem.py", "tests/pelea/test_twin.py"],
+    "clarc/pelea/planner.py": ["tests/pelea/test_planner.py", "tests/pelea/test_twin.py",
+                               "tests/pelea/test_executive.py", "tests/pelea/test_executive_retries.py",
+                               "tests/pelea/test_mid_session.py"],
     "clarc/session/results.py": ["tests/session/test_results_outputs.py"],
-    "clarc/session/store.py": ["tests/session/test_store.py", "tests/session/test_results_outputs.py"],
+    "clarc/session/store.py": ["tests/session/test_store.py", "tests/session/test_store_scores.py",
+                               "tests/session/test_results_outputs.py"],
 }
 # The modules a plain run samples from (``--module`` narrows it).
 MODULES = ["clarc/dsr", "clarc/rete", "clarc/pelea", "clarc/session/results.py", "clarc/session/store.py"]
