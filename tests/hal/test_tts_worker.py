@@ -241,25 +241,23 @@ def test_no_worker_is_left_after_close_or_when_the_backend_is_dropped() -> None:
 @pytest.mark.parametrize("end", ["exit", "kill"])
 def test_the_worker_dies_with_its_parent(end: str) -> None:
     script = textwrap.dedent(f"""\
-        import sys, time
+        import sys
         sys.path.insert(0, {str(Path(__file__).resolve().parents[2])!r})
         from hal.tts.espeak import EspeakTTS
         tts = EspeakTTS(cache=False)
         print(tts.worker_pid, flush=True)
         sys.stdin.readline()
         """)  # never closed: at "exit" the finalizer stops it
-    parent = subprocess.Popen([sys.executable, "-c", script], stdin=subprocess.PIPE,
-                              stdout=subprocess.PIPE, text=True)
-    assert parent.stdin is not None and parent.stdout is not None
-    pid = int(parent.stdout.readline())
-    if end == "exit":
-        parent.stdin.close()
-        assert parent.wait(timeout=10) == 0
-        assert gone(pid)  # stopped and reaped by its parent before it exited
-        return
-    parent.kill()  # no close(), no atexit: only the closed pipe tells the worker
-    parent.wait()
-    parent.stdin.close()
+    with subprocess.Popen([sys.executable, "-c", script], stdin=subprocess.PIPE,
+                          stdout=subprocess.PIPE, text=True) as parent:
+        assert parent.stdin is not None and parent.stdout is not None
+        pid = int(parent.stdout.readline())
+        if end == "exit":
+            parent.stdin.close()
+            assert parent.wait(timeout=10) == 0
+            assert gone(pid)  # stopped and reaped by its parent before it exited
+            return
+        parent.kill()  # no close(), no atexit: only the closed pipe tells the worker
     deadline = time.monotonic() + 5.0
     while time.monotonic() < deadline and not exited(pid):
         time.sleep(0.05)
