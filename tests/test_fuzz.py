@@ -44,7 +44,7 @@ ROOT = Path(__file__).resolve().parents[1]
 SEED = 20261217
 CASE_SECONDS = 20.0
 MUTANTS_PER_FILE = 3  # per file and command: about 400 cases in all
-RUNS = 6              # `clarc run` cases (a session takes about a second)
+RUNS = 8              # `clarc run` cases (a session takes about a second)
 
 pytestmark = pytest.mark.skipif(not hasattr(signal, "setitimer"), reason="needs signal.setitimer")
 
@@ -59,10 +59,7 @@ POSITIONED = re.compile(r"^(clarc [a-z]+: |ERROR )?(?P<file>[^\s:][^:]*):(?P<lin
 # Findings in code other engineers own (clarc/session/**, clarc/commands/run.py and
 # sessions.py, hal/**), reported to them under issue 11: matched narrowly, shown as
 # warnings on every run instead of failing it, and to be deleted once fixed.
-ELSEWHERE: tuple[tuple[re.Pattern[str], str], ...] = (
-    (re.compile(r"error line without file:line:col: \"clarc run: [^\"]*: no protocol named '[^']*'\"$"),
-     "clarc/session: a scenario's unknown 'protocol:' is not reported at the scenario's file:line:col"),
-)
+ELSEWHERE: tuple[tuple[re.Pattern[str], str], ...] = ()
 
 HOSTILE: tuple[bytes, ...] = (
     b"\x00", b"\xff", b"\xc3", b"\xed\xa0\x80", b"\t", b"\r", b"\x1b[31m", b"\xef\xbb\xbf",
@@ -126,6 +123,19 @@ def _mutate(data: bytes, rng: random.Random) -> bytes:
         return data + b"\n" + rng.choice(HOSTILE)
     m = rng.choice(values)
     return data[:m.start()] + rng.choice(HOSTILE) + data[m.end():]
+
+
+_NUMBERS = (b"0", b"-1", b"1e308", b"99999", b"0.0001", b".nan", b"-0.5", b"3", b"1e-300")
+
+
+def _mutate_number(data: bytes, rng: random.Random) -> bytes:
+    """Replace one number by an odd one: the file stays valid YAML, so a session runs
+    with it (a 1e308 s delay, a negative option, a NaN score)."""
+    numbers = list(re.finditer(rb"(?<![\w.])\d+(?:\.\d+)?(?![\w.])", data))
+    if not numbers:
+        return data
+    m = rng.choice(numbers)
+    return data[:m.start()] + rng.choice(_NUMBERS) + data[m.end():]
 
 
 # ------------------------------------------------------------------ running ---
@@ -302,6 +312,7 @@ def test_mutated_scenarios_and_protocols_run_or_give_clear_errors(
     failures: list[str] = []
     scenarios = sorted((workspace / "scenarios").glob("*.yaml"))
     protocols = sorted((workspace / "protocols").glob("*.yaml"))
+    ran = 0
     for i in range(RUNS):
         out = tmp_path / f"run{i}"
         if i % 2 == 0:
@@ -309,13 +320,18 @@ def test_mutated_scenarios_and_protocols_run_or_give_clear_errors(
             argv = ["run", "--scenario", str(target)]
         else:
             target = rng.choice(protocols)
-            argv = ["run", str(target), "--scenario", str(workspace / "scenarios" / "cooperative.yaml")]
+            patient = {"mmse": "mmse_cooperative", "get_up_and_go": "get_up_and_go"}.get(target.stem,
+                                                                                      "cooperative")
+            argv = ["run", str(target), "--scenario", str(workspace / "scenarios" / f"{patient}.yaml")]
         argv += ["--out", str(out), "--db", str(tmp_path / "store.db"), "--quiet", "--max-minutes", "20"]
-        mutant = _mutate(target.read_bytes(), rng)
+        # Half the cases keep the file valid (a number changed), so that a session runs.
+        mutant = (_mutate_number if i < RUNS // 2 else _mutate)(target.read_bytes(), rng)
         with mutated(target, mutant):
             o = run_cli(argv)
+        ran += o.code == 0
         for p in problems(o):
             failures.append(f"clarc {' '.join(argv)}\n  mutant bytes: {mutant[:300]!r}...\n  {p}")
+    assert ran >= 2  # sessions did run with odd values, not only stop at the first error
     report = _report(failures)
     assert not report, report
 
