@@ -494,6 +494,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--limit", type=int, default=None, help="run at most this many mutants in all")
     p.add_argument("--seed", type=int, default=1, help="the sampling seed (default 1)")
     p.add_argument("--id", action="append", default=[], help="run this mutant (repeatable)")
+    p.add_argument("--rerun", metavar="JSON",
+                   help="run again the survivors (and errors) of an earlier --json report, after new tests; "
+                        "the report merges the two")
     p.add_argument("--rev", help="mutate a git revision (git archive) instead of the working tree")
     p.add_argument("--timeout-factor", type=float, default=3.0,
                    help="a mutant's time limit: this times the unmutated tests' time, plus 15 s")
@@ -514,9 +517,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"mutate: no module {m}", file=sys.stderr)
             return 2
     equivalent = load_equivalent()
+    earlier: list[Result] = []
+    ids = list(args.id)
+    if args.rerun:
+        prev = json.loads(Path(args.rerun).read_text())
+        earlier = [Result(**r) for r in prev["results"]]
+        ids += [r.id for r in earlier if r.status in ("survived", "error")]
+        args.seed, args.per_module = prev["seed"], prev["per_module"]
+        if not ids:
+            print("mutate: nothing survived in that report", file=sys.stderr)
+            return 0
     repo = make_copy(args.rev)
     try:
-        mutants = select(repo, modules, args.per_module, args.seed, args.id)
+        mutants = select(repo, modules, args.per_module, args.seed, ids)
+        if args.rerun and len(mutants) < len(set(ids)):
+            missing = sorted(set(ids) - {m.id for m in mutants})
+            print(f"mutate: no longer in the source (it changed): {', '.join(missing)}", file=sys.stderr)
         if args.limit is not None:
             mutants = mutants[:args.limit]
         if args.list:
@@ -531,20 +547,25 @@ def main(argv: Sequence[str] | None = None) -> int:
                                   args.examples), 1):
             results.append(r)
             print(f"[{i}/{len(mutants)}] {r.status:10} {r.seconds:6.1f} s  {r.id}", file=sys.stderr, flush=True)
-        summary = summarise(results, modules)
         wall = time.perf_counter() - t0
+        if earlier:  # the earlier report, with the mutants run again replaced
+            again = {r.id: r for r in results}
+            results = [again.get(r.id, r) for r in earlier]
+        summary = summarise(results, modules)
         print(f"\n{'module':28} {'total':>5} {'killed':>6} {'t/out':>5} {'surv':>5} {'equiv':>5} "
               f"{'error':>5} {'score':>6}")
         for module, s in summary.items():
             print(f"{module:28} {s['total']:5} {s['killed']:6} {s['timeout']:5} {s['survived']:5} "
                   f"{s['equivalent']:5} {s['error']:5} {s['score']:5.1f}%")
-        print(f"\n{len(results)} mutants in {wall:.0f} s (seed {args.seed}, per module {args.per_module})")
+        print(f"\n{len(results)} mutants; this run: {len(mutants)} in {wall:.0f} s "
+              f"(seed {args.seed}, per module {args.per_module})")
         for r in results:
             if r.status in ("survived", "error"):
                 print(f"\n--- {r.status}: {r.id}\n{r.diff}{r.tail}")
         if args.json:
             doc = {"date": time.strftime("%Y-%m-%d"), "seed": args.seed, "per_module": args.per_module,
-                   "examples": args.examples,
+                   "examples": args.examples, "rerun_of": args.rerun,
+                   "earlier_wall_s": prev["wall_s"] if args.rerun else None,
                    "wall_s": round(wall, 1), "summary": summary, "results": [asdict(r) for r in results]}
             text = json.dumps(doc, indent=1)
             if args.json == "-":
