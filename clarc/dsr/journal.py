@@ -24,6 +24,7 @@ from typing import IO, TYPE_CHECKING, Any, Callable, Iterable, Iterator
 from clarc.dsr.changes import ChangeSet, InsertNode, Op, SetEdge
 from clarc.dsr import limits
 from clarc.dsr.errors import DSRError, JournalError, YAMLSourceError, excerpt
+from clarc.dsr.snapshot import plain_array_problem
 from clarc.dsr.source import decode_utf8
 
 if TYPE_CHECKING:
@@ -168,6 +169,11 @@ def _parse(raw: bytes, file: str, lineno: int) -> dict[str, Any]:
         raise fail("the record nests values too deeply", 1) from e
     if not isinstance(record, dict):
         raise fail("a journal record must be a JSON object", 1)
+    if '"__array__"' in line:  # only then is the walk needed
+        problem = plain_array_problem(record)
+        if problem:
+            raise fail(f"an array value: {problem}", line.find('"__array__"') + 1,
+                       "clarc writes no such record: the journal was altered")
     return record
 
 

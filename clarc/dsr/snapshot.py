@@ -22,6 +22,8 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from clarc.dsr import values
 from clarc.dsr.changes import InsertNode, Op, SetEdge
 from clarc.dsr.elements import format_edge, format_flow, format_key, split_element, yaml_safe
@@ -115,6 +117,44 @@ def loads_snapshot(text: str, *, ontology: "Ontology | None" = None, agent: str 
     return from_snapshot(data, agent=agent, ontology=ontology, source=source)
 
 
+_ARRAY_KINDS = "biuf"  # bool, int, unsigned, float: the arrays the DSR accepts
+
+
+def array_dtype_problem(spec: Any) -> str | None:
+    """Why the dtype of an array spec (``{dtype: ..., data: [...]}``) is refused, if it is.
+
+    Checked before numpy builds anything: ``dtype: S1000000000`` would make
+    numpy allocate a gigabyte per item for a three-line file, and the DSR
+    refuses such arrays anyway.
+    """
+    if not isinstance(spec, dict) or "dtype" not in spec:
+        return None
+    try:
+        dtype = np.dtype(spec["dtype"])
+    except (TypeError, ValueError, OverflowError):
+        return f"unknown dtype {excerpt(spec['dtype'])}"
+    if dtype.kind not in _ARRAY_KINDS or dtype.itemsize > 16:
+        return f"dtype {excerpt(spec['dtype'])} is not allowed (bool, integer and float arrays are)"
+    return None
+
+
+def plain_array_problem(value: Any) -> str | None:
+    """:func:`array_dtype_problem` of every ``{"__array__": spec}`` in plain data
+    (a journal record, a JSON snapshot), nested ones included."""
+    stack = [value]
+    while stack:
+        v = stack.pop()
+        if isinstance(v, dict):
+            if values.ARRAY_KEY in v:
+                problem = array_dtype_problem(v[values.ARRAY_KEY])
+                if problem:
+                    return problem
+            stack.extend(v.values())
+        elif isinstance(v, list):
+            stack.extend(v)
+    return None
+
+
 class _Reader:
     def __init__(self, source: str) -> None:
         self.source = source
@@ -125,12 +165,19 @@ class _Reader:
 
     def value(self, v: Any, mark: Mark | None, what: str) -> Any:
         if isinstance(v, TaggedArray):
+            problem = array_dtype_problem(v.content)
+            if problem:
+                raise self.fail(v.mark, f"{what}: {problem}", hint="write e.g. !array {dtype: float64, "
+                                "data: [1, 2]}")
             try:
                 return values.array_from_spec(v.content)
             except (TypeError, ValueError, OverflowError) as e:  # numpy's own, e.g. 10**30 as int64
                 raise self.fail(v.mark, f"{what}: {e}") from e
         if isinstance(v, dict):
             if set(v) == {values.ARRAY_KEY} or set(v) == {"__float__"}:
+                problem = plain_array_problem(v)
+                if problem:
+                    raise self.fail(mark, f"{what}: {problem}")
                 try:
                     return values.from_plain(v)
                 except (TypeError, ValueError, OverflowError) as e:

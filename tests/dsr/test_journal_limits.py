@@ -94,3 +94,11 @@ def test_the_cli_reports_one_line_and_exits_2(tmp_path: Path, capsys, command: l
 def test_nan_and_infinity_are_not_json(tmp_path: Path, constant: str):
     e = _error(_journal(tmp_path, f'{{"kind": "changeset", "time": {constant}}}'.encode()))
     assert (e.line, e.column) == (2, 31) and f"{constant} is not a JSON value" in e.message
+
+
+def test_an_array_dtype_cannot_make_numpy_allocate_gigabytes(tmp_path: Path):
+    record = ('{"kind": "changeset", "seq": 2, "agent": "a", "lamport": 2, "time": 1, "ops": '
+              '[{"op": "update_node", "name": "world", "attrs": {"v": {"__array__": '
+              '{"dtype": "S1000000000", "data": ["a", "b", "c"]}}}}]}')
+    e = _error(_journal(tmp_path, record.encode()))
+    assert e.line == 2 and "is not allowed" in e.message

@@ -174,3 +174,16 @@ def test_messages_quote_a_long_value_elided(tmp_path: Path):
     with pytest.raises(SnapshotError) as info2:
         loads_snapshot(snap, source="s.yaml")
     assert info2.value.line == 4 and len(str(info2.value)) < 300
+
+
+@pytest.mark.parametrize("spec", ["!array {dtype: 'S1000000000', data: [a, b, c]}",
+                                  "!array {dtype: 'V1000000000', data: [a]}",
+                                  "{__array__: {dtype: float64, data: [{__array__: {dtype: 'S1000000000', "
+                                  "data: [a]}}]}}"])
+def test_an_array_dtype_cannot_make_numpy_allocate_gigabytes(spec: str):
+    """A three-line snapshot made numpy allocate 3 GB (dtype S1000000000) before."""
+    start = time.perf_counter()
+    with pytest.raises(SnapshotError) as info:
+        loads_snapshot(f"dsr: 1\nnodes:\n  a: {{type: x, attrs: {{v: {spec}}}}}\n", source="s.yaml")
+    assert time.perf_counter() - start < 1
+    assert info.value.line == 3 and "is not allowed" in info.value.message
