@@ -66,6 +66,7 @@ HOSTILE: tuple[bytes, ...] = (
     b"[" * 300, b"{a: " * 120, b"9" * 4301, b"-" + b"9" * 200, b"1e308", b"nan", b".inf", b"-0",
     b"&a [*a]", b"*undefined", b"&x {y: *x}", b"!!python/object/apply:os.system ['echo pwned']",
     b"!!binary aGVsbG8=", b"!array {dtype: int64, data: [100000000000000000000000000000]}",
+    b"!array {dtype: 'S1000000000', data: [a, b]}", b'{"__array__": {"dtype": "S1000000000", "data": ["a"]}}',
     b"<<: {a: 1}", b"? [a, b]\n: c", b"'" + b"x" * 200_000 + b"'", b"\"\\", b"'", b"---\n", b"...\n",
     b"%YAML 1.1\n", b"|-\n", b">\n", b"#", b"~", b"null", b"true", b"[]", b"{}", b"- ", b": ",
     b"$x", b"$", b"$x.y.z", b"-RT->", b"-is->", b"!", b"(", b")", b"**", b"9 ** 9 ** 9",
