@@ -20,6 +20,16 @@ ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = ROOT / "examples"
 
 
+@pytest.fixture(scope="session", autouse=True)
+def _private_tts_cache(tmp_path_factory: pytest.TempPathFactory):
+    """The voice's audio cache in a folder of the test run's, never the user's
+    (one for the whole run: sessions repeat their sentences, so it saves time too)."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("CLARC_TTS_CACHE", str(tmp_path_factory.mktemp("tts-cache")))
+    yield
+    mp.undo()
+
+
 @pytest.fixture(scope="session")
 def ontology() -> Ontology:
     return Ontology.load(ROOT / "rules" / "ontology.yaml")

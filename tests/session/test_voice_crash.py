@@ -10,6 +10,7 @@ total are the same in all three.
 
 from __future__ import annotations
 
+import json
 import shutil
 from collections.abc import Iterator
 from pathlib import Path
@@ -78,6 +79,12 @@ def test_a_worker_killed_by_sigsegv_mid_session_changes_no_result(
     assert tts.restarts == 1 and tts.degraded is None
     assert {k: results[k] for k in SAME} == {k: undisturbed[k] for k in SAME}
     assert results["duration_s"] == pytest.approx(undisturbed["duration_s"], abs=1.0)
+    # The clinician reads what happened: results.json, the report and the journal say so.
+    assert results["voice"] == {"incidents": 2, "degraded": None}
+    assert "voice" not in undisturbed
+    assert "Voice: 2 incident(s)" in (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
+    voice = [r for r in journal(tmp_path) if r["kind"] == "voice"]
+    assert [(r["event"], r["failure"]) for r in voice] == [("failure", "crash"), ("recovered", None)]
 
 
 def test_a_voice_that_always_crashes_goes_silent_and_the_session_ends_the_same(
@@ -89,3 +96,11 @@ def test_a_voice_that_always_crashes_goes_silent_and_the_session_ends_the_same(
                                             NoticeKind.DEGRADED]
     assert {k: results[k] for k in SAME} == {k: undisturbed[k] for k in SAME}
     assert (tmp_path / "out" / "audio").is_dir()  # silence, where the voice would have been
+    assert results["voice"]["degraded"] == tts.degraded
+    report = (tmp_path / "out" / "report.html").read_text(encoding="utf-8")
+    assert "speech was impossible and the session went on in silence" in report
+    assert [r["event"] for r in journal(tmp_path) if r["kind"] == "voice"][-1] == "degraded"
+
+
+def journal(tmp: Path) -> list[dict[str, Any]]:
+    return [json.loads(line) for line in (tmp / "out" / "journal.jsonl").read_text(encoding="utf-8").splitlines()]
