@@ -135,3 +135,9 @@ def test_contingencies_are_what_the_patient_did(difficult: Run, cooperative: Run
     assert (res["patient_lost"], res["clinician_called"]) == (2, True)
     assert res["contingencies"]["misheard"] == 1
     assert res["contingencies"]["silences"] > 0 and res["contingencies"]["help_requests"] > 0
+
+
+def test_who_answered_is_noted_only_for_a_relatives_answers(difficult: Run, cooperative: Run) -> None:
+    # The daughter answers stairs (relative_answers at 11m); the patient answered the rest.
+    assert {k: v["who"] for k, v in difficult.results["items"].items() if "who" in v} == {"stairs": "relative"}
+    assert [k for k, v in cooperative.results["items"].items() if "who" in v] == []
