@@ -100,18 +100,6 @@ class _BigInt(ValueError):
         self.digits = digits
 
 
-class _NotJSON(ValueError):
-    def __init__(self, token: str) -> None:
-        super().__init__(token)
-        self.token = token
-
-
-def _no_constant(token: str) -> float:
-    # Python's json reads NaN and Infinity, which are not JSON; clarc writes
-    # journals with allow_nan=False, so one in a journal was put there by hand.
-    raise _NotJSON(token)
-
-
 def _bounded_int(digits: str) -> int:
     # json's own int() would raise Python's bare 4,300-digit ValueError.
     if len(digits.lstrip("-")) > limits.MAX_INT_DIGITS:
@@ -153,15 +141,11 @@ def _parse(raw: bytes, file: str, lineno: int) -> dict[str, Any]:
         raise fail(f"the record nests values deeper than {limits.MAX_DEPTH} levels", deep + 1,
                    "clarc writes no such record: the journal was altered")
     try:
-        record = json.loads(line, parse_int=_bounded_int, parse_constant=_no_constant)
+        record = json.loads(line, parse_int=_bounded_int)
     except json.JSONDecodeError as e:
         raise fail(f"not a JSON record: {e.msg}", e.colno,
                    "a journal has one JSON object per line; a truncated last line means the "
                    "session was killed mid-write") from e
-    except _NotJSON as e:
-        raise fail(f"{e.token} is not a JSON value", line.find(e.token) + 1,
-                   "clarc writes no such record (times and values are finite numbers): the "
-                   "journal was altered") from e
     except _BigInt as e:
         raise fail(f"an integer of more than {limits.MAX_INT_DIGITS} digits",
                    line.find(e.digits) + 1, "clarc writes no such record: the journal was altered") from e

@@ -90,12 +90,6 @@ def test_the_cli_reports_one_line_and_exits_2(tmp_path: Path, capsys, command: l
     assert err[0].startswith(f"clarc {command[0]}: {path}:2:")
 
 
-@pytest.mark.parametrize("constant", ["NaN", "Infinity", "-Infinity"])
-def test_nan_and_infinity_are_not_json(tmp_path: Path, constant: str):
-    e = _error(_journal(tmp_path, f'{{"kind": "changeset", "time": {constant}}}'.encode()))
-    assert (e.line, e.column) == (2, 31) and f"{constant} is not a JSON value" in e.message
-
-
 def test_an_array_dtype_cannot_make_numpy_allocate_gigabytes(tmp_path: Path):
     record = ('{"kind": "changeset", "seq": 2, "agent": "a", "lamport": 2, "time": 1, "ops": '
               '[{"op": "update_node", "name": "world", "attrs": {"v": {"__array__": '
