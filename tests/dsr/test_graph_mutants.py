@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from clarc.dsr import DSRGraph
+import pytest
+
+from clarc.dsr import DSRGraph, loads_snapshot
+from clarc.errors import ClarcError
 
 
 def test_an_unsubscribed_callback_hears_nothing_more() -> None:
@@ -17,3 +20,9 @@ def test_an_unsubscribed_callback_hears_nothing_more() -> None:
     unsubscribe()  # twice is harmless
     g.insert_node("c", "thing")
     assert heard == [1] and other == [1, 2, 3]
+
+
+def test_a_snapshot_with_an_unknown_top_level_key_is_refused() -> None:
+    # "edge:" for "edges:" would otherwise load a graph silently without its edges.
+    with pytest.raises(ClarcError, match="unknown key 'edge' in a snapshot"):
+        loads_snapshot("dsr: 1\nnodes: {a: {type: thing}}\nedge: []\n")
