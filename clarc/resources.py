@@ -27,11 +27,11 @@ package's data).
 
 from __future__ import annotations
 
-import tomllib
 from dataclasses import dataclass
 from importlib import resources as _ir
 from pathlib import Path
 
+from clarc.dsr.ontology import project_table
 from clarc.errors import SourceError
 
 FOLDERS = ("protocols", "scenarios", "grammars", "asp", "profiles")
@@ -86,22 +86,6 @@ class Resources:
         return found
 
 
-def _project_table(start: Path) -> tuple[Path, dict[str, object]] | None:
-    here = start.resolve()
-    for folder in (here, *here.parents):
-        candidate = folder / "pyproject.toml"
-        if not candidate.is_file():
-            continue
-        try:
-            config = tomllib.loads(candidate.read_text(encoding="utf-8"))
-        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
-            continue
-        table = config.get("tool", {}).get("clarc")
-        if isinstance(table, dict):
-            return candidate, table
-    return None
-
-
 def load_resources(start: str | Path | None = None) -> Resources:
     """The data folders for a run started in ``start`` (default: the current directory).
 
@@ -111,7 +95,7 @@ def load_resources(start: str | Path | None = None) -> Resources:
     """
     search = {kind: (package_dir(kind),) for kind in FOLDERS}
     ontology = package_dir("ontology")
-    found = _project_table(Path(start) if start is not None else Path.cwd())
+    found = project_table(Path(start) if start is not None else Path.cwd())
     if found is None:
         return Resources(ontology, search)
     pyproject, table = found

@@ -15,6 +15,7 @@ report.html (and the audio) in --out, and stores the results in --db.
 from __future__ import annotations
 
 import argparse
+import math
 import re
 import sys
 from datetime import datetime
@@ -38,10 +39,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--realtime", action="store_true", help="run on the wall clock instead of virtual time")
     p.add_argument("--seed", type=int, default=1, help="seed of the simulated patient's choices (default 1)")
     p.add_argument("--resume", metavar="DIR", help="continue the interrupted session in DIR")
-    p.add_argument("--speed", type=float, help="virtual time at most N times real time (to watch a session)")
-    p.add_argument("--max-minutes", type=float, default=60.0, help="cut the session after this long")
+    p.add_argument("--speed", type=_positive, help="virtual time at most N times real time (to watch a session)")
+    p.add_argument("--max-minutes", type=_positive, default=60.0,
+                   help="cut the session after this long (default 60)")
     p.add_argument("--quiet", action="store_true", help="no live view, only the summary")
     p.add_argument("--json", action="store_true", help="print results.json instead of the summary")
+
+
+def _positive(text: str) -> float:
+    """A finite number > 0 (argparse's ``float`` takes ``nan``, ``inf`` and ``-1``)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text[:30]!r}") from None
+    if not math.isfinite(value) or value <= 0:
+        raise argparse.ArgumentTypeError(f"must be a number > 0, not {text[:30]!r}")
+    return value
 
 
 def run(args: argparse.Namespace) -> int:

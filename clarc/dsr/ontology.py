@@ -287,13 +287,9 @@ def _m(container: Any, key: Any) -> Mark | None:
     return None
 
 
-def find_ontology(start: str | Path) -> Path | None:
-    """The ontology configured for a file, found the way ruff finds its config.
-
-    Walks up from ``start`` to the nearest ``pyproject.toml`` that has a
-    ``[tool.clarc]`` table and returns its ``ontology`` path (resolved
-    against that directory), or ``None`` when there is none.
-    """
+def project_table(start: str | Path) -> tuple[Path, dict[str, Any]] | None:
+    """The nearest ``pyproject.toml`` with a ``[tool.clarc]`` table, walking up
+    from ``start`` (as ruff finds its configuration): its path and the table."""
     here = Path(start).resolve()
     if here.is_file():
         here = here.parent
@@ -303,11 +299,19 @@ def find_ontology(start: str | Path) -> Path | None:
             continue
         try:
             config = tomllib.loads(candidate.read_text(encoding="utf-8"))
-        except (OSError, tomllib.TOMLDecodeError):
+        except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError):
             continue
         table = config.get("tool", {}).get("clarc")
-        if table is None:
-            continue
-        onto = table.get("ontology")
-        return (folder / onto) if onto else None
+        if isinstance(table, dict):
+            return candidate, table
     return None
+
+
+def find_ontology(start: str | Path) -> Path | None:
+    """The ontology configured for a file: the ``ontology`` path of the
+    :func:`project_table` above it (resolved against its folder), or ``None``."""
+    found = project_table(start)
+    if found is None:
+        return None
+    onto = found[1].get("ontology")
+    return (found[0].parent / onto) if isinstance(onto, str) and onto else None

@@ -97,6 +97,7 @@ class SessionEngine:
         self.t0 = 0.0
         self.origin = 0.0
         self.protocol_file = ""
+        self._wall0 = 0.0  # when run() or resume() began (the session's wall time)
         self.res = config.resources or load_resources()
 
     # -------------------------------------------------------------- build --
@@ -142,6 +143,7 @@ class SessionEngine:
             return self._resume()
 
     def _run(self) -> SessionOutcome:
+        self._wall0 = time.perf_counter()
         if _has_records(self.out / "journal.jsonl"):
             raise UsageError(f"{self.out} holds a session already: continue it with "
                              f"'clarc run --resume {self.out}', or give another --out")
@@ -151,10 +153,20 @@ class SessionEngine:
         except OSError as e:
             raise UsageError(f"cannot make the output directory {self.out}: {e.strerror or e}") from e
         lock = _lock(self.out)
-        inst = self._instance()
-        clock, sched = self._clock()
-        g = self._world(inst, clock)
-        self._open_store(inst)
+        devices = None
+        try:
+            # Everything that can refuse (the protocol, the devices, the store)
+            # before the journal: a run that cannot start leaves no session behind.
+            inst = self._instance()
+            clock, sched = self._clock()
+            g = self._world(inst, clock)
+            devices = self._devices(clock)
+            self._open_store(inst)
+        except BaseException:
+            if devices is not None:
+                devices.close()
+            lock.close()
+            raise
         journal = JournalWriter(self.out / "journal.jsonl")
         # The header goes first, before anything can fail: a journal is always resumable.
         journal.write_record({
@@ -168,7 +180,7 @@ class SessionEngine:
             "realtime": self.config.realtime, "place": self.config.place,
             "project": str(self.res.project) if self.res.project else None})
         journal.attach(g)
-        return self._go(g, inst, clock, sched, journal, None, lock)
+        return self._go(g, inst, clock, sched, devices, journal, None, lock)
 
     def _world(self, inst: Instance, clock: Any) -> DSRGraph:
         return build_world(Ontology.load(self.res.ontology), protocol=inst.id, lang=self.lang, items=inst.items,
@@ -176,6 +188,7 @@ class SessionEngine:
                            clinician=self.scenario.clinician, clock=clock.now)
 
     def _resume(self) -> SessionOutcome:
+        self._wall0 = time.perf_counter()
         if not (self.out / "journal.jsonl").is_file():
             raise UsageError(f"{self.out} holds no session to resume (no journal.jsonl): "
                              "give the --out directory of the interrupted run")
@@ -213,6 +226,13 @@ class SessionEngine:
                     self.store.close()
                 lock.close()
         clock, sched = self._clock()
+        try:
+            devices = self._devices(clock)
+        except BaseException:
+            if self.store is not None:
+                self.store.close()
+            lock.close()
+            raise
         if len(state.graph.nodes):
             g = state.graph
             g.clock = clock.now
@@ -222,7 +242,7 @@ class SessionEngine:
             journal = JournalWriter(self.out / "journal.jsonl").attach(g)
         resume_mod.settle(g)  # what was going on when the session died is not going on now
         resumed = {k: v for k, v in head.items() if k != "time"}
-        return self._go(g, inst, clock, sched, journal, {**resumed, "event": "resume"}, lock,
+        return self._go(g, inst, clock, sched, devices, journal, {**resumed, "event": "resume"}, lock,
                         resumed=state)
 
     def _open_store(self, inst: Instance, existing: int | None = None, ended: bool = False) -> bool:
@@ -294,13 +314,13 @@ class SessionEngine:
 
     # ---------------------------------------------------------------- run --
 
-    def _go(self, g: DSRGraph, inst: Instance, clock: Any, sched: Scheduler, journal: JournalWriter,
-            header: dict[str, Any] | None, lock: Any, resumed: Any = None) -> SessionOutcome:
-        wall0 = time.perf_counter()
+    def _go(self, g: DSRGraph, inst: Instance, clock: Any, sched: Scheduler, devices: Any,
+            journal: JournalWriter, header: dict[str, Any] | None, lock: Any,
+            resumed: Any = None) -> SessionOutcome:
+        wall0 = self._wall0
         # Session time: virtual time counts from 0 (and goes on from there on a
         # resume); on the real clock, from now.
         self.origin = 0.0
-        devices = self._devices(clock)
         # In virtual time the video is a record of the session, not a live feed:
         # a small frame every two seconds keeps a 15-minute session's encoding cheap.
         video = {} if self.config.realtime else {"video_fps": 0.5, "video_size": (320, 240)}

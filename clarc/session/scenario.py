@@ -108,7 +108,9 @@ class Scenario:
         for item in self.items:
             if item not in options:
                 raise self._error(item, f"protocol {self.protocol!r} has no item {item!r}"
-                                  + did_you_mean(item, known), f"items: {', '.join(known)}")
+                                  + did_you_mean(item, known),
+                                  f"items: {', '.join(known)}" if known else
+                                  "this protocol has no items (a timed test): remove 'items:'")
         for item, n in options.items():
             for r in self.responses(item):
                 if isinstance(r.answer, int) and r.answer > n:

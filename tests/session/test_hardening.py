@@ -149,3 +149,22 @@ def test_first_runs_at_once_on_a_new_store_all_open_it(tmp_path):
     while not errors.empty():
         found.append(errors.get())
     assert not found, found
+
+
+def test_a_run_that_cannot_start_leaves_no_session_behind(tmp_path, capsys):
+    out, db = tmp_path / "out", tmp_path / "cga.db"
+    assert main(["run", "--hal", "nosuch", "--out", str(out), "--db", str(db), "--quiet"]) == 2
+    assert "no profile named 'nosuch'" in capsys.readouterr().err
+    assert not (out / "journal.jsonl").exists() and not db.exists()
+    # The same --out takes the next run: nothing there says a session is in it.
+    assert main(["run", "--out", str(out), "--db", "none", "--quiet", "--max-minutes", "0.5"]) in (0, 1)
+    assert (out / "journal.jsonl").is_file()
+
+
+@pytest.mark.parametrize("option, value", [("--speed", "nan"), ("--speed", "0"), ("--speed", "-1"),
+                                           ("--max-minutes", "nan"), ("--max-minutes", "-1"),
+                                           ("--max-minutes", "inf")])
+def test_numbers_a_session_cannot_run_with_are_usage_errors(tmp_path, capsys, option, value):
+    assert main(["run", option, value, "--out", str(tmp_path / "o"), "--db", "none"]) == 2
+    assert "must be a number > 0" in capsys.readouterr().err
+    assert not (tmp_path / "o").exists()
