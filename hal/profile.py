@@ -47,14 +47,20 @@ _FALLBACK_KEYS = ("backend", "options")
 
 
 class ProfileError(HALError, ValueError):
-    """A profile that cannot be read or used; ``str()`` starts with ``file:line:`` when known."""
+    """A profile that cannot be read or used; ``str()`` starts with ``file:line:col:`` when known."""
 
-    def __init__(self, message: str, file: str | None = None, line: int | None = None) -> None:
-        self.message, self.file, self.line = message, file, line
+    def __init__(self, message: str, file: str | None = None, line: int | None = None,
+                 column: int | None = None) -> None:
+        self.message, self.file, self.line, self.column = message, file, line, column
         where = file or ""
         if file and line:
-            where += f":{line}"
+            where += f":{line}:{column or 1}"
         super().__init__(f"{where}: {message}" if where else message)
+
+
+MAX_PROFILE_BYTES = 256 * 1024
+"""A profile's largest size (the shipped ones are under 2 KB): ``--hal /dev/zero``
+must not read forever."""
 
 
 @dataclass(frozen=True)
@@ -113,9 +119,23 @@ def load_profile(path_or_name: str | Path, folders: Sequence[Path] = ()) -> Prof
                                f"(known: {', '.join(available_profiles(folders)) or 'none'})")
         path = found[0]
     try:
-        text = path.read_text(encoding="utf-8")
+        with path.open("rb") as f:
+            data = f.read(MAX_PROFILE_BYTES + 1)
     except OSError as e:
         raise ProfileError(f"cannot read the profile: {e.strerror or e}", str(path)) from e
+    if len(data) > MAX_PROFILE_BYTES:
+        raise ProfileError(f"the profile is larger than {MAX_PROFILE_BYTES} bytes: is it a profile?",
+                           str(path), 1, 1)
+    if b"\0" in data:
+        line = data.count(b"\n", 0, data.index(b"\0")) + 1
+        raise ProfileError("a NUL byte: the profile is not text", str(path), line,
+                           data.index(b"\0") - data.rfind(b"\n", 0, data.index(b"\0")))
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        line = data.count(b"\n", 0, e.start) + 1
+        raise ProfileError("the profile is not UTF-8 text", str(path), line,
+                           e.start - data.rfind(b"\n", 0, e.start)) from None
     return parse_profile(text, str(path), path=path)
 
 
@@ -130,11 +150,12 @@ class _Parser:
         self._loader = yaml.SafeLoader("")
 
     def error(self, message: str, node: yaml.Node | None) -> ProfileError:
-        line = node.start_mark.line + 1 if node is not None else None
-        return ProfileError(message, self.source, line)
+        if node is None:
+            return ProfileError(message, self.source)
+        return ProfileError(message, self.source, node.start_mark.line + 1, node.start_mark.column + 1)
 
     def where(self, node: yaml.Node) -> str:
-        return f"{self.source}:{node.start_mark.line + 1}"
+        return f"{self.source}:{node.start_mark.line + 1}:{node.start_mark.column + 1}"
 
     def value(self, node: yaml.Node) -> Any:
         return self._loader.construct_object(node, deep=True)
@@ -165,13 +186,22 @@ class _Parser:
 
     def profile(self, text: str, path: Path | None) -> Profile:
         try:
+            # A profile is a few hand-written lines: anchors and aliases have no
+            # use there, and refusing them makes an alias bomb impossible.
+            for token in yaml.scan(text, Loader=yaml.SafeLoader):
+                if isinstance(token, (yaml.AliasToken, yaml.AnchorToken)):
+                    m = token.start_mark
+                    raise ProfileError("YAML anchors and aliases are not allowed in a profile",
+                                       self.source, m.line + 1, m.column + 1)
             root = yaml.compose(text, Loader=yaml.SafeLoader)
         except yaml.MarkedYAMLError as e:
             mark = e.problem_mark or e.context_mark
-            raise ProfileError(f"not valid YAML: {e.problem or e}", self.source,
-                               mark.line + 1 if mark else None) from e
+            raise ProfileError(f"not valid YAML: {e.problem or 'syntax error'}", self.source,
+                               mark.line + 1 if mark else None, mark.column + 1 if mark else None) from e
+        except RecursionError:
+            raise ProfileError("the profile nests too deep", self.source, 1, 1) from None
         if root is None:
-            raise ProfileError("the profile is empty (it needs a 'roles' mapping)", self.source)
+            raise ProfileError("the profile is empty (it needs a 'roles' mapping)", self.source, 1, 1)
         top = self.mapping(root, "the profile", _TOP_KEYS)
         if "roles" not in top:
             raise self.error("the profile has no 'roles' mapping", root)

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import re
+
 from pathlib import Path
 
 import pytest
@@ -50,7 +52,7 @@ def rejects(tmp_path: Path, text: str, line: int, *words: str) -> ProfileError:
         load_profile(path)
     err = info.value
     assert (err.file, err.line) == (str(path), line), str(err)
-    assert str(err).startswith(f"{path}:{line}: ")
+    assert re.match(rf"{re.escape(str(path))}:{line}:\d+: ", str(err)), str(err)
     for word in words:
         assert word in str(err)
     return err
@@ -83,7 +85,7 @@ def test_a_profile_by_path_and_its_options(tmp_path: Path) -> None:
     assert list(profile.roles) == ["panel", "tablet", "base", "body"]
     assert profile["base"].backend.options == {"max_speed": 0.5}
     assert profile["body"].backend.name == "sim" and profile["body"].fallback is None
-    assert profile["base"].where == f"{tmp_path / 'profile.yaml'}:5"
+    assert profile["base"].where == f"{tmp_path / 'profile.yaml'}:5:3"
 
 
 def test_an_unknown_profile_name_lists_the_known_ones() -> None:
@@ -181,14 +183,14 @@ def test_a_fallback_with_its_own_options(ghost_backend: str) -> None:
 
 def test_an_unavailable_backend_without_fallback_fails_with_its_line(ghost_backend: str) -> None:
     profile = parse_profile("roles:\n  base: sim\n  panel: ghost\n", "p.yaml")
-    with pytest.raises(BackendUnavailable, match=r"^p\.yaml:3: .*ghost.*no fallback"):
+    with pytest.raises(BackendUnavailable, match=r"^p\.yaml:3:\d+: .*ghost.*no fallback"):
         open_devices(profile, Clock())
 
 
 def test_options_a_backend_does_not_take_are_reported_with_their_line() -> None:
     profile = parse_profile("roles:\n  base:\n    backend: sim\n    options: {top_speed: 2}\n",
                             "p.yaml")
-    with pytest.raises(ProfileError, match=r"^p\.yaml:4: base backend 'sim' .*top_speed"):
+    with pytest.raises(ProfileError, match=r"^p\.yaml:4:\d+: base backend 'sim' .*top_speed"):
         open_devices(profile, Clock())
 
 
@@ -222,3 +224,19 @@ def test_the_desktop_profile_opens_here_falling_back_where_a_device_is_missing()
             assert devices.backends["camera"] == "opencv"
     finally:
         devices.close()
+
+
+@pytest.mark.parametrize("content, line, words", [
+    (b"roles:\n  tts: {backend: x\xff}\n", 2, ("not UTF-8",)),
+    (b"roles:\n  tts: {backend: \x00}\n", 2, ("NUL byte",)),
+    (b"a: &x [1]\nb: *x\n", 1, ("anchors and aliases",)),
+    (b"", 1, ("empty",)),
+    (b"x" * (300 * 1024), 1, ("larger than",)),
+])
+def test_hostile_profile_files_are_one_clear_line(tmp_path: Path, content: bytes, line: int, words):
+    path = tmp_path / "p.yaml"
+    path.write_bytes(content)
+    with pytest.raises(ProfileError) as info:
+        load_profile(path)
+    assert re.match(rf"{re.escape(str(path))}:{line}:\d+: ", str(info.value)), str(info.value)
+    assert all(w in str(info.value) for w in words)
