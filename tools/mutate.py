@@ -66,7 +66,7 @@ TESTS: dict[str, list[str]] = {
                                "tests/pelea/test_mid_session.py"],
     "clarc/session/results.py": ["tests/session/test_results_outputs.py"],
     "clarc/session/store.py": ["tests/session/test_store.py", "tests/session/test_store_scores.py",
-                               "tests/session/test_results_outputs.py"],
+                               "tests/session/test_store_edges.py", "tests/session/test_results_outputs.py"],
 }
 # The modules a plain run samples from (``--module`` narrows it).
 MODULES = ["clarc/dsr", "clarc/rete", "clarc/pelea", "clarc/session/results.py", "clarc/session/store.py"]
