@@ -473,6 +473,11 @@ def run(mutants: list[Mutant], modules: Sequence[str], repo: Path, equivalent: d
         yield Result(m.id, module, status, seconds, diff, tail=tail if status == "error" else "")
 
 
+def _changes(diff: str) -> list[str]:
+    """A diff's removed and added lines (without the hunk positions)."""
+    return [x for x in diff.splitlines() if x[:1] in "+-" and not x.startswith(("+++", "---"))]
+
+
 def summarise(results: list[Result], modules: Sequence[str]) -> dict[str, dict[str, float]]:
     out: dict[str, dict[str, float]] = {}
     for module in list(modules) + ["all"]:
@@ -550,6 +555,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         wall = time.perf_counter() - t0
         if earlier:  # the earlier report, with the mutants run again replaced
             again = {r.id: r for r in results}
+            before = {r.id: r.diff for r in earlier}
+            for r in results:  # an id names file:line:col: if the file changed, it may be another mutant
+                if r.id in before and _changes(before[r.id]) != _changes(r.diff):
+                    print(f"mutate: {r.id} is another mutant now (the source changed since the report)",
+                          file=sys.stderr)
             results = [again.get(r.id, r) for r in earlier]
         summary = summarise(results, modules)
         print(f"\n{'module':28} {'total':>5} {'killed':>6} {'t/out':>5} {'surv':>5} {'equiv':>5} "

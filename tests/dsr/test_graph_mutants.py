@@ -26,3 +26,9 @@ def test_a_snapshot_with_an_unknown_top_level_key_is_refused() -> None:
     # "edge:" for "edges:" would otherwise load a graph silently without its edges.
     with pytest.raises(ClarcError, match="unknown key 'edge' in a snapshot"):
         loads_snapshot("dsr: 1\nnodes: {a: {type: thing}}\nedge: []\n")
+
+
+@pytest.mark.parametrize("text", ["[1, 2]\n", "just text\n"])
+def test_a_snapshot_that_is_not_a_mapping_is_refused_at_1_1(text: str) -> None:
+    with pytest.raises(ClarcError, match=r"<snapshot>:1:1: a snapshot is a mapping with 'dsr: 1'"):
+        loads_snapshot(text)
