@@ -44,6 +44,8 @@ def freeze(v: Any) -> Any:
         return ("ndarray", str(v.dtype), v.shape, v.tobytes())
     if isinstance(v, bool):
         return ("bool", v)  # True == 1 in Python, not in the DSR
+    if isinstance(v, float) and v != v:
+        return ("nan",)  # NaN equals NaN in the DSR (values.equal), never as a dict key
     return v
 
 

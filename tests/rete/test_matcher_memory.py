@@ -281,8 +281,6 @@ def test_a_value_changing_from_1_to_true_is_a_new_match_that_fires_again() -> No
 # In the DSR NaN equals NaN (values.equal, and the guard's ==), so a join on
 # an attribute holding NaN must match as a guard comparing the two would.
 # Today the hash index keys on the float itself, and NaN != NaN as a dict key.
-@pytest.mark.xfail(strict=True, reason="bug: rete.network.freeze() keeps NaN as the join key; "
-                   "fix: map a NaN float to one sentinel in freeze()")
 def test_nan_joins_with_nan() -> None:
     _, m = flags(float("nan"), float("nan"))
     assert pairs(m, "same") == {("a", "b"), ("b", "a")}
