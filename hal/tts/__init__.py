@@ -22,20 +22,18 @@ Example (the silent backend, on a simulated clock)::
 
 from __future__ import annotations
 
-import contextlib
 import logging
-import os
 import re
-import tempfile
 import threading
 import unicodedata
 import wave
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
-from typing import Any, Callable, Mapping
+from typing import IO, Any, Callable, Mapping
 
 from hal.base import Clock, Device, DeviceError, WallClock
+from hal.tts.cache import write_private
 
 __all__ = ["FailureKind", "NoticeKind", "Speech", "TTS", "VoiceNotice", "is_virtual",
            "write_silence", "wav_duration"]
@@ -140,19 +138,14 @@ def write_silence(path: str | Path, seconds: float, rate: int = 16000) -> Path:
     """Write ``seconds`` of digital silence as a 16-bit mono WAV (mode 0600, atomically)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f, wave.open(f, "wb") as w:
+
+    def fill(f: IO[bytes]) -> None:
+        with wave.open(f, "wb") as w:
             w.setnchannels(1)
             w.setsampwidth(2)
             w.setframerate(rate)
             w.writeframes(b"\x00\x00" * int(round(max(seconds, 0.0) * rate)))
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
-    return path
+    return write_private(path, fill)
 
 
 class TTS(Device):

@@ -37,7 +37,7 @@ import shutil
 import tempfile
 import wave
 from pathlib import Path
-from typing import Any
+from typing import IO, Any, Callable
 
 __all__ = ["AudioCache", "CACHE_ENV", "copy_private", "default_cache_dir", "wav_problem"]
 
@@ -87,10 +87,19 @@ def copy_private(src: Path, dst: Path) -> Path:
     A reader of ``dst`` sees the old file or the whole new one, never half
     of it. No fsync: a file torn by a power cut is found by :func:`wav_problem`.
     """
+    def fill(out: IO[bytes]) -> None:
+        with open(src, "rb") as inp:
+            shutil.copyfileobj(inp, out)
+    return write_private(dst, fill)
+
+
+def write_private(dst: Path, fill: Callable[[IO[bytes]], None]) -> Path:
+    """Write ``dst`` through a temporary file (mode 0600, whatever the umask)
+    that ``fill`` writes, then a rename: never half a file, nothing left behind."""
     fd, tmp = tempfile.mkstemp(dir=dst.parent, prefix=f".{dst.name}.", suffix=".tmp")  # 0600
     try:
-        with os.fdopen(fd, "wb") as out, open(src, "rb") as inp:
-            shutil.copyfileobj(inp, out)
+        with os.fdopen(fd, "wb") as out:
+            fill(out)
         os.replace(tmp, dst)
     except BaseException:
         with contextlib.suppress(OSError):
