@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import doctest
 from datetime import date, datetime
 from pathlib import Path
 
 import pytest
 
-from clarc.session.protocol import (Instance, Item, ProtocolError, list_protocols, load_protocol)
+import clarc.session.protocol as protocol_package
+from clarc.session.protocol import (Instance, Item, ProtocolError, answers, list_protocols,
+                                    load_protocol)
 
 WHEN = datetime(2025, 3, 14, 10, 30)  # a Friday in spring
 LANGS = ("en", "es", "fr")
@@ -28,6 +31,12 @@ def correct(item: Item) -> str:
 
 
 # ---------------------------------------------------------- the files ---
+
+
+@pytest.mark.parametrize("module", [protocol_package, answers], ids=lambda m: m.__name__)
+def test_module_doctests(module):
+    result = doctest.testmod(module)
+    assert result.attempted >= 2 and result.failed == 0
 
 
 def test_the_repository_has_the_three_protocols():

@@ -1,72 +1,28 @@
-"""CGA protocols: the items, options, scores and wording of a test.
+"""Reading protocol files: safe YAML, checked, with errors at ``file:line:col``.
 
-A protocol file (``protocols/<id>.yaml``) holds one test -- the Barthel index,
-a cognitive screening, the Timed Get Up & Go -- in every language it declares.
-:func:`load_protocol` reads and checks it (safe YAML, errors at
-``file:line:col``); :meth:`Protocol.for_session` picks a language and fills
-the wording for one patient, giving the :class:`Instance` a session runs.
-Every item of an instance is a list of numbered options with scores, so an
-answer "two" (spoken, touched or typed) works the same way for every item.
-
-Open items:
-    An item may declare ``check:`` instead of ``options:``: an answer the robot
-    can verify (``weekday``, ``date``, ``month``, ``year``, ``season``,
-    ``city``). Its options are built for each session from the session's date
-    and place; the right one scores 1, the others 0. Their order is fixed, so
-    a session is reproducible:
-
-    * weekday, month, season: the order of the file's ``answers`` lists
-      (Monday..Sunday, January..December, spring, summer, autumn, winter).
-      The season is the meteorological one of the northern hemisphere
-      (March-May spring, June-August summer, ...).
-    * year: the four years from ``Y - Y % 4`` to ``Y - Y % 4 + 3``.
-    * date: four consecutive days of the month, in blocks 1-4, 5-8, ...;
-      a block is moved back to end on the month's last day.
-    * city: the session's place and the first three other cities of
-      ``answers.city`` for the language, in alphabetical order (ignoring case
-      and accents).
-
-    Unlike the options written in a file, these are not in ascending score.
-
-Bands:
-    ``bands`` interpret the total. In a questionnaire ``min`` and ``max`` are
-    integers, both inclusive, and the bands cover 0..max total without gaps
-    (0-20, 21-60, ...). In a timed protocol (the total is in seconds) a band
-    holds ``min <= t < max`` (0-10, 10-20, ...); the last may leave ``max`` out.
-
-Example:
-    >>> from datetime import datetime
-    >>> s = load_protocol("barthel").for_session("en", "Carlos", datetime(2025, 3, 14))
-    >>> s.max_total, s.items[0].id, [o.score for o in s.items[0].options]
-    (100, 'feeding', [0, 5, 10])
-    >>> s.interpret(85), s.interpret(95)
-    ('moderate dependency', 'slight dependency')
+:func:`load_protocol` finds a protocol by name in the protocol folders (or
+takes a file), and checks its shape, texts, placeholders, items, phases and
+bands, raising a :class:`~clarc.session.protocol.ProtocolError` at the first
+problem with a hint saying what to write instead.
 """
 
 from __future__ import annotations
 
-import calendar
-import difflib
 import re
 import string
-import unicodedata
-from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
-from datetime import datetime
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
-from clarc.dsr.errors import SourceError, YAMLSourceError
+from clarc.dsr.errors import YAMLSourceError
 from clarc.dsr.source import Mark, PosDict, PosList, load_yaml_text, read_source
 from clarc.resources import package_dir
+from clarc.session.protocol.answers import ANSWER_LISTS, CHECKS, plain
+from clarc.session.protocol.model import (BandSpec, ItemSpec, OptionSpec, Protocol, ProtocolError, Text,
+                                          UnknownProtocolError, suggest)
 
 PROTOCOLS_DIR = package_dir("protocols")
 KINDS = ("questionnaire", "timed")
-
-#: The open-item checks, and how many options each gives.
-CHECKS: dict[str, int] = {"weekday": 7, "date": 4, "month": 12, "year": 4, "season": 4, "city": 4}
-#: The ``answers`` lists a check reads, and their length (exact; at least for city).
-ANSWER_LISTS: dict[str, int] = {"weekday": 7, "month": 12, "season": 4, "city": 4}
 
 #: What each phrase is for; the robot says all but ``notify`` (sent to the clinician).
 PHRASE_USES: dict[str, str] = {
@@ -84,8 +40,6 @@ _FIELDS: dict[str, frozenset[str]] = {
     "notify": _SESSION | {"total", "max_total"},
     "options": frozenset({"options", "patient"}),
     "describe": frozenset({"question", "options", "patient"})}
-_KEPT = frozenset({"total", "max_total"})  # left in `notify` for the engine to fill
-_PER_ITEM = frozenset({"options", "describe"})  # filled into each Item, not Instance.phrases
 _ITEM_FIELDS = frozenset({"patient"})
 
 _TOP_KEYS = ("protocol", "name", "kind", "languages", "reference", "phrases", "numbers",
@@ -96,263 +50,7 @@ _IDENT = re.compile(r"^[a-z][a-z0-9_]*$")
 _LANG = re.compile(r"^[a-z]{2,3}(-[A-Z]{2})?$")
 _FORMATTER = string.Formatter()
 
-Text = dict[str, str]
-"""One text in every language of a protocol: language code -> text."""
 T = TypeVar("T")
-
-
-class ProtocolError(SourceError):
-    """A protocol file is malformed, or a protocol cannot be used as asked."""
-
-
-class UnknownProtocolError(ProtocolError):
-    """No protocol of that name in the folders searched."""
-
-
-# ----------------------------------------------------------- instances ---
-
-
-@dataclass(frozen=True)
-class Option:
-    """One answer of an item; ``index`` is its number (from 1) as read out."""
-
-    index: int
-    score: int
-    text: str
-
-
-@dataclass(frozen=True)
-class Item:
-    """An item in one language, its templates filled for one session.
-
-    ``repeat`` is the ``options`` phrase with the options read out
-    ("The answers are: one: ..., two: ..."); ``describe`` the ``describe``
-    phrase (the help). ``check`` is the open-item check, if any.
-    """
-
-    id: str
-    order: int
-    text: str
-    options: tuple[Option, ...]
-    repeat: str
-    describe: str
-    check: str | None = None
-
-    @property
-    def max_score(self) -> int:
-        return max(o.score for o in self.options)
-
-    def option(self, number: int) -> Option:
-        """The option answered by saying ``number`` (1-based)."""
-        if not 1 <= number <= len(self.options):
-            raise ValueError(f"item {self.id!r} has options 1 to {len(self.options)}, not {number}")
-        return self.options[number - 1]
-
-
-@dataclass(frozen=True)
-class Band:
-    """An interpretation band: ``low <= total <= high`` when ``closed``, else ``< high``."""
-
-    low: float
-    high: float | None
-    label: str
-    closed: bool
-
-    def contains(self, total: float) -> bool:
-        if total < self.low:
-            return False
-        return self.high is None or (total <= self.high if self.closed else total < self.high)
-
-
-@dataclass(frozen=True)
-class Instance:
-    """A protocol in one language for one session.
-
-    ``phrases`` are filled with the patient's name and the protocol's name;
-    ``notify`` keeps ``{total}`` and ``{max_total}`` for ``str.format``. The
-    ``options`` and ``describe`` phrases are not there: each item holds them
-    filled (``Item.repeat``, ``Item.describe``).
-    A timed protocol has no items (``max_total`` 0) and lists its ``phases``.
-    """
-
-    id: str
-    name: str
-    kind: str
-    lang: str
-    patient: str
-    items: tuple[Item, ...]
-    phrases: dict[str, str]
-    bands: tuple[Band, ...]
-    phases: tuple[str, ...] = ()
-
-    @property
-    def max_total(self) -> int:
-        return sum(i.max_score for i in self.items)
-
-    def item(self, item_id: str) -> Item:
-        for item in self.items:
-            if item.id == item_id:
-                return item
-        raise KeyError(f"protocol {self.id!r} has no item {item_id!r}")
-
-    def interpret(self, total: float) -> str:
-        """The label of the band ``total`` falls in.
-
-        Raises:
-            ValueError: no band holds ``total``.
-        """
-        for band in self.bands:
-            if band.contains(total):
-                return band.label
-        raise ValueError(f"{total} is outside the bands of protocol {self.id!r}")
-
-
-# ----------------------------------------------------------- protocols ---
-
-
-@dataclass(frozen=True)
-class OptionSpec:
-    score: int
-    text: Text
-
-
-@dataclass(frozen=True)
-class ItemSpec:
-    """An item as written in the file: ``options`` empty for an open item (``check``)."""
-
-    id: str
-    text: Text
-    options: tuple[OptionSpec, ...]
-    check: str | None
-    mark: Mark
-
-    @property
-    def max_score(self) -> int:
-        return 1 if self.check else self.options[-1].score
-
-    @property
-    def size(self) -> int:
-        return CHECKS[self.check] if self.check else len(self.options)
-
-
-@dataclass(frozen=True)
-class BandSpec:
-    low: float
-    high: float | None
-    label: Text
-
-
-@dataclass(frozen=True)
-class Protocol:
-    """A checked protocol file, in all its languages (see :func:`load_protocol`)."""
-
-    id: str
-    name: Text
-    kind: str
-    languages: tuple[str, ...]
-    file: str
-    phrases: dict[str, Text]
-    numbers: dict[str, tuple[str, ...]]
-    answers: dict[str, dict[str, tuple[str, ...]]]
-    items: tuple[ItemSpec, ...]
-    phases: tuple[str, ...]
-    bands: tuple[BandSpec, ...]
-    reference: str = ""
-
-    @property
-    def max_total(self) -> int:
-        return sum(i.max_score for i in self.items)
-
-    def for_session(self, lang: str, patient_name: str, when: datetime, place: str = "") -> Instance:
-        """The protocol in ``lang`` for one patient, on ``when`` (a date is enough), at ``place``.
-
-        Raises:
-            ProtocolError: the protocol has no ``lang``, or an item asks for
-                the city and ``place`` is empty.
-        """
-        if lang not in self.languages:
-            raise ProtocolError(f"protocol {self.id!r} has no wording in {lang!r}", file=self.file,
-                                hint=_did_you_mean(lang, self.languages, "its languages"))
-        values = {"patient": patient_name, "protocol": self.name[lang]}
-        items = tuple(self._item(spec, order, lang, values, when, place)
-                      for order, spec in enumerate(self.items, 1))
-        phrases = {key: _fill(text[lang], values, _KEPT if key == "notify" else frozenset())
-                   for key, text in self.phrases.items() if key not in _PER_ITEM}
-        bands = tuple(Band(b.low, b.high, b.label[lang], self.kind == "questionnaire") for b in self.bands)
-        return Instance(self.id, self.name[lang], self.kind, lang, patient_name, items, phrases,
-                        bands, self.phases)
-
-    def _item(self, spec: ItemSpec, order: int, lang: str, values: Mapping[str, str],
-              when: datetime, place: str) -> Item:
-        if spec.check:
-            texts, right = self._open_answers(spec, lang, when, place)
-            pairs = [(t, int(i == right)) for i, t in enumerate(texts)]
-        else:
-            pairs = [(_fill(o.text[lang], values), o.score) for o in spec.options]
-        options = tuple(Option(i, score, text) for i, (text, score) in enumerate(pairs, 1))
-        reading = ", ".join(f"{self.numbers[lang][o.index - 1]}: {o.text}" for o in options)
-        question = _fill(spec.text[lang], values)
-        more = {**values, "options": reading, "question": question}
-        return Item(spec.id, order, question, options, _fill(self.phrases["options"][lang], more),
-                    _fill(self.phrases["describe"][lang], more), spec.check)
-
-    def _open_answers(self, spec: ItemSpec, lang: str, when: datetime,
-                      place: str) -> tuple[list[str], int]:
-        """The candidate answers of an open item and the index of the right one."""
-        check = spec.check
-        if check == "weekday":
-            return list(self.answers["weekday"][lang]), when.weekday()
-        if check == "month":
-            return list(self.answers["month"][lang]), when.month - 1
-        if check == "season":
-            return list(self.answers["season"][lang]), (when.month - 3) % 12 // 3
-        if check == "year":
-            start = when.year - when.year % 4
-            return [str(start + i) for i in range(4)], when.year - start
-        if check == "date":
-            days = calendar.monthrange(when.year, when.month)[1]
-            start = min((when.day - 1) // 4 * 4 + 1, days - 3)
-            return [str(start + i) for i in range(4)], when.day - start
-        if not place.strip():
-            raise ProtocolError(f"item {spec.id!r} asks for the city, but the session has no place",
-                                file=spec.mark.file, line=spec.mark.line, column=spec.mark.column,
-                                hint="pass place=... (the city, in the session's language)")
-        others = [c for c in self.answers["city"][lang] if _plain(c) != _plain(place)][:3]
-        cities = sorted([place, *others], key=_plain)
-        return cities, cities.index(place)
-
-
-def _plain(text: str) -> str:
-    """``text`` without accents or case, for comparing and sorting city names."""
-    decomposed = unicodedata.normalize("NFKD", text.strip())
-    return "".join(c for c in decomposed if not unicodedata.combining(c)).casefold()
-
-
-def _escape(text: str) -> str:
-    return text.replace("{", "{{").replace("}", "}}")
-
-
-def _fill(template: str, values: Mapping[str, str], keep: frozenset[str] = frozenset()) -> str:
-    """Fill ``template``'s placeholders; those in ``keep`` stay (and the result is a template)."""
-    out = []
-    for literal, field, _, _ in _FORMATTER.parse(template):
-        out.append(_escape(literal) if keep else literal)
-        if field is None:
-            continue
-        if field in keep:
-            out.append("{" + field + "}")
-        else:
-            out.append(_escape(values[field]) if keep else values[field])
-    return "".join(out)
-
-
-def _did_you_mean(word: str, choices: Iterable[str], label: str) -> str:
-    choices = list(choices)
-    close = difflib.get_close_matches(word, choices, n=1)
-    return f"did you mean {close[0]!r}?" if close else f"{label}: {', '.join(choices)}"
-
-
-# ------------------------------------------------------------- loading ---
 
 
 def list_protocols(folders: Sequence[Path] = (PROTOCOLS_DIR,)) -> list[str]:
@@ -385,7 +83,7 @@ def _locate(name_or_path: str | Path, folders: Sequence[Path]) -> Path:
         if path.is_file():
             return path
     raise UnknownProtocolError(f"no protocol named {name_or_path!r}", file=str(folders[0]),
-                        hint=_did_you_mean(name_or_path, list_protocols(folders), "known protocols")
+                        hint=suggest(name_or_path, list_protocols(folders), "known protocols")
                         + " (or give the path of a .yaml file)")
 
 
@@ -446,7 +144,7 @@ class _Reader:
         for key in d:
             if key not in allowed:
                 raise self.fail(f"unknown key {key!r} in {what}", d.key_mark(key),
-                                _did_you_mean(str(key), allowed, "allowed keys"))
+                                suggest(str(key), allowed, "allowed keys"))
         for key in required:
             if key not in d:
                 raise self.fail(f"{what} has no {key!r}", d.mark, f"add '{key}:'")
@@ -469,7 +167,7 @@ class _Reader:
         value, choices = d[key], tuple(choices)
         if value not in choices:
             raise self.fail(f"unknown {what} {value!r}", d.mark_of(key),
-                            _did_you_mean(str(value), choices, f"the {what}s are"))
+                            suggest(str(value), choices, f"the {what}s are"))
         return str(value)
 
     def number(self, d: PosDict, key: str, what: str, integer: bool) -> float:
@@ -498,7 +196,7 @@ class _Reader:
         for lang in value:
             if lang not in self.languages:
                 raise self.fail(f"{what}: unknown language {lang!r}", value.key_mark(lang),
-                                _did_you_mean(str(lang), self.languages, "the protocol's 'languages'"))
+                                suggest(str(lang), self.languages, "the protocol's 'languages'"))
         for lang in self.languages:
             if lang not in value:
                 raise self.fail(f"{what} has no {lang!r} text", value.mark,
@@ -526,7 +224,7 @@ class _Reader:
                 continue
             at = self.inside(mark, s, s.find("{" + field))
             if field not in fields:
-                hint = (_did_you_mean(field, sorted(fields), "the placeholders here are")
+                hint = (suggest(field, sorted(fields), "the placeholders here are")
                         if fields else "no placeholders are allowed here")
                 raise self.fail(f"{what}: unknown placeholder {{{field}}}", at, hint)
             if spec or conversion:
@@ -546,7 +244,7 @@ class _Reader:
         for key in d:
             if key not in names:
                 raise self.fail(f"unknown phrase {key!r} for a {kind} protocol", d.key_mark(key),
-                                _did_you_mean(str(key), names, "its phrases are"))
+                                suggest(str(key), names, "its phrases are"))
         for key in names:
             if key not in d:
                 raise self.fail(f"phrase {key!r} is missing", d.mark,
@@ -562,8 +260,8 @@ class _Reader:
             lists = self.per_language(d, key, f"answers.{key}", self.words)
             size = ANSWER_LISTS[key]
             for lang, names in lists.items():
-                plain = {_plain(n) for n in names}
-                if len(names) < size or (key != "city" and len(names) != size) or len(plain) < len(names):
+                folded = {plain(n) for n in names}
+                if len(names) < size or (key != "city" and len(names) != size) or len(folded) < len(names):
                     exact = "at least" if key == "city" else "exactly"
                     raise self.fail(f"answers.{key} ({lang}) has {len(names)} names", d[key].mark_of(lang),
                                     f"give {exact} {size} different names")
