@@ -29,12 +29,12 @@ from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
 from clarc.agents.scheduler import Scheduler
-from clarc.dsr.changes import ChangeSet, Node
+from clarc.dsr.changes import ChangeSet
 from clarc.dsr.graph import DSRGraph
-from clarc.dsr.journal import JournalWriter
-from clarc.dsr import values
+from clarc.dsr.journal import JournalWriter, read_records
 from clarc.grammar.model import Grammar
 from clarc.rete.engine import Engine, Firing, FiringError, Status
+from clarc.rete.recording import FiringRecorder, Journal, MemoryJournal, plain
 
 log = logging.getLogger("clarc.agents")
 
@@ -112,7 +112,12 @@ class ActionContext:
 
 
 class AgentRunner:
-    """One agent at work: its engine, its running actions."""
+    """One agent at work: its engine, and the executor of its actions.
+
+    The engine owns the firing loop (:meth:`Engine.run`); the runner is its
+    :class:`~clarc.rete.engine.Executor`: it runs each action's handler on
+    the scheduler and ends the firing when the handler's outcome says.
+    """
 
     def __init__(self, runtime: "Runtime", agent: Agent) -> None:
         self.runtime = runtime
@@ -124,6 +129,7 @@ class AgentRunner:
         self._timer_at: float | None = None
         self._pumping = False
         self.engine.on_preempt(self._preempted)
+        self._unrecord = runtime.recorder.attach(self.engine, agent.name)
 
     # ------------------------------------------------------------ pumping --
 
@@ -139,18 +145,8 @@ class AgentRunner:
             return
         self._pumping = True
         try:
-            while (act := self.engine.next_activation()) is not None:
-                try:
-                    firing = self.engine.fire(act)
-                except FiringError as e:
-                    self.runtime.error(self.agent.name, e.rule, e.file, e.line, "firing", str(e),
-                                       act.bindings)
-                    continue
-                self.runtime.record(self.agent.name, firing, "start")
-                if firing.status is Status.RUNNING:
-                    self._start(firing)
-                else:
-                    self.runtime.record(self.agent.name, firing, "done")
+            # No limit: an agent's rules that re-enable themselves are lint's C302.
+            self.engine.run(self, max_firings=None)
         finally:
             self._pumping = False
         self.runtime.rearm()
@@ -165,7 +161,8 @@ class AgentRunner:
 
     # ------------------------------------------------------------ actions --
 
-    def _start(self, firing: Firing) -> None:
+    def start(self, firing: Firing) -> None:
+        """Run the action's handler (the engine's executor)."""
         ctx = ActionContext(self, firing)
         self.running[id(firing)] = ctx
         handler = self.agent.handlers.get(firing.action or "")
@@ -203,11 +200,8 @@ class AgentRunner:
                             rule.name, rule.mark.file if rule.mark else "?",
                             rule.mark.line if rule.mark else 0, firing.action, error)
                 firing.fail(error)
-        except FiringError as e:
-            self.runtime.error(self.agent.name, e.rule, e.file, e.line, "end", str(e), firing.bindings)
-            return
-        self.runtime.record(self.agent.name, firing, firing.status.value,
-                            error=str(error) if error else None, result=result)
+        except FiringError:
+            return  # journalled by the recorder
         self.runtime.rearm()
 
     def _preempted(self, firing: Firing) -> None:
@@ -225,10 +219,8 @@ class AgentRunner:
                 log.warning("agent %s: cancelling %s failed: %s", self.agent.name, firing.action, e)
         try:
             firing.cancel()
-        except FiringError as e:
-            self.runtime.error(self.agent.name, e.rule, e.file, e.line, "cancel", str(e), firing.bindings)
-            return
-        self.runtime.record(self.agent.name, firing, "cancelled")
+        except FiringError:
+            return  # journalled by the recorder
 
     # ------------------------------------------------------------- events --
 
@@ -251,15 +243,20 @@ class AgentRunner:
 
 
 class Runtime:
-    """The agents of a robot over one DSR, one scheduler, one journal."""
+    """The agents of a robot over one DSR, one scheduler, one journal.
+
+    ``journal``: where firings, errors and notes are written (a
+    :class:`~clarc.dsr.journal.JournalWriter`; default: a
+    :class:`~clarc.rete.recording.MemoryJournal`).
+    """
 
     def __init__(self, graph: DSRGraph, scheduler: Scheduler | None = None,
-                 journal: JournalWriter | None = None) -> None:
+                 journal: Journal | None = None) -> None:
         self.graph = graph
         self.scheduler = scheduler or Scheduler()
-        self.journal = journal
+        self.journal: Journal = journal if journal is not None else MemoryJournal()
+        self.recorder = FiringRecorder(self.journal, self.scheduler.now, on_error=_log_error)
         self.runners: dict[str, AgentRunner] = {}
-        self.history: list[dict[str, Any]] = []  # firings and errors, also journalled
         self._polled: list[Any] = []
         self._poll_at: float | None = None
         self._unsubscribe = graph.subscribe(self._changed)
@@ -332,37 +329,21 @@ class Runtime:
 
     # ---------------------------------------------------------- recording --
 
-    def record(self, agent: str, firing: Firing, phase: str, **extra: Any) -> None:
-        rule = firing.rule
-        rec = {"kind": "firing", "time": self.scheduler.now(), "agent": agent, "rule": rule.name,
-               "phase": phase, "file": rule.mark.file if rule.mark else None,
-               "line": rule.mark.line if rule.mark else None,
-               "bindings": {k: _plain(v) for k, v in firing.bindings.items()}}
-        if firing.action:
-            rec["action"] = {"name": firing.action,
-                             "args": {k: _plain(v) for k, v in firing.action_args.items()}}
-        rec.update({k: _plain(v) for k, v in extra.items() if v is not None})
-        self._write(rec)
-
-    def error(self, agent: str, rule: str, file: str, line: int, phase: str, message: str,
-              bindings: Mapping[str, Any]) -> None:
-        log.error("agent %s, rule %s (%s:%s), %s: %s", agent, rule, file, line, phase, message)
-        self._write({"kind": "error", "time": self.scheduler.now(), "agent": agent, "rule": rule,
-                     "file": file, "line": line, "phase": phase, "message": message,
-                     "bindings": {k: _plain(v) for k, v in bindings.items()}})
-
     def note(self, rec: dict[str, Any]) -> None:
         """Journal a record of another kind (a plan, a session event), stamped now."""
-        self._write({"kind": rec.get("kind", "note"), "time": self.scheduler.now(),
-                     **{k: _plain(v) for k, v in rec.items() if k != "kind"}})
+        self.journal.write_record({"kind": rec.get("kind", "note"), "time": self.scheduler.now(),
+                                   **{k: plain(v) for k, v in rec.items() if k != "kind"}})
 
-    def _write(self, rec: dict[str, Any]) -> None:
-        self.history.append(rec)
-        if self.journal is not None:
-            self.journal.write_record(rec)
+    def records(self) -> list[dict[str, Any]]:
+        """What the journal holds (read back from its file, for a journal on disk)."""
+        if isinstance(self.journal, MemoryJournal):
+            return list(self.journal.records())
+        if isinstance(self.journal, JournalWriter):
+            return [rec for _, rec in read_records(self.journal.path)]
+        return []
 
     def firings(self, phase: str | None = None, agent: str | None = None) -> list[dict[str, Any]]:
-        return [r for r in self.history if r["kind"] == "firing"
+        return [r for r in self.records() if r["kind"] == "firing"
                 and (phase is None or r["phase"] == phase) and (agent is None or r["agent"] == agent)]
 
     def close(self) -> None:
@@ -371,10 +352,6 @@ class Runtime:
             runner.engine.matcher.detach()
 
 
-def _plain(v: Any) -> Any:
-    if isinstance(v, Node):
-        return v.name
-    try:
-        return values.to_plain(v)
-    except Exception:  # a result that is not a DSR value: journal its text
-        return repr(v)
+def _log_error(rec: dict[str, Any]) -> None:
+    log.error("agent %s, rule %s (%s:%s), %s: %s", rec["agent"], rec["rule"], rec["file"], rec["line"],
+              rec["phase"], rec["message"])

@@ -8,6 +8,13 @@ a :class:`Firing`; when the action ends it calls :meth:`Firing.complete`
 :meth:`Firing.cancel` (``on_cancel``). A rule without an action goes from
 *before* to *after* in :meth:`Engine.fire` itself.
 
+The one firing loop is :meth:`Engine.run`: next activation, fire, hand a
+running action to an :class:`Executor` (the agent runtime's runs handlers
+on the scheduler, the rule-test runner's records the action and ends it at
+once), and repeat until nothing is ready. Listeners hear every phase
+(:meth:`Engine.on_firing`) and every rejected edit (:meth:`Engine.on_error`):
+the journal is one of them.
+
 Refraction: a match instance fires once, and again only after it
 disappeared and matched anew. Pre-emption: while an action runs, the
 pattern ``match`` + ``during`` must keep holding for its bindings; when it
@@ -19,7 +26,7 @@ from __future__ import annotations
 
 import itertools
 from enum import Enum
-from typing import Any, Callable, Iterable, Mapping, Sequence
+from typing import Any, Callable, Iterable, Mapping, Protocol, Sequence
 
 from clarc.clock import Clock, VirtualClock
 from clarc.dsr.changes import ChangeSet, Node
@@ -36,12 +43,13 @@ from clarc.rete.scripts import Edit, Scripts, instantiate_traced, op_element
 class FiringError(ClarcError, RuntimeError):
     """A firing's edits were rejected by the DSR; nothing of them was applied.
 
-    Attributes: ``rule`` (name), ``file``, ``line``, ``phase`` and ``cause``
+    Attributes: ``rule`` (name; ``source_rule`` the rule itself), ``file``, ``line``, ``phase`` and ``cause``
     (the :class:`DSRError`), ``code`` (the broken rule's id, e.g. ``exclusive-group``).
     """
 
     def __init__(self, rule: Rule, phase: str, cause: Exception, mark: Mark | None = None) -> None:
         mark = mark or rule.mark
+        self.source_rule = rule
         self.rule = rule.name
         self.file = mark.file if mark else "<grammar>"
         self.line = mark.line if mark else 0
@@ -123,7 +131,11 @@ class Firing:
         self.result = result
         self.engine._running.pop(id(self), None)
         self.status = status
-        self.engine._apply(self.rule, status.value, script, bindings)
+        try:
+            self.engine._apply(self.rule, status.value, script, bindings)
+        except FiringError as e:
+            self.engine._tell_error(e, "cancel" if status is Status.CANCELLED else "end", self.bindings)
+            raise
         self.engine._record(self, status.value)
 
     def __repr__(self) -> str:
@@ -131,6 +143,47 @@ class Firing:
 
 
 FiringListener = Callable[[Firing, str], None]
+ErrorListener = Callable[[FiringError, str, Mapping[str, Any]], None]
+"""``listener(error, phase, bindings)``: phase ``firing`` (the during- or
+after-state of :meth:`Engine.fire`), ``end`` (complete/fail) or ``cancel``."""
+
+
+class Executor(Protocol):
+    """Runs the action of a firing that :meth:`Engine.run` started.
+
+    ``start`` begins the action; the executor (or whatever it hands the
+    action to) ends it, now or later, with :meth:`Firing.complete` or
+    :meth:`Firing.fail`; a pre-empted action is ended with :meth:`Firing.cancel`.
+    """
+
+    def start(self, firing: Firing) -> None: ...
+
+
+class Immediately:
+    """An executor that runs ``handler(firing)`` and ends the action at once with
+    its result (without a handler: ``None``); a handler that raises fails it."""
+
+    def __init__(self, handler: Callable[[Firing], Any] | None = None) -> None:
+        self.handler = handler
+
+    def start(self, firing: Firing) -> None:
+        try:
+            result = self.handler(firing) if self.handler is not None else None
+        except Exception as e:  # an action's failure is the firing's, not ours
+            firing.fail(e)
+        else:
+            if firing.status is Status.RUNNING:
+                firing.complete(result)
+
+
+class Runaway(ClarcError):
+    """:meth:`Engine.run` fired ``limit`` times without rest: a rule re-enables itself."""
+
+    def __init__(self, limit: int, rules: list[str]) -> None:
+        self.limit = limit
+        self.rules = rules
+        super().__init__(f"more than {limit} firings without rest: a rule re-enables itself? "
+                         f"({', '.join(rules)})")
 
 
 class Engine:
@@ -159,6 +212,7 @@ class Engine:
         self._stamps = itertools.count(1)
         self._running: dict[int, Firing] = {}
         self._firing_listeners: list[FiringListener] = []
+        self._error_listeners: list[ErrorListener] = []
         self._preempt_listeners: list[Callable[[Firing], None]] = []
         self.matcher.subscribe(self._on_changes)
         self.matcher.attach(graph)
@@ -246,23 +300,32 @@ class Engine:
     def fire(self, act: Activation) -> Firing:
         """Start a firing: publish its during-state (or after-state, without an action).
 
+        Listeners hear ``start`` once the state is published (then ``done``,
+        for a rule without an action).
+
         Raises:
-            FiringError: the DSR rejected the edits; the graph is unchanged.
+            FiringError: the DSR rejected the edits (or the action's arguments
+                could not be evaluated); the graph is unchanged.
         """
         if act.event is None:
             self.fired.add((act.rule_id, act.match.key))
-        firing = Firing(self, act)
+        try:
+            firing = Firing(self, act)
+        except FiringError as e:
+            self._tell_error(e, "firing", act.bindings)
+            raise
         scripts = self.scripts[act.rule_id]
         phase = "during" if act.rule.action is not None else "after"
-        self._record(firing, "start")
         if act.rule.action is not None:
             self._running[id(firing)] = firing
         try:
             self._apply(act.rule, phase, scripts.start, firing.bindings)
-        except FiringError:
+        except FiringError as e:
             self._running.pop(id(firing), None)
             firing.status = Status.FAILED
+            self._tell_error(e, "firing", act.bindings)
             raise
+        self._record(firing, "start")
         if act.rule.action is None:
             firing.status = Status.DONE
             self._record(firing, "done")
@@ -314,9 +377,22 @@ class Engine:
         self._preempt_listeners.append(listener)
         return lambda: self._preempt_listeners.remove(listener)
 
+    def on_error(self, listener: ErrorListener) -> Callable[[], None]:
+        """``listener(error, phase, bindings)`` for every edit the DSR rejected.
+
+        With one attached, :meth:`run` goes on after a rejected firing (the
+        listener has it); without, :meth:`run` raises it.
+        """
+        self._error_listeners.append(listener)
+        return lambda: self._error_listeners.remove(listener)
+
     def _record(self, firing: Firing, phase: str) -> None:
         for cb in list(self._firing_listeners):
             cb(firing, phase)
+
+    def _tell_error(self, error: FiringError, phase: str, bindings: Mapping[str, Any]) -> None:
+        for cb in list(self._error_listeners):
+            cb(error, phase, bindings)
 
     @property
     def running(self) -> list[Firing]:
@@ -324,25 +400,32 @@ class Engine:
 
     # ------------------------------------------------------- convenience --
 
-    def run(self, handler: Callable[[Firing], Any] | None = None, max_firings: int = 10_000) -> list[Firing]:
-        """Fire until no activation is ready; actions complete at once.
+    def run(self, executor: Executor | None = None, max_firings: int | None = 10_000, *,
+            handler: Callable[[Firing], Any] | None = None) -> list[Firing]:
+        """The firing loop: fire every ready activation, in agenda order, until none is left.
 
-        ``handler(firing)`` runs each action and returns its result; raising
-        fails the firing. Without a handler, actions succeed with ``None``.
+        A running action goes to ``executor`` (default: :class:`Immediately`
+        with ``handler``). A firing the DSR rejects (when it starts or ends)
+        is told to the error listeners and the loop goes on; with no error
+        listener it is raised.
+
+        Returns:
+            the firings started, in order (those rejected at the start are not among them).
+
+        Raises:
+            Runaway: more than ``max_firings`` firings (``None``: no limit).
         """
-        done = []
-        for _ in range(max_firings):
-            act = self.next_activation()
-            if act is None:
-                return done
-            firing = self.fire(act)
-            done.append(firing)
-            if firing.status is Status.RUNNING:
-                try:
-                    result = handler(firing) if handler is not None else None
-                except Exception as e:  # an action's failure is the firing's, not ours
-                    firing.fail(e)
-                else:
-                    if firing.status is Status.RUNNING:
-                        firing.complete(result)
-        raise ClarcError(f"more than {max_firings} firings without rest: a rule re-enables itself?")
+        ex = executor if executor is not None else Immediately(handler)
+        done: list[Firing] = []
+        while (act := self.next_activation()) is not None:
+            if max_firings is not None and len(done) >= max_firings:
+                raise Runaway(max_firings, sorted({f.rule.name for f in done[-50:]}))
+            try:
+                firing = self.fire(act)
+                done.append(firing)
+                if firing.status is Status.RUNNING:
+                    ex.start(firing)
+            except FiringError:
+                if not self._error_listeners:
+                    raise
+        return done

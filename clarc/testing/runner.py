@@ -21,7 +21,7 @@ from clarc.dsr.changes import Node
 from clarc.dsr.snapshot import from_snapshot
 from clarc.grammar.loader import load_grammar
 from clarc.grammar.model import Grammar, Rule
-from clarc.rete.engine import Engine, Firing, FiringError
+from clarc.rete.engine import Engine, Firing, FiringError, Runaway, Status
 from clarc.testing.cases import Case, EdgeExpect, RuleTestFile, load_rule_tests
 from clarc.testing.explain import explain
 
@@ -120,49 +120,19 @@ class Runner:
         engine = Engine(g, grammars, clock=clock)
         result = CaseResult(tf.path, case, True)
         self.runaway = False
-        during: list[DSRGraph] = []
-
-        def handler(f: Firing) -> Any:
-            result.actions.append((f.action or "", dict(f.action_args)))
-            if not during:
-                during.append(_copy(g))
-            if f.action in case.fail:
-                raise ActionFailed(f.action)
-            return None
+        recording = _Recording(self, result, case, g)
+        engine.on_firing(recording.heard)
+        engine.on_error(recording.rejected)
 
         def settle() -> None:
-            while True:
-                act = engine.next_activation()
-                if act is None:
-                    return
-                self.fired.add(_rule_key(act.rule))
-                try:
-                    f = engine.fire(act)
-                except FiringError as e:
-                    result.errors.append(e)
-                    result.fired.append((act.rule.name, _names(act.bindings)))
-                    continue
-                result.fired.append((act.rule.name, _names(f.bindings)))
-                if f.status.value == "running":
-                    try:
-                        res = handler(f)
-                    except ActionFailed as e:
-                        try:
-                            f.fail(e)
-                        except FiringError as err:
-                            result.errors.append(err)
-                    else:
-                        try:
-                            f.complete(res)
-                        except FiringError as err:
-                            result.errors.append(err)
-                if len(result.fired) >= MAX_FIRINGS:
-                    names = sorted({n for n, _ in result.fired[-50:]})
-                    result.problems.append(
-                        f"stopped after {MAX_FIRINGS} firings: rules that re-enable themselves "
-                        f"({', '.join(names)}); clarc lint reports such rules (C302)")
-                    self.runaway = True
-                    return
+            try:
+                engine.run(recording, max_firings=MAX_FIRINGS - len(result.fired))
+            except Runaway:
+                names = sorted({n for n, _ in result.fired[-50:]})
+                result.problems.append(
+                    f"stopped after {MAX_FIRINGS} firings: rules that re-enable themselves "
+                    f"({', '.join(names)}); clarc lint reports such rules (C302)")
+                self.runaway = True
 
         settle()
         for ev in case.events:
@@ -178,7 +148,7 @@ class Runner:
             clock.set(target)
             settle()
         if not self.runaway:
-            self._compare(result, case, g, during[0] if during else None, engine)
+            self._compare(result, case, g, recording.during, engine)
         result.passed = not result.problems
         result.seconds = time.perf_counter() - t0
         return result
@@ -270,6 +240,41 @@ class Runner:
             return (f"why not {name}: its pattern matches, but it must hold for {rule.for_:g}s "
                     f"(advance: {case.advance:g}s)")
         return f"why not {name}: its pattern matches now; it fired earlier or was matched after the run"
+
+
+class _Recording:
+    """The rule-test runner's executor and listener: actions are recorded, not
+    run, and end at once (failing when the case lists them under ``fail``)."""
+
+    def __init__(self, runner: Runner, result: CaseResult, case: Case, g: DSRGraph) -> None:
+        self.runner = runner
+        self.result = result
+        self.case = case
+        self.g = g
+        self.during: DSRGraph | None = None  # the DSR while the first action ran
+
+    def heard(self, f: Firing, phase: str) -> None:
+        if phase == "start":
+            self.runner.fired.add(_rule_key(f.rule))
+            self.result.fired.append((f.rule.name, _names(f.bindings)))
+
+    def rejected(self, e: FiringError, phase: str, bindings: dict[str, Any]) -> None:
+        self.result.errors.append(e)
+        if phase == "firing":  # rejected when it started: it fired all the same
+            self.runner.fired.add(_rule_key(e.source_rule))
+            self.result.fired.append((e.rule, _names(bindings)))
+
+    def start(self, f: Firing) -> None:
+        self.result.actions.append((f.action or "", dict(f.action_args)))
+        if self.during is None:
+            self.during = _copy(self.g)
+        try:
+            if f.action in self.case.fail:
+                f.fail(ActionFailed(f.action))
+            elif f.status is Status.RUNNING:
+                f.complete(None)
+        except FiringError:
+            pass  # told to rejected()
 
 
 def _copy(g: DSRGraph) -> DSRGraph:

@@ -72,7 +72,7 @@ class Session:
                 if r["rule"] not in ("greeting_said", "introduction_said", "goodbye_said")]
 
     def plans(self):
-        return [r for r in self.rt.history if r["kind"] == "plan" and r["event"] in ("planned", "replanned")]
+        return [r for r in self.rt.records() if r["kind"] == "plan" and r["event"] in ("planned", "replanned")]
 
 
 @pytest.fixture
@@ -94,7 +94,7 @@ def test_a_cooperative_patient_goes_through_the_whole_plan(session):
     test = session.g.get_node("test").attrs
     assert test["total"] == 15 and test["stored"] and test["notified"]
     assert session.g.get_edge("robot", "clinician", "notified").attrs["message"] == "Results ready."
-    assert [r for r in session.rt.history if r["kind"] == "plan" and r["event"] == "replanned"] == []
+    assert [r for r in session.rt.records() if r["kind"] == "plan" and r["event"] == "replanned"] == []
     assert session.pelea_rules() == [
         ("greet", None), ("introduce", None), ("ask", "feeding"), ("record_answer", "feeding"),
         ("ask", "bathing"), ("record_answer", "bathing"), ("ask", "grooming"),
