@@ -19,11 +19,11 @@ from clarc.dsr import values
 from clarc.dsr.changes import Edge, Node
 from clarc.errors import ExprError, GrammarError
 from clarc.grammar import expr as expr_module
-from clarc.grammar.expr import Attr, Literal, Op, Var, parse_expr
+from clarc.grammar.expr import Attr, ExprNode, Literal, Op, Var, parse_expr, ops
 
 
 def ev(text: str, /, **env: Any) -> Any:
-    """Evaluate ``text`` with the interpreter and with the compiled closures, which must agree."""
+    """Evaluate ``text`` with ``evaluate`` and with the compiled closures, which must agree."""
     guard = parse_expr(text)
     value = guard.evaluate(env)
     compiled = guard.compile()(env)
@@ -38,7 +38,7 @@ def parse_error(text: str, /, **where: Any) -> GrammarError:
 
 
 def runtime_error(text: str, /, **env: Any) -> str:
-    """The ExprError message of ``text``; the interpreter and the closures must give the same."""
+    """The ExprError message of ``text``; ``evaluate`` and the closures must give the same."""
     guard = parse_expr(text)
     with pytest.raises(ExprError) as interpreted:
         guard.evaluate(env)
@@ -339,9 +339,10 @@ def test_long_and_deep_guards() -> None:
     assert error.column == 1 + 4 * 128  # at the first token beyond the limit, the 129th 1
 
 
-def test_no_python_evaluation_in_the_module() -> None:
-    """The module never hands text to Python: no eval/exec/compile()/literal_eval/__import__."""
-    tree = ast.parse(Path(expr_module.__file__).read_text())
+@pytest.mark.parametrize("module", sorted(p.name for p in Path(expr_module.__file__).parent.glob("*.py")))
+def test_no_python_evaluation_in_the_package(module: str) -> None:
+    """The package never hands text to Python: no eval/exec/compile()/literal_eval/__import__."""
+    tree = ast.parse((Path(expr_module.__file__).parent / module).read_text())
     for node in ast.walk(tree):
         if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
             assert node.func.id not in ("eval", "exec", "compile", "__import__", "getattr") or (
@@ -445,17 +446,45 @@ def _outcome(fn: Any) -> tuple[str, Any]:
         return "error", str(e)
 
 
+def _walked(node: ExprNode, env: Any) -> Any:
+    """A plain tree-walking interpreter over the same operations: the oracle of the closures
+    (their shortcuts: one lookup per node, no call for a literal operand, ``and``/``or``)."""
+    if isinstance(node, Op):
+        if node.op in ("and", "or"):
+            left = ops.truth(_walked(node.args[0], env))
+            return left if left == (node.op == "or") else ops.truth(_walked(node.args[1], env))
+        return ops.OPS[node.op](*[_walked(arg, env) for arg in node.args])
+    if isinstance(node, Var):
+        return ops.lookup(env, node.name)
+    if isinstance(node, Attr):
+        return ops.attribute(ops.lookup(env, node.var), node.var, node.attr)
+    assert isinstance(node, Literal)
+    return node.value
+
+
+def _interpreted(text: str) -> Any:
+    def run(env: Any) -> Any:
+        try:
+            return _walked(parse_expr(text).root, env)
+        except (ops.Failure, ArithmeticError) as e:
+            raise ExprError(f"guard {text!r}: {e}") from e
+    return run
+
+
 @settings(max_examples=400, deadline=None)
 @given(EXPRESSIONS)
-def test_compiled_closures_agree_with_the_interpreter(text: str) -> None:
+def test_compiled_closures_agree_with_a_tree_walking_interpreter(text: str) -> None:
     guard = parse_expr(text)
     assert parse_expr(str(guard)) == guard
-    (kind, interpreted), (kind2, compiled) = _outcome(guard.evaluate), _outcome(guard.compile())
+    (kind, interpreted), (kind2, compiled) = _outcome(_interpreted(text)), _outcome(guard.compile())
     assert kind == kind2
     if kind == "value":
         assert type(interpreted) is type(compiled) and values.equal(interpreted, compiled)
     else:
         assert interpreted == compiled
+    evaluated = _outcome(guard.evaluate)  # the same closures, run once
+    assert evaluated[0] == kind and (evaluated[1] == compiled if kind == "error"
+                                     else values.equal(evaluated[1], compiled))
 
 
 LITERAL_ONLY = st.recursive(ATOMS.filter(lambda a: not a.startswith("$")), _compound, max_leaves=8)
@@ -472,7 +501,7 @@ def test_infer_type_has_no_false_alarms(text: str) -> None:
     inferred, problems = guard.infer_type({})
     if kind == "value" and " and " not in text and " or " not in text:
         assert [p for p in problems if "always" not in p] == []
-        actual = expr_module._tname(value)
+        actual = ops.tname(value)
         assert inferred in (actual, "any") or (inferred == "number" and actual in ("int", "float")), text
 
 
