@@ -1,8 +1,10 @@
 """What each agent can do and hear: its actions and HAL events, with typed arguments.
 
 The linter checks grammars against this catalog (unknown action or event,
-wrong or missing arguments). An agent absent from the catalog is not
-checked. Argument types are those of the ontology (``str``, ``int``,
+wrong or missing arguments). Every agent also has the grammar-only actions
+(:data:`GRAMMAR_ONLY`, run by :mod:`clarc.agents.actions`); a declared agent
+without a module has only those (:func:`catalog_for`); one with a module of
+its own is checked for its name only. Argument types are those of the ontology (``str``, ``int``,
 ``float``, ``number``, ``bool``, ``list``, ``any``); an argument whose name
 ends in ``?`` is optional.
 """
@@ -34,6 +36,15 @@ class AgentCatalog:
 
 def _sigs(*sigs: Signature) -> dict[str, Signature]:
     return {s.name: s for s in sigs}
+
+
+GRAMMAR_ONLY: dict[str, Signature] = _sigs(
+    Signature("call_clinician", {"reason": "str"},
+              "call the clinician (an urgent message that the store and the report keep)"),
+    Signature("note", {"text": "str"}, "write a note into the session's journal"),
+    Signature("wait", {"seconds": "number"}, "do nothing for some seconds"),
+)
+"""The actions every agent has without Python."""
 
 
 CATALOG: dict[str, AgentCatalog] = {
@@ -99,3 +110,15 @@ CATALOG: dict[str, AgentCatalog] = {
                                "the High Level Executive's next plan action")),
     ),
 }
+CATALOG = {name: AgentCatalog(name, {**GRAMMAR_ONLY, **c.actions}, c.events) for name, c in CATALOG.items()}
+
+
+def catalog_for(agent: str, module: str | None = None, declared: bool = False) -> AgentCatalog | None:
+    """What lint checks an agent's calls against: CLARC's own agents' catalog; a
+    declared agent without a module has only the grammar-only actions and no
+    events; one with a module of its own is not checked (None)."""
+    if agent in CATALOG:
+        return CATALOG[agent]
+    if declared and module is None:
+        return AgentCatalog(agent, dict(GRAMMAR_ONLY), {})
+    return None

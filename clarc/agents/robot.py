@@ -1,4 +1,8 @@
-"""CLARC assembled: its agents over one DSR, one scheduler, and the HAL devices.
+"""CLARC assembled: the declared agents over one DSR, one scheduler, and the HAL devices.
+
+The agents are data (:mod:`clarc.agents.declared`): the package's robot
+profile declares CLARC's eight, a project or an installed package adds its
+own, ``clarc run --agent`` adds grammar-only ones.
 
 >>> # build_robot(graph, devices, scheduler) -> Runtime; see tests/agents/.
 """
@@ -8,21 +12,19 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
-from clarc.agents.cognidrive import make_cognidrive
-from clarc.agents.hmc import make_hmc
-from clarc.agents.person import make_person
-from clarc.agents.recorder import make_recorder
+from clarc.agents.actions import AgentEnv, grammar_only_handlers
+from clarc.agents.declared import ROBOT_PROFILE, ResolvedAgent, read_profile, resolve
 from clarc.agents.runtime import Agent, Runtime
 from clarc.agents.scheduler import Scheduler
-from clarc.agents.screens import make_panel, make_tablet
-from clarc.agents.speech import make_speech
 from clarc.dsr.graph import DSRGraph
-from clarc.dsr.journal import JournalWriter
-from clarc.grammar.loader import load_grammar
+from clarc.rete.recording import Journal
 from clarc.resources import package_dir
 
 GRAMMARS = package_dir("grammars")
 """The package's grammars of the CLARC agents."""
+
+LISTENED = ("asr", "panel", "tablet")
+"""The devices whose events the runtime routes to the agents that listen to them."""
 
 
 def grammar_file(name: str, folders: str | Path | Sequence[Path] = (GRAMMARS,)) -> Path:
@@ -34,43 +36,47 @@ def grammar_file(name: str, folders: str | Path | Sequence[Path] = (GRAMMARS,)) 
     return search[-1] / name  # loading it says the file is missing, with its path
 
 
+def make_agent(r: ResolvedAgent, env: AgentEnv) -> Agent | None:
+    """The agent of a resolved declaration, or None when this session cannot run it
+    (a device it needs is absent, or its factory says so)."""
+    if any(role not in env.devices for role in r.decl.needs):
+        return None
+    if r.factory is not None:
+        agent = r.factory(r.grammar, env)
+        if agent is None:
+            return None
+    else:
+        agent = Agent(r.decl.name, r.grammar, dict(r.handlers))
+    # The grammar-only actions, unless the agent's own handlers define them.
+    agent.handlers = {**grammar_only_handlers(agent.name, env), **agent.handlers}
+    return agent
+
+
 def build_agents(devices: Mapping[str, Any], *, grammars: str | Path | Sequence[Path] = (GRAMMARS,),
                  lang: str = "en", out: str | Path | None = None, perception_period: float = 0.5,
-                 video_fps: float = 2.0, video_size: tuple[int, int] | None = None) -> list[Agent]:
+                 video_fps: float = 2.0, video_size: tuple[int, int] | None = None,
+                 agents: Sequence[ResolvedAgent] | None = None,
+                 env: AgentEnv | None = None) -> list[Agent]:
     """The agents whose devices are present (a role missing from ``devices`` leaves its agent out).
 
-    ``grammars``: the folders an agent's grammar is looked up in, in order.
+    ``agents``: resolved declarations (default: the package's robot profile);
+    ``grammars``: the folders a declared grammar is looked up in, in order.
     """
-    def g(name: str) -> Path:
-        return grammar_file(name, grammars)
-    agents: list[Agent] = []
-    out_dir = Path(out) if out is not None else None
-    if "tts" in devices:
-        agents.append(make_speech(load_grammar(g("speech.yaml")), devices["tts"], devices.get("asr"),
-                                  lang=lang, audio_dir=out_dir / "audio" if out_dir else None))
-    if "panel" in devices:
-        agents.append(make_panel(load_grammar(g("panel.yaml")), devices["panel"]))
-    if "tablet" in devices:
-        agents.append(make_tablet(load_grammar(g("tablet.yaml")), devices["tablet"]))
-    if "camera" in devices and "vision" in devices:
-        agents.append(make_person(load_grammar(g("person.yaml")), devices["camera"], devices["vision"],
-                                  period=perception_period))
-    if "camera" in devices and "recorder" in devices and out_dir is not None:
-        agents.append(make_recorder(load_grammar(g("recorder.yaml")), devices["camera"],
-                                    devices["recorder"], path=out_dir / "session.avi", fps=video_fps,
-                                    size=video_size))
-    if "base" in devices:
-        agents.append(make_cognidrive(load_grammar(g("cognidrive.yaml")), devices["base"]))
-    if "body" in devices:
-        agents.append(make_hmc(load_grammar(g("hmc.yaml")), devices["body"]))
-    return agents
+    folders = (Path(grammars),) if isinstance(grammars, (str, Path)) else tuple(grammars)
+    if agents is None:
+        agents = resolve(read_profile(ROBOT_PROFILE), folders)
+    if env is None:
+        env = AgentEnv(devices, lang=lang, out=Path(out) if out is not None else None,
+                       options={"perception_period": perception_period, "video_fps": video_fps,
+                                "video_size": video_size})
+    return [a for r in agents if (a := make_agent(r, env)) is not None]
 
 
 def build_robot(graph: DSRGraph, devices: Mapping[str, Any], scheduler: Scheduler, *,
-                journal: JournalWriter | None = None, **options: Any) -> Runtime:
-    """A runtime with CLARC's agents; devices' events are routed to the agents listening."""
+                journal: Journal | None = None, **options: Any) -> Runtime:
+    """A runtime with the declared agents; devices' events are routed to the agents listening."""
     runtime = Runtime(graph, scheduler, journal)
-    for role in ("asr", "panel", "tablet"):
+    for role in LISTENED:
         if role in devices:
             runtime.attach_device(role, devices[role])
     for agent in build_agents(devices, **options):

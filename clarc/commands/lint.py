@@ -29,6 +29,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--explain", metavar="CODE", help="show a check's documentation and exit")
     p.add_argument("--ontology", metavar="FILE", help="check against this ontology")
     p.add_argument("--no-ontology", action="store_true", help="no ontology checks")
+    p.add_argument("--agent", action="append", metavar="FILE", default=[],
+                   help="lint FILE as the grammar-only agent 'clarc run --agent FILE' adds (repeatable)")
 
 
 def _split(values: list[str] | None) -> list[str] | None:
@@ -49,9 +51,9 @@ def run(args: argparse.Namespace) -> int:
         print(f"{c.code} {c.name} ({c.severity})\n")
         print(c.doc())
         return 0
-    if not args.paths:
+    if not args.paths and not args.agent:
         raise UsageError("give the files or folders to lint, e.g. clarc lint grammars/ rules/")
-    for p in args.paths:
+    for p in [*args.paths, *args.agent]:
         if not Path(p).exists():
             raise UsageError(f"no such file or folder: {p}")
     for name in (_split(args.select) or []) + (_split(args.ignore) or []):
@@ -59,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
             raise UsageError(f"no check {name!r}: see clarc lint --list")
     if args.ontology and not Path(args.ontology).is_file():
         raise UsageError(f"ontology file not found: {args.ontology}")
-    ctx = build_context(args.paths, args.ontology, args.no_ontology)
+    ctx = build_context(args.paths, args.ontology, args.no_ontology, agent_files=args.agent)
     if ctx.ontology is None and not args.no_ontology and ctx.ontology_error is None:
         print("note: no [tool.clarc] ontology configured: ontology checks are off", file=sys.stderr)
     diags = lint(ctx, selected(_split(args.select), _split(args.ignore)))

@@ -13,7 +13,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from clarc.agents.declared import AgentDecl, AgentDeclarationError, known_agents
 from clarc.dsr import Ontology, find_ontology
+from clarc.dsr.source import Mark
 from clarc.dsr.errors import OntologyFileError, SourceError, YAMLSourceError
 from clarc.dsr.snapshot import from_snapshot
 from clarc.dsr.source import load_yaml
@@ -51,6 +53,9 @@ class LintContext:
     test_errors: list[RuleTestError] = field(default_factory=list)
     other_errors: list[SourceError] = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
+    # The declared agents (the package's, installed packages', the project's,
+    # --agent's), by name; None when the declarations themselves are broken.
+    agents: dict[str, AgentDecl] | None = None
 
 
 def kind_of(path: Path, data: Any) -> str:
@@ -89,8 +94,10 @@ def _snapshot_labels(path: Path, data: Any, ontology: Ontology | None = None,
 
 
 def build_context(paths: list[str], ontology_path: str | None = None,
-                  no_ontology: bool = False) -> LintContext:
-    files = collect(paths)
+                  no_ontology: bool = False, agent_files: list[str] | None = None) -> LintContext:
+    """What lint looks at. ``agent_files``: grammars linted as the agents
+    ``clarc run --agent`` would add (grammar-only agents, named by their ``agent:``)."""
+    files = collect(list(paths) + list(agent_files or []))
     ontology: Ontology | None = None
     onto_error: SourceError | None = None
     chosen: Path | None = None
@@ -169,4 +176,20 @@ def build_context(paths: list[str], ontology_path: str | None = None,
                     pass
     for s in ctx.snapshots:
         ctx.snapshot_labels |= s.labels
+    _declared_agents(ctx, files, agent_files or [])
     return ctx
+
+
+def _declared_agents(ctx: LintContext, files: list[Path], agent_files: list[str]) -> None:
+    """The agents of the project the files are in (or of the current directory's)."""
+    start = next((f for f in files if find_ontology(f) is not None), None)
+    try:
+        ctx.agents = known_agents(start)
+    except AgentDeclarationError as e:
+        ctx.other_errors.append(e)
+        return
+    for a in agent_files:
+        gf = next((g for g in ctx.grammars if g.path.resolve() == Path(a).resolve()), None)
+        if gf is not None and gf.grammar is not None and gf.grammar.agent not in ctx.agents:
+            ctx.agents[gf.grammar.agent] = AgentDecl(gf.grammar.agent, a, where=Mark(a, 1, 1),
+                                                     origin="--agent")

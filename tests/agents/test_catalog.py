@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from clarc.agents.catalog import CATALOG
-from clarc.agents.robot import build_agents
+from pathlib import Path
+
+from clarc.agents.actions import AgentEnv
+from clarc.agents.catalog import CATALOG, GRAMMAR_ONLY
+from clarc.agents.robot import GRAMMARS, build_agents
 from clarc.grammar.loader import load_grammar
-from clarc.agents.robot import GRAMMARS
-from clarc.pelea.executive import Executive
 
 
 class _Any:
@@ -18,11 +19,21 @@ class _Any:
 def test_every_agent_handles_exactly_the_actions_the_catalog_declares():
     devices = {role: _Any() for role in ("tts", "asr", "panel", "tablet", "camera", "vision",
                                          "recorder", "base", "body")}
-    agents = build_agents(devices, out="/tmp/unused")
-    agents.append(Executive(load_grammar(GRAMMARS / "pelea.yaml")).agent())  # PELEA needs no device
+    # PELEA needs no device, only the session's services (here: the defaults).
+    env = AgentEnv(devices, out=Path("/tmp/unused"), services={"pelea": {}})
+    agents = build_agents(devices, env=env)
+    assert [a.name for a in agents] == ["speech", "panel", "tablet", "person", "recorder",
+                                        "cognidrive", "hmc", "pelea"]  # robot.yaml's order
     assert {a.name for a in agents} == set(CATALOG)
     for agent in agents:
         assert set(agent.handlers) == set(CATALOG[agent.name].actions), agent.name
+        assert set(GRAMMAR_ONLY) <= set(agent.handlers), agent.name
+
+
+def test_a_missing_device_leaves_its_agent_out():
+    devices = {role: _Any() for role in ("tts", "asr", "panel")}
+    names = [a.name for a in build_agents(devices, out="/tmp/unused")]
+    assert names == ["speech", "panel"]  # no PELEA without the session's services either
 
 
 def test_every_grammar_uses_only_catalogued_actions_and_events():

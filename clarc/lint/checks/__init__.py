@@ -9,7 +9,7 @@ from clarc.lint.checks.loading import (BadDuration, BadExpression, Duplicate, Sc
 from clarc.lint.checks.ontology import (EndpointTypes, ExclusiveGroup, UnknownAttribute,
                                         UnknownLabel, UnknownType)
 from clarc.lint.checks.project import NeverEnabled, WriteConflict
-from clarc.lint.checks.rules import (GuardType, NoChange, SelfReenabling, UnknownAction,
+from clarc.lint.checks.rules import (GuardType, NoChange, SelfReenabling, UnknownAction, UnknownAgent,
                                      UnknownEvent, UnusedVariable, WrongArguments)
 
 REGISTRY: tuple[Check, ...] = tuple(sorted((
@@ -17,7 +17,7 @@ REGISTRY: tuple[Check, ...] = tuple(sorted((
     UnboundVariable(), UnusedVariable(), BadDuration(), BadExpression(), GuardType(),
     UnknownType(), UnknownLabel(), UnknownAttribute(), EndpointTypes(), ExclusiveGroup(),
     StateInvariant(),
-    NoChange(), SelfReenabling(), UnknownAction(), UnknownEvent(), WrongArguments(),
+    NoChange(), SelfReenabling(), UnknownAction(), UnknownAgent(), UnknownEvent(), WrongArguments(),
     WriteConflict(), NeverEnabled(),
     OntologyFile(), RuleTestFile(), SnapshotFile(),
 ), key=lambda c: c.code))

@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import inspect
-from typing import TYPE_CHECKING, Iterator
+from typing import Iterator
 
 from clarc.dsr.source import Mark
 from clarc.lint.diagnostics import ERROR, Diagnostic
 
-if TYPE_CHECKING:
-    from clarc.lint.project import GrammarFile, LintContext
+from clarc.lint.project import GrammarFile, LintContext
 
 
 class Check:

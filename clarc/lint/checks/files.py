@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterator
+from typing import Iterator
 
 from clarc.dsr.errors import OntologyFileError
 from clarc.lint.checks.base import Check
 from clarc.lint.diagnostics import Diagnostic
 
-if TYPE_CHECKING:
-    from clarc.lint.project import LintContext
+from clarc.lint.project import LintContext
 
 
 def _from(e, check: Check) -> Diagnostic:  # type: ignore[no-untyped-def]

@@ -6,13 +6,12 @@ rule model; each check here reports the loader's findings of its kind.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterator
+from typing import Iterator
 
 from clarc.lint.checks.base import Check
 from clarc.lint.diagnostics import Diagnostic
 
-if TYPE_CHECKING:
-    from clarc.lint.project import GrammarFile, LintContext
+from clarc.lint.project import GrammarFile, LintContext
 
 
 class _LoaderCheck(Check):

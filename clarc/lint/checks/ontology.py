@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterator
+from typing import Iterator
 
 from clarc.dsr import values
 from clarc.dsr.errors import excerpt
@@ -13,8 +13,7 @@ from clarc.lint.checks.base import Check
 from clarc.lint.checks.walk import STATES, edges, full_state, node_attrs, node_patterns, node_types
 from clarc.lint.diagnostics import Diagnostic
 
-if TYPE_CHECKING:
-    from clarc.lint.project import GrammarFile, LintContext
+from clarc.lint.project import GrammarFile, LintContext
 
 
 class UnknownType(Check):

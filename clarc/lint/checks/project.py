@@ -2,15 +2,14 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Iterator
+from typing import Iterator
 
 from clarc.grammar.model import Const, Rule
 from clarc.lint.checks.base import Check
 from clarc.lint.diagnostics import WARNING, Diagnostic
 from clarc.rete.scripts import Scripts
 
-if TYPE_CHECKING:
-    from clarc.lint.project import LintContext
+from clarc.lint.project import LintContext
 
 
 def _endpoint(rule: Rule, var: str) -> str:

@@ -3,20 +3,20 @@
 from __future__ import annotations
 
 from collections import Counter
-from typing import TYPE_CHECKING, Iterator
+from typing import Iterator
 
-from clarc.agents.catalog import CATALOG
+from clarc.agents.catalog import catalog_for
 from clarc.dsr import values
 from clarc.dsr.errors import excerpt
 from clarc.dsr.ontology import did_you_mean
+from clarc.dsr.source import Mark, PosDict, load_yaml
+from clarc.errors import SourceError
 from clarc.grammar.model import Const, EdgePattern, NodeAttrs, Ref, Rule, Var
 from clarc.lint.checks.base import Check
 from clarc.lint.checks.walk import STATES, full_state, node_types
 from clarc.lint.diagnostics import WARNING, Diagnostic
+from clarc.lint.project import GrammarFile, LintContext
 from clarc.rete.scripts import Scripts
-
-if TYPE_CHECKING:
-    from clarc.lint.project import GrammarFile, LintContext
 
 
 def _term_uses(rule: Rule) -> Counter[str]:
@@ -267,8 +267,52 @@ class SelfReenabling(Check):
 
 
 class _CatalogCheck(Check):
-    def catalog(self, gf: "GrammarFile"):  # type: ignore[no-untyped-def]
-        return CATALOG.get(gf.grammar.agent) if gf.grammar is not None else None
+    def catalog(self, ctx: "LintContext", gf: "GrammarFile"):  # type: ignore[no-untyped-def]
+        if gf.grammar is None:
+            return None
+        name = gf.grammar.agent
+        decl = (ctx.agents or {}).get(name)
+        return catalog_for(name, decl.module if decl else None, declared=decl is not None)
+
+
+class UnknownAgent(Check):
+    """A grammar whose ``agent:`` names no declared agent.
+
+    The declared agents are CLARC's own (the package's robot profile), those
+    of installed packages (entry points ``clarc.agents``), the project's
+    (``[tool.clarc.agents]`` in its ``pyproject.toml``) and the grammars given
+    with ``clarc lint --agent FILE`` (as ``clarc run --agent FILE`` runs them).
+    An undeclared agent never runs, and its actions and events go unchecked.
+
+    Passing::
+
+        agent: speech
+
+    Failing::
+
+        agent: speach                   # did you mean 'speech'?
+    """
+
+    code, name = "C306", "unknown-agent"
+
+    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+        if gf.grammar is None or ctx.agents is None or gf.grammar.agent in ctx.agents:
+            return
+        name = gf.grammar.agent
+        yield self.diag(_agent_mark(gf), str(gf.path),
+                        f"no agent {name!r} is declared{did_you_mean(name, ctx.agents)}",
+                        hint="declare it in pyproject.toml ([tool.clarc.agents] " + name
+                        + ' = "path/to/grammar.yaml"), or lint and run it with --agent FILE; declared: '
+                        + ", ".join(sorted(ctx.agents)))
+
+
+def _agent_mark(gf: "GrammarFile") -> Mark | None:
+    """Where the grammar's ``agent:`` value is written."""
+    try:
+        data = load_yaml(gf.path)
+    except SourceError:
+        return None
+    return data.mark_of("agent") if isinstance(data, PosDict) else None
 
 
 class _UnknownCall(_CatalogCheck):
@@ -279,7 +323,7 @@ class _UnknownCall(_CatalogCheck):
     verb = "has no action"
 
     def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
-        cat = self.catalog(gf)
+        cat = self.catalog(ctx, gf)
         if cat is None:
             return
         known = getattr(cat, self.table)
@@ -343,7 +387,7 @@ class WrongArguments(_CatalogCheck):
     code, name = "C305", "wrong-arguments"
 
     def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
-        cat = self.catalog(gf)
+        cat = self.catalog(ctx, gf)
         if cat is None:
             return
         for rule in gf.grammar.rules:  # type: ignore[union-attr]
