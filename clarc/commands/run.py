@@ -42,6 +42,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--speed", type=_positive, help="virtual time at most N times real time (to watch a session)")
     p.add_argument("--max-minutes", type=_positive, default=60.0,
                    help="cut the session after this long (default 60)")
+    p.add_argument("--agent", action="append", metavar="FILE.yaml", default=[],
+                   help="add a grammar-only agent for this run (its grammar's agent: is its name; "
+                   "repeatable)")
     p.add_argument("--quiet", action="store_true", help="no live view, only the summary")
     p.add_argument("--json", action="store_true", help="print results.json instead of the summary")
 
@@ -64,8 +67,11 @@ def run(args: argparse.Namespace) -> int:
 
     res = load_resources()
     scenario = load_scenario(args.scenario, res.folders("scenarios")) if args.scenario else None
-    if args.resume and (args.scenario or args.protocol):
+    if args.resume and (args.scenario or args.protocol or args.agent):
         raise UsageError("--resume continues a session as it was started: give only --resume DIR")
+    for f in args.agent:
+        if not Path(f).is_file():
+            raise UsageError(f"--agent {f}: no such file (give the grammar of the agent to add)")
     out = Path(args.resume or args.out or _default_out(scenario.name if scenario else "default-patient"))
     db = None if args.db == "none" else Path(args.db or "clarc.db")
     live = None if (args.quiet or args.json) else _LiveView()
@@ -73,7 +79,8 @@ def run(args: argparse.Namespace) -> int:
                            hal=args.hal, realtime=args.realtime, seed=args.seed,
                            max_duration=args.max_minutes * 60.0, speed=args.speed,
                            progress=live.update if live else None,
-                           resources=None if args.resume else res)
+                           resources=None if args.resume else res,
+                           agents=tuple(Path(f).resolve() for f in args.agent))
     if args.resume:
         config.db = db if args.db else None  # by default the journal says which store
     engine = SessionEngine(config)
@@ -136,6 +143,8 @@ def _summary(outcome: Any) -> None:
         print(f"total {r['total']}/{r['max_total']}" + (f" ({r['band']})" if r.get("band") else "")
               + f"; answered {r['answered']}, skipped {r['skipped']}, patient lost {r['patient_lost']}x, "
               f"clinician called: {'yes' if r['clinician_called'] else 'no'}")
+    for call in r.get("clinician_calls") or []:
+        print(f"clinician called at {call['time']:.0f} s by {call['agent']}: {call['reason']}")
     print(f"session {r['duration_s'] / 60:.1f} min of robot time in {outcome.wall_s:.1f} s"
           + (f"; stored as session {outcome.session_id}" if outcome.session_id else ""))
     print(f"outputs in {outcome.out}/: results.json journal.jsonl transcript.txt report.html")

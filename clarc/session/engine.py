@@ -29,14 +29,15 @@ from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Any, Callable
 
-from clarc.agents.robot import build_robot, grammar_file
+from clarc.agents.actions import AgentEnv
+from clarc.agents.declared import ResolvedAgent, declared, resolve
+from clarc.agents.robot import build_robot
 from clarc.agents.scheduler import Scheduler
-from clarc.clock import RealClock, VirtualClock
+from clarc.clock import Clock, RealClock, VirtualClock
 from clarc.dsr.graph import DSRGraph
 from clarc.dsr.journal import JournalWriter, read_records
 from clarc.dsr.ontology import Ontology
 from clarc.errors import ClarcError, UsageError
-from clarc.grammar.loader import load_grammar
 from clarc.pelea.executive import Executive, Progress
 from clarc.resources import Resources, load_resources
 from clarc.session import resume as resume_mod
@@ -48,6 +49,8 @@ from clarc.session.scenario import Scenario, default_scenario
 from clarc.session.store import Store
 from clarc.session.transcript import transcript
 from clarc.session.world import build_world
+from hal import profile as hal_profile  # the module, not its names: tests spy on open_devices
+from hal.capabilities import ScriptableRecognizer, VoiceIncidents
 
 log = logging.getLogger("clarc.session")
 PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
@@ -69,6 +72,7 @@ class SessionConfig:
     speed: float | None = None  # virtual time at most this many times the wall clock (to watch it)
     progress: Callable[[dict[str, Any]], None] | None = None
     resources: Resources | None = None  # default: the package's data, a project's overrides first
+    agents: tuple[Path, ...] = ()  # grammar-only agents added for this run (clarc run --agent)
 
 
 @dataclass
@@ -116,20 +120,18 @@ class SessionEngine:
         self.scenario.check_items({i.id: len(i.options) for i in inst.items})
         return inst
 
-    def _clock(self) -> tuple[Any, Scheduler]:
-        clock: Any = RealClock(self.t0) if self.config.realtime else VirtualClock(self.t0)
+    def _clock(self) -> tuple[Clock, Scheduler]:
+        clock: Clock = RealClock(self.t0) if self.config.realtime else VirtualClock(self.t0)
         return clock, Scheduler(clock)
 
-    def _devices(self, clock: Any) -> Any:
-        from hal.profile import load_profile, open_devices
-        devices = open_devices(load_profile(self.config.hal, self.res.folders("profiles")), clock=clock)
-        tts = devices.get("tts")
-        problem = tts.sound_problem() if tts is not None and hasattr(tts, "sound_problem") else None
-        if problem and hasattr(tts, "playback"):
-            # On the wall clock with no sound device: speak in silence, with the real durations.
-            tts.playback = "none"
-            devices.notes.append("tts: no audio output here; speaking without sound, with the real durations")
-        return devices
+    def _devices(self, sched: Scheduler) -> hal_profile.Devices:
+        """The profile's devices, on the scheduler's clock: what they schedule runs in its order.
+
+        A voice with no audio output here speaks without sound, with the real
+        durations, and says so in ``devices.notes`` (its ``sound: auto``).
+        """
+        profile = hal_profile.load_profile(self.config.hal, self.res.folders("profiles"))
+        return hal_profile.open_devices(profile, clock=sched)
 
     def run(self) -> SessionOutcome:
         """A new session; refuses an output directory that holds one already."""
@@ -158,9 +160,10 @@ class SessionEngine:
             # Everything that can refuse (the protocol, the devices, the store)
             # before the journal: a run that cannot start leaves no session behind.
             inst = self._instance()
+            self.agents = self._agents()
             clock, sched = self._clock()
             g = self._world(inst, clock)
-            devices = self._devices(clock)
+            devices = self._devices(sched)
             self._open_store(inst)
         except BaseException:
             if devices is not None:
@@ -178,9 +181,16 @@ class SessionEngine:
             "db": str(Path(self.config.db).resolve()) if self.config.db else None,
             "hal": self.config.hal, "started": self.started_wall.isoformat(timespec="seconds"),
             "realtime": self.config.realtime, "place": self.config.place,
-            "project": str(self.res.project) if self.res.project else None})
+            "project": str(self.res.project) if self.res.project else None,
+            **({"agents": [_absolute(str(a)) for a in self.config.agents]} if self.config.agents else {})})
         journal.attach(g)
         return self._go(g, inst, clock, sched, devices, journal, None, lock)
+
+    def _agents(self) -> list[ResolvedAgent]:
+        """The declared agents (the package's, installed packages', the project's,
+        --agent's), every grammar and module checked before the session starts."""
+        start = self.res.project.parent if self.res.project else Path.cwd()
+        return resolve(declared(start, extra=self.config.agents), self.res.folders("grammars"))
 
     def _world(self, inst: Instance, clock: Any) -> DSRGraph:
         return build_world(Ontology.load(self.res.ontology), protocol=inst.id, lang=self.lang, items=inst.items,
@@ -209,8 +219,10 @@ class SessionEngine:
             if head.get("db") and self.config.db is None:
                 self.config.db = Path(head["db"])
             self.session_id = head.get("session_id")
+            self.config.agents = tuple(Path(a) for a in head.get("agents", []))
             self.t0 = state.time
             inst = self._instance()
+            self.agents = self._agents()
             stored = self._open_store(inst, existing=self.session_id, ended=state.ended)
             rebuild = state.ended or stored
             if rebuild:
@@ -227,7 +239,7 @@ class SessionEngine:
                 lock.close()
         clock, sched = self._clock()
         try:
-            devices = self._devices(clock)
+            devices = self._devices(sched)
         except BaseException:
             if self.store is not None:
                 self.store.close()
@@ -314,7 +326,7 @@ class SessionEngine:
 
     # ---------------------------------------------------------------- run --
 
-    def _go(self, g: DSRGraph, inst: Instance, clock: Any, sched: Scheduler, devices: Any,
+    def _go(self, g: DSRGraph, inst: Instance, clock: Any, sched: Scheduler, devices: hal_profile.Devices,
             journal: JournalWriter, header: dict[str, Any] | None, lock: Any,
             resumed: Any = None) -> SessionOutcome:
         wall0 = self._wall0
@@ -324,34 +336,35 @@ class SessionEngine:
         # In virtual time the video is a record of the session, not a live feed:
         # a small frame every two seconds keeps a 15-minute session's encoding cheap.
         video = {} if self.config.realtime else {"video_fps": 0.5, "video_size": (320, 240)}
-        runtime = build_robot(g, devices, sched, journal=journal, out=self.out, lang=self.lang,
-                              perception_period=self.config.perception_period,
-                              grammars=self.res.folders("grammars"), **video)
-        if header is not None:
-            runtime.note(header)
         ended: list[Progress] = []
 
         def on_end(p: Progress) -> None:
             ended.append(p)
             sched.stop()
 
-        pelea = Executive(load_grammar(grammar_file("pelea.yaml", self.res.folders("grammars"))),
-                          on_end=on_end, asp_dir=self.res.folders("asp")[0],
-                          store=lambda graph, test: self._store_results(graph, inst, sched),
-                          notify=lambda graph, test: self._notify(graph, inst, sched),
-                          call=lambda graph, reason: self._call(reason, sched))
+        env = AgentEnv(devices, lang=self.lang, out=self.out,
+                       options={"perception_period": self.config.perception_period, **video},
+                       call=lambda reason: self._call(reason, sched),
+                       services={"pelea": dict(
+                           on_end=on_end, asp_dir=self.res.folders("asp")[0],
+                           store=lambda graph, test: self._store_results(graph, inst, sched),
+                           notify=lambda graph, test: self._notify(graph, inst, sched),
+                           call=lambda graph, reason: self._call(reason, sched))})
+        runtime = build_robot(g, devices, sched, journal=journal, agents=self.agents, env=env)
+        if header is not None:
+            runtime.note(header)
+        pelea: Executive = env.provided["pelea"]
         patient = None
-        if "asr" in devices and hasattr(devices["asr"], "script"):
+        if devices.has("asr", ScriptableRecognizer):  # else a person answers the robot
             patient = SimulatedPatient(self.scenario, g, sched, devices, seed=self.config.seed,
                                        scores=lambda item: [o.score for o in inst.item(item).options],
-                                       note=runtime.note, rearm=runtime.rearm)
+                                       note=runtime.note)
             patient.attach(since=self.t0)
             if resumed is not None:
                 patient.recall(resumed.records)
         watch = self._watch(g, sched, inst, pelea) if self.config.progress else None
         if self.config.speed and not self.config.realtime:
             self._pace(sched, self.config.speed)
-        runtime.add(pelea.agent())
         aborted: BaseException | None = None
         try:
             runtime.run(until=self.t0 + self.config.max_duration)
@@ -359,7 +372,7 @@ class SessionEngine:
             aborted = e
         try:
             status = ended[0] if ended else None
-            _journal_voice(devices.get("tts"), runtime)
+            _journal_voice(devices, runtime)
             if watch:
                 watch()
             if aborted is not None:
@@ -383,7 +396,7 @@ class SessionEngine:
             raise aborted
         results = json.loads((self.out / "results.json").read_text())
         return SessionOutcome(results, self.out, self.session_id, time.perf_counter() - wall0, sched.callbacks,
-                              list(getattr(devices, "notes", [])))
+                              devices.notes)
 
     def _times(self, sched: Scheduler) -> tuple[str, str, float]:
         duration = sched.now() - self.origin
@@ -520,10 +533,12 @@ class SessionEngine:
         return done
 
 
-def _journal_voice(tts: Any, runtime: Any) -> None:
+def _journal_voice(devices: hal_profile.Devices, runtime: Any) -> None:
     """The voice's incidents (a crashed or hung synthesis worker, speech given
     up for silence) into the journal, with the time each happened."""
-    for n in getattr(tts, "notices", ()):
+    if not devices.has("tts", VoiceIncidents):
+        return
+    for n in devices.require("tts", VoiceIncidents).notices:
         runtime.note({"kind": "voice", "event": n.kind.value, "at": n.time, "message": n.message,
                       "failure": n.failure.value if n.failure is not None else None})
 

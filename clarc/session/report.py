@@ -162,7 +162,13 @@ def _contingencies(results: Mapping[str, Any], tl: Timeline) -> str:
     if lost_n:
         entries.append(f"Patient lost {lost_n} time{'s' if lost_n != 1 else ''}"
                        f"{_at([s.start for s in tl.absent])}")
-    if results.get("clinician_called") or times("clinician"):
+    calls = results.get("clinician_calls")
+    if isinstance(calls, list) and calls:
+        entries.append(f"Clinician called {len(calls)} time{'s' if len(calls) != 1 else ''}: " + "; ".join(
+            f"{clock(float(c['time']))[1:-1] if isinstance(c.get('time'), (int, float)) else '?'} "
+            f"{c.get('reason') or 'no reason given'} (by {c.get('agent')})"
+            for c in calls if isinstance(c, Mapping)))
+    elif results.get("clinician_called") or times("clinician"):
         entries.append(f"Clinician called{_at(times('clinician'))}")
     if tl.replans:
         reasons = "; ".join(f"{clock(r.time)[1:-1]} {r.reason}" for r in tl.replans)

@@ -34,6 +34,25 @@ def count(records: Iterable[Mapping[str, Any]], agent: str, rule: str, phase: st
                and r.get("rule") == rule and r.get("phase") == phase)
 
 
+CALLS = {("pelea", "call"), (None, "call_clinician")}
+"""The actions that call the clinician: PELEA's ``call``, and the grammar-only
+``call_clinician`` of any agent."""
+
+
+def clinician_calls(records: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Each time the clinician was called: when, by which agent and rule, and why."""
+    out = []
+    for r in records:
+        action = r.get("action") if r.get("kind") == "firing" and r.get("phase") == "done" else None
+        if not isinstance(action, Mapping):
+            continue
+        if (r.get("agent"), action.get("name")) in CALLS or (None, action.get("name")) in CALLS:
+            args = action.get("args") if isinstance(action.get("args"), Mapping) else {}
+            out.append({"time": r.get("time"), "agent": r.get("agent"), "rule": r.get("rule"),
+                        "reason": str(args.get("reason", ""))})
+    return out
+
+
 def collect(g: DSRGraph, records: list[Mapping[str, Any]], *, protocol: str, patient: str, lang: str,
             max_total: int, started: str, ended: str, duration_s: float, band: str | None = None,
             status: str = "done", reason: str | None = None, scenario: str | None = None,
@@ -45,12 +64,14 @@ def collect(g: DSRGraph, records: list[Mapping[str, Any]], *, protocol: str, pat
     total = sum(i["score"] or 0 for i in items.values() if i["status"] == "answered")
     plans = [r for r in records if r.get("kind") == "plan"]
     failures = [r for r in records if r.get("kind") == "firing" and r.get("phase") == "failed"]
+    calls = clinician_calls(records)
     out: dict[str, Any] = {
         "protocol": protocol, "patient": patient, "lang": lang, "items": items,
         "total": total, "max_total": max_total,
         "answered": sum(i["status"] == "answered" for i in items.values()),
         "skipped": sum(i["status"] == "skipped" for i in items.values()),
-        "clinician_called": g.get_edge("robot", "clinician", "calls") is not None,
+        "clinician_called": g.get_edge("robot", "clinician", "calls") is not None or bool(calls),
+        "clinician_calls": calls,
         "patient_lost": count(records, "person", "person_left"),
         "started": started, "ended": ended, "duration_s": round(duration_s, 3),
         "status": status,

@@ -40,7 +40,7 @@ _HEADER: dict[str, tuple[type, ...]] = {
     "patient": (str, type(None)), "scenario": (str, type(None)),
     "scenario_file": (str, type(None)), "seed": (int,), "session_id": (int, type(None)),
     "db": (str, type(None)), "hal": (str,), "started": (str,), "realtime": (bool,),
-    "place": (str,), "project": (str, type(None)),
+    "place": (str,), "project": (str, type(None)), "agents": (list,),
 }
 _REQUIRED = ("protocol", "lang", "started")
 
@@ -96,6 +96,8 @@ def _checked_header(path: Path, line: int, rec: dict[str, Any]) -> dict[str, Any
             want = " or ".join("null" if t is type(None) else t.__name__ for t in types)
             raise _bad(path, line, f"the session start record's {key!r} must be {want}, "
                                    f"not {type(rec[key]).__name__}")
+    if not all(isinstance(a, str) for a in rec.get("agents", [])):
+        raise _bad(path, line, "the session start record's 'agents' must be a list of grammar files")
     if rec["lang"] not in ("en", "es", "fr"):
         raise _bad(path, line, "the session start record's lang must be en, es or fr")
     if not -2**63 <= rec.get("seed", 1) < 2**63 or not 0 < (rec.get("session_id") or 1) < 2**63:
