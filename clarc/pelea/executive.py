@@ -1,40 +1,41 @@
-"""PELEA at work: the High Level Executive, HighToLow and Monitoring.
+"""PELEA at work: the High Level Executive, which plans, dispatches, advances and replans.
 
 PELEA never commands another agent. The executive takes the next action of
 the plan and delivers it to PELEA's own grammar (``grammars/pelea.yaml``) as
 the event ``plan(action=..., item=...)``; the rule for that action edits the
-DSR (HighToLow), and the other agents react to the DSR as always.
+DSR (HighToLow, :mod:`clarc.pelea.agent`), and the other agents react to the
+DSR as always.
 
-Monitoring lifts the DSR after every relevant change set and compares the
-fluents it observes with the ones the plan expects:
-
-- the expected state after the action in flight: the action is done, the
-  next one goes out (its preconditions are those of the state the plan
-  assumed, so they hold);
-- a state on the way from the one before the action to the one after
-  (nothing expected lost, nothing unexpected gained): the action is still in
-  progress, until its timeout;
-- anything else (a silence, a request for help, the patient out of view, an
-  agent's failure, a timeout) is a deviation: plan again from the observed
-  state, keeping as much of the old plan as possible.
+After every relevant change set, Monitoring (:mod:`clarc.pelea.monitor`)
+compares the fluents observed with the ones the plan expects. When the step
+in flight is done the next one goes out (its preconditions are those of the
+state the plan assumed, so they hold); while it is under way the executive
+waits, until the step's timeout; on a deviation (or a timeout, or a sentence
+that could not be said) it plans again from the observed state, keeping as
+much of the old plan as possible, and gives up after a step has failed too
+many times in a row.
 
 The plan, its current step and its status are written into the DSR (a
 ``plan`` node, ``test -follows-> plan``, one ``plan_action`` per step linked
-by ``step`` and ``next``) and every plan, step and replan is journalled.
+by ``step`` and ``next``) and every plan, step and replan is journalled,
+with the strings of :class:`PlanStatus` and :class:`StepState`.
 """
 
 from __future__ import annotations
 
 import logging
 from dataclasses import dataclass, field
+from enum import StrEnum
 from pathlib import Path
 from typing import Any, Callable
 
-from clarc.agents.runtime import Agent, AgentRunner, Outcome, Done
-from clarc.dsr.changes import ChangeSet, DeleteEdge, DeleteNode, InsertNode, SetEdge, UpdateEdge, UpdateNode
+from clarc.agents.runtime import Agent, AgentRunner
+from clarc.dsr.changes import ChangeSet
 from clarc.dsr.graph import DSRGraph
 from clarc.grammar.model import Grammar
+from clarc.pelea.agent import Call, Notify, Store, default_call, default_message, default_total, pelea_agent
 from clarc.pelea.lift import vocabulary
+from clarc.pelea.monitor import Monitoring, Verdict, deviation, sentence_failed
 from clarc.pelea.planner import ASP, Plan, PlanningError, Step, domain_of, observe, plan
 
 log = logging.getLogger("clarc.pelea")
@@ -52,15 +53,38 @@ TIMEOUTS: dict[str, float] = {
 # given up (counted again from zero once any step succeeds).
 ATTEMPTS: dict[str, int] = {"call_back": 5}
 DEFAULT_ATTEMPTS = 3
-# Also watched: the Speech agent's report that it could not say a sentence.
-_WATCHED = frozenset({"failed"})
+
+
+class PlanStatus(StrEnum):
+    """What the executive is doing; the strings are the ``plan`` node's ``status`` and
+    the journal's (a ``str``: ``progress.status == "finished"`` holds)."""
+
+    IDLE = "idle"
+    """Not started: no plan yet."""
+    RUNNING = "running"
+    """A plan is being carried out."""
+    FINISHED = "finished"
+    """Every step done: the goals hold."""
+    FAILED = "failed"
+    """Given up: no plan, or a step failed too many times in a row."""
+
+
+class StepState(StrEnum):
+    """The ``state`` of a plan's ``step`` edge in the DSR (and of a journalled step)."""
+
+    PENDING = "pending"
+    """Not dispatched yet."""
+    RUNNING = "running"
+    """In flight: delivered to the grammar, not yet observed done."""
+    DONE = "done"
+    """The state the plan expects after it was observed."""
 
 
 @dataclass
 class Progress:
     """What the executive is doing: for the session engine, the journal and the tests."""
 
-    status: str = "idle"  # idle | running | finished | failed
+    status: PlanStatus = PlanStatus.IDLE
     plan: Plan | None = None
     k: int = -1  # index of the step in flight
     replans: int = 0
@@ -72,20 +96,6 @@ class Progress:
         if self.plan is None or not 0 <= self.k < len(self.plan.steps):
             return None
         return self.plan.steps[self.k]
-
-
-def _default_total(g: DSRGraph, test: str) -> int:
-    return sum(int(g.get_node(e.dst).attrs.get("score") or 0) for e in g.get_edges(test, label="has")
-               if g.get_node(e.dst).type == "item" and g.get_node(e.dst).attrs.get("status") == "answered")
-
-
-def _default_message(g: DSRGraph, test: str) -> str:
-    """The test's notify sentence with its {total} and {max_total} filled in."""
-    attrs = g.get_node(test).attrs
-    text = str(attrs.get("notify_text") or "The results of the test are ready for validation.")
-    for key in ("total", "max_total"):
-        text = text.replace("{" + key + "}", str(attrs.get(key) if attrs.get(key) is not None else ""))
-    return text
 
 
 class Executive:
@@ -104,17 +114,17 @@ class Executive:
     """
 
     def __init__(self, grammar: Grammar, *, test: str = "test",
-                 store: Callable[[DSRGraph, str], int] | None = None,
-                 notify: Callable[[DSRGraph, str], str] | None = None,
-                 call: Callable[[DSRGraph, str], str] | None = None,
+                 store: Store | None = None,
+                 notify: Notify | None = None,
+                 call: Call | None = None,
                  on_end: Callable[[Progress], None] | None = None,
                  timeouts: dict[str, float] | None = None, planning_timeout: float = 10.0,
                  asp_dir: Path = ASP) -> None:
         self.grammar = grammar
         self.test = test
-        self._store = store or _default_total
-        self._notify = notify or _default_message
-        self._call = call or (lambda g, reason: f"CLARC asks for the clinician: {reason}")
+        self._store = store or default_total
+        self._notify = notify or default_message
+        self._call = call or default_call
         self.on_end = on_end
         self.timeouts = {**TIMEOUTS, **(timeouts or {})}
         self.planning_timeout = planning_timeout
@@ -122,34 +132,20 @@ class Executive:
         self.runner: AgentRunner | None = None
         self._poked = False
         self._token = 0  # bumps at every dispatch: stale timeouts are ignored
-        self._gone: set[str] = set()  # fluents the step in flight has removed so far
-        self._got: set[str] = set()  # ... and those it has achieved
         self.asp_dir = asp_dir
-        self._vocabulary = vocabulary(asp_dir / "lift.lp") | _WATCHED
+        self.monitoring = Monitoring(vocabulary(asp_dir / "lift.lp"))
         self.domain = "cga.lp"  # gug.lp for a timed test (set at setup from the test node)
 
     # --------------------------------------------------------------- agent --
 
     def agent(self) -> Agent:
-        def store(ctx: Any, test: Any) -> Outcome:
-            return Done(result=int(self._store(ctx.graph, _name(test))))
-
-        def notify(ctx: Any, test: Any) -> Outcome:
-            return Done(result=str(self._notify(ctx.graph, _name(test))))
-
-        def call(ctx: Any, reason: str) -> Outcome:
-            return Done(result=str(self._call(ctx.graph, reason)))
-
-        return Agent("pelea", self.grammar, {"store": store, "notify": notify, "call": call},
-                     setup=self._setup)
+        """PELEA's agent for the runtime (:func:`clarc.pelea.agent.pelea_agent`)."""
+        return pelea_agent(self.grammar, self._store, self._notify, self._call, setup=self._setup)
 
     def _setup(self, runner: AgentRunner) -> None:
         self.runner = runner
         self.domain = domain_of(runner.runtime.graph)
-        onto = runner.runtime.graph.ontology
-        if onto is not None:  # setting a label replaces its exclusive siblings: watch them too
-            self._vocabulary |= {lb for group in onto.exclusive if group.labels & self._vocabulary
-                                 for lb in group.labels}
+        self.monitoring.watch_exclusive(runner.runtime.graph.ontology)
         runner.runtime.graph.subscribe(self._changed)
         self._poke()
 
@@ -158,10 +154,10 @@ class Executive:
         assert self.runner is not None, "the executive is not part of a runtime yet"
         return self.runner.runtime.graph
 
-    # ---------------------------------------------------------- monitoring --
+    # ------------------------------------------- monitoring's wake-ups and verdicts --
 
     def _changed(self, cs: ChangeSet) -> None:
-        if cs.agent != PLAN_AGENT and any(_relevant(op, self._vocabulary) for op in cs.ops):
+        if cs.agent != PLAN_AGENT and self.monitoring.wakes(cs):
             self._poke()
 
     def _poke(self) -> None:
@@ -173,39 +169,26 @@ class Executive:
         """Compare the observed state with the plan's; advance, wait, or replan."""
         self._poked = False
         p = self.progress
-        if p.status in ("finished", "failed") or self.test not in self.graph:
+        if p.status in (PlanStatus.FINISHED, PlanStatus.FAILED) or self.test not in self.graph:
             return
         obs = observe(self.graph, asp_dir=self.asp_dir, domain=self.domain)
         if p.plan is None:
             self._replan(obs, "start")
             return
         prev, exp = p.plan.states[p.k], p.plan.states[p.k + 1]
-        failed = self._sentence_failed()
+        failed = sentence_failed(self.graph, self.test)
         if failed:
             self._retry(f"{p.step} failed: {failed}")
-        elif obs == exp:
+            return
+        verdict = self.monitoring.compare(obs, prev, exp)
+        if verdict is Verdict.DONE:
             self._advance()
-        elif (obs <= (prev | exp) and (prev & exp) <= obs
-              and not (self._gone & obs) and not (self._got - obs)):
-            # On its way; and what it has achieved so far must stay (a second
-            # silence after the options were repeated is not progress).
-            self._gone |= (prev - exp) - obs
-            self._got |= (exp - prev) & obs
-        else:
-            self._replan(obs, _deviation(obs, prev, exp))
-
-    def _sentence_failed(self) -> str | None:
-        """The Speech agent could not say the sentence of the step in flight."""
-        g = self.graph
-        for e in g.get_edges(self.test, label="is_in"):
-            text = e.attrs.get("text")
-            failed = g.get_node(e.dst).attrs.get("failed")
-            if text and failed == text:
-                return f"could not say {text!r}"
-        return None
+        elif verdict is Verdict.DEVIATION:
+            self._replan(obs, deviation(obs, prev, exp))
+        # UNDER_WAY: wait; the step's timeout is armed
 
     def _timeout(self, token: int) -> None:
-        if token == self._token and self.progress.status == "running":
+        if token == self._token and self.progress.status == PlanStatus.RUNNING:
             self._retry(f"{self.progress.step} timed out after "
                         f"{self.timeouts.get(self.progress.step.name, 60.0):g} s")  # type: ignore[union-attr]
 
@@ -215,7 +198,7 @@ class Executive:
         p.attempts[step] = p.attempts.get(step, 1) + 1
         limit = ATTEMPTS.get(p.step.name, DEFAULT_ATTEMPTS) if p.step else DEFAULT_ATTEMPTS
         if p.attempts[step] > limit:
-            self._end("failed", f"{reason}; gave up after {limit} attempts")
+            self._end(PlanStatus.FAILED, f"{reason}; gave up after {limit} attempts")
             return
         self._replan(observe(self.graph, asp_dir=self.asp_dir, domain=self.domain), reason)
 
@@ -229,28 +212,28 @@ class Executive:
             new = plan(self.graph, old=old, timeout=self.planning_timeout, asp_dir=self.asp_dir,
                        domain=self.domain)
         except PlanningError as e:
-            self._journal("failed", reason=f"{reason}: {e}")
-            self._end("failed", str(e))
+            self._journal(PlanStatus.FAILED, reason=f"{reason}: {e}")
+            self._end(PlanStatus.FAILED, str(e))
             return
-        p.plan, p.k, p.status, p.reason = new, -1, "running", reason
+        p.plan, p.k, p.status, p.reason = new, -1, PlanStatus.RUNNING, reason
         if not first:
             p.replans += 1
         self._journal("planned" if first else "replanned", reason=None if first else reason,
                       steps=[s.to_json() for s in new.steps], seconds=round(new.seconds, 4))
         self._write_plan()
         if not new.steps:
-            self._end("finished", None)
+            self._end(PlanStatus.FINISHED, None)
         else:
             self._dispatch(0)
 
     def _advance(self) -> None:
         p = self.progress
         assert p.plan is not None
-        self._journal("step", step=p.k + 1, action=str(p.step), state="done")
-        self._set_step_state(p.k, "done")
+        self._journal("step", step=p.k + 1, action=str(p.step), state=StepState.DONE.value)
+        self._set_step_state(p.k, StepState.DONE)
         p.attempts.clear()  # a later absence gets its own call-backs
         if p.k + 1 >= len(p.plan.steps):
-            self._end("finished", None)
+            self._end(PlanStatus.FINISHED, None)
         else:
             self._dispatch(p.k + 1)
 
@@ -259,10 +242,10 @@ class Executive:
         assert p.plan is not None and self.runner is not None
         p.k = k
         step = p.plan.steps[k]
-        self._gone, self._got = set(), set()
+        self.monitoring.start_step()
         self._token += 1
         token = self._token
-        self._set_step_state(k, "running")
+        self._set_step_state(k, StepState.RUNNING)
         made = self.runner.deliver("plan", {"action": step.name, "item": step.args[0] if step.args else "",
                                             "step": k + 1})
         if made == 0:
@@ -273,7 +256,7 @@ class Executive:
         timeout = self.timeouts.get(step.name, 60.0)
         self.runner.runtime.scheduler.after(timeout, lambda: self._timeout(token))
 
-    def _end(self, status: str, reason: str | None) -> None:
+    def _end(self, status: PlanStatus, reason: str | None) -> None:
         p = self.progress
         p.status, p.reason = status, reason
         self._token += 1
@@ -293,61 +276,36 @@ class Executive:
             if "plan" not in g:
                 g.insert_node("plan", "plan")
                 g.insert_or_assign_edge(self.test, "plan", "follows")
-            g.update_node("plan", status=p.status, step=0, steps=len(p.plan.steps), replans=p.replans,
+            g.update_node("plan", status=str(p.status), step=0, steps=len(p.plan.steps), replans=p.replans,
                           reason=p.reason or "")
-            names = []
+            names: list[str] = []
             for i, s in enumerate(p.plan.steps, 1):
                 name = f"plan_step_{i}"
                 g.insert_node(name, "plan_action", action=s.name, args=list(s.args), t=s.t)
-                g.insert_or_assign_edge("plan", name, "step", index=i, state="pending")
+                g.insert_or_assign_edge("plan", name, "step", index=i, state=StepState.PENDING.value)
                 if names:
                     g.insert_or_assign_edge(names[-1], name, "next")
                 names.append(name)
 
-    def _set_step_state(self, k: int, state: str) -> None:
+    def _set_step_state(self, k: int, state: StepState) -> None:
         g = self.graph
         with g.transaction(agent=PLAN_AGENT):
             if g.get_edge("plan", f"plan_step_{k + 1}", "step") is not None:
-                g.update_edge("plan", f"plan_step_{k + 1}", "step", state=state)
+                g.update_edge("plan", f"plan_step_{k + 1}", "step", state=state.value)
             g.update_node("plan", step=k + 1)
 
     def _write_status(self) -> None:
         g, p = self.graph, self.progress
         if "plan" in g:
             with g.transaction(agent=PLAN_AGENT):
-                g.update_node("plan", status=p.status, reason=p.reason or "")
+                g.update_node("plan", status=str(p.status), reason=p.reason or "")
 
     def _journal(self, event: str, **fields: Any) -> None:
         if self.runner is not None:
-            self.runner.runtime.note({"kind": "plan", "event": event, **fields})
-
-
-def _name(v: Any) -> str:
-    return getattr(v, "name", v)
-
-
-def _relevant(op: Any, words: frozenset[str]) -> bool:
-    """Could this op change a fluent? Only if it touches a type, label or
-    attribute that ``lift.lp`` reads (RT edges, poses, the speaking status,
-    the screens cannot): most change sets of a session do not wake Monitoring."""
-    if isinstance(op, (SetEdge, UpdateEdge, DeleteEdge)):
-        return op.label in words
-    if isinstance(op, UpdateNode):
-        return any(k in words for k in op.attrs) or any(k in words for k in op.removed)
-    if isinstance(op, InsertNode):
-        return op.type in words
-    return isinstance(op, DeleteNode)
+            self.runner.runtime.note({"kind": "plan", "event": str(event), **fields})
 
 
 def _rest(p: Plan, k: int) -> Plan:
     """The steps not done yet, renumbered from 1 (the stability term's ``old``)."""
     steps = tuple(Step(s.t - p.steps[max(k, 0)].t + 1, s.name, s.args) for s in p.steps[max(k, 0):])
     return Plan(steps, len(steps), 0.0)
-
-
-def _deviation(obs: frozenset[str], prev: frozenset[str], exp: frozenset[str]) -> str:
-    gained = sorted(obs - exp)
-    lost = sorted(exp - obs - (exp - prev))
-    parts = [f"observed {', '.join(gained)}"] if gained else []
-    parts += [f"no longer {', '.join(lost)}"] if lost else []
-    return "; ".join(parts) or "unexpected state"

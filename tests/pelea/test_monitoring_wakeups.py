@@ -12,7 +12,7 @@ from __future__ import annotations
 import pytest
 
 from clarc.dsr.changes import DeleteEdge, DeleteNode, InsertNode, SetEdge, UpdateEdge, UpdateNode
-from clarc.pelea.executive import _relevant
+from clarc.pelea.monitor import relevant
 from clarc.pelea.lift import vocabulary
 from clarc.pelea.planner import ASP
 
@@ -41,4 +41,4 @@ def test_the_vocabulary_is_what_lift_lp_reads() -> None:
     (UpdateNode("feeding", {}, ("tries",)), True),  # removing an attribute lift.lp reads
 ])
 def test_a_change_wakes_monitoring_only_if_lift_lp_reads_it(op: object, wakes: bool) -> None:
-    assert _relevant(op, WORDS) is wakes
+    assert relevant(op, WORDS) is wakes

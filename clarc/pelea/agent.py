@@ -1,0 +1,64 @@
+"""PELEA as an agent of the runtime: its grammar and the actions it carries out.
+
+PELEA never commands another agent. Its grammar (``grammars/pelea.yaml``,
+HighToLow) turns each plan step into DSR edits; three of its rules call an
+action of PELEA's own, handled here: ``store`` (save the results),
+``notify`` (tell the clinician) and ``call`` (ask for the clinician). The
+session engine gives its own implementations; the defaults below work on
+the DSR alone.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+from clarc.agents.runtime import Agent, AgentRunner, Done, Outcome
+from clarc.dsr.graph import DSRGraph
+from clarc.grammar.model import Grammar
+
+Store = Callable[[DSRGraph, str], int]
+"""``store(graph, test) -> total``: the ``store`` action."""
+Notify = Callable[[DSRGraph, str], str]
+"""``notify(graph, test) -> message``: the ``notify`` action."""
+Call = Callable[[DSRGraph, str], str]
+"""``call(graph, reason) -> message``: the ``call`` action."""
+
+
+def pelea_agent(grammar: Grammar, store: Store, notify: Notify, call: Call,
+                setup: Callable[[AgentRunner], None]) -> Agent:
+    """The ``pelea`` agent: ``grammar`` with the handlers of its three actions."""
+    def store_action(ctx: Any, test: Any) -> Outcome:
+        return Done(result=int(store(ctx.graph, _name(test))))
+
+    def notify_action(ctx: Any, test: Any) -> Outcome:
+        return Done(result=str(notify(ctx.graph, _name(test))))
+
+    def call_action(ctx: Any, reason: str) -> Outcome:
+        return Done(result=str(call(ctx.graph, reason)))
+
+    return Agent("pelea", grammar, {"store": store_action, "notify": notify_action, "call": call_action},
+                 setup=setup)
+
+
+def default_total(g: DSRGraph, test: str) -> int:
+    """The ``store`` action by default: the total of the answered items."""
+    return sum(int(g.get_node(e.dst).attrs.get("score") or 0) for e in g.get_edges(test, label="has")
+               if g.get_node(e.dst).type == "item" and g.get_node(e.dst).attrs.get("status") == "answered")
+
+
+def default_message(g: DSRGraph, test: str) -> str:
+    """The test's notify sentence with its {total} and {max_total} filled in."""
+    attrs = g.get_node(test).attrs
+    text = str(attrs.get("notify_text") or "The results of the test are ready for validation.")
+    for key in ("total", "max_total"):
+        text = text.replace("{" + key + "}", str(attrs.get(key) if attrs.get(key) is not None else ""))
+    return text
+
+
+def default_call(g: DSRGraph, reason: str) -> str:
+    """The ``call`` action by default: the message alone."""
+    return f"CLARC asks for the clinician: {reason}"
+
+
+def _name(v: Any) -> str:
+    return getattr(v, "name", v)
