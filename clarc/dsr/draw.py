@@ -11,13 +11,10 @@ DOT (Graphviz text, written directly).
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from clarc.dsr.elements import format_scalar
 from clarc.dsr.geometry import RT
-
-if TYPE_CHECKING:
-    from clarc.dsr.graph import DSRGraph
+from clarc.dsr.graph import DSRGraph
 
 # A fixed palette per common type, so figures of different graphs agree.
 _COLOURS = {
@@ -35,7 +32,7 @@ def colour_of(type_: str) -> str:
     return _OTHER[sum(map(ord, type_)) % len(_OTHER)]
 
 
-def layers(g: "DSRGraph") -> dict[str, int]:
+def layers(g: DSRGraph) -> dict[str, int]:
     """A layer per node: RT depth for the geometric tree, else one below its neighbours."""
     layer: dict[str, int] = {}
     for name in g.nodes:
@@ -64,7 +61,7 @@ def layers(g: "DSRGraph") -> dict[str, int]:
     return layer
 
 
-def to_dot(g: "DSRGraph") -> str:
+def to_dot(g: DSRGraph) -> str:
     """Graphviz DOT text of the graph."""
     def q(s: str) -> str:
         return '"' + s.replace("\\", "\\\\").replace('"', '\\"') + '"'
@@ -85,7 +82,7 @@ def to_dot(g: "DSRGraph") -> str:
     return "\n".join(lines) + "\n"
 
 
-def to_text(g: "DSRGraph") -> str:
+def to_text(g: DSRGraph) -> str:
     """A terminal rendering: the RT tree indented, then the symbolic edges."""
     out = ["RT tree:"]
     roots = [n for n in g.nodes if g.rt_parent(n) is None and g.rt_children(n)]
@@ -115,7 +112,7 @@ def to_text(g: "DSRGraph") -> str:
     return "\n".join(out) + "\n"
 
 
-def draw(g: "DSRGraph", path: str | Path, title: str = "") -> None:
+def draw(g: DSRGraph, path: str | Path, title: str = "") -> None:
     """Write a picture of the graph; the format follows the file suffix.
 
     Raises:

@@ -12,6 +12,12 @@ are applied together or not at all; each committed transaction (a single
 edit outside one is its own) becomes one :class:`ChangeSet` for subscribers.
 Invariants (see :mod:`clarc.dsr.invariants`) are checked on every change; a
 violation rolls the whole change set back and raises a :class:`DSRError`.
+
+The graph owns the elements and their indexes; what is computed from them
+lives beside it and reads it through :mod:`clarc.dsr.view`: the invariants,
+the kinematic chains (:mod:`clarc.dsr.kinematics`, behind ``transform``) and
+the snapshot format (:mod:`clarc.dsr.snapshot_codec`, behind
+``to_snapshot``/``from_snapshot``).
 """
 
 from __future__ import annotations
@@ -25,16 +31,15 @@ from typing import Any, Callable, Iterable, Iterator, Mapping
 import networkx as nx
 import numpy as np
 
-from clarc.dsr import geometry, invariants, values
+from clarc.dsr import invariants, snapshot_codec, values
 from clarc.dsr.changes import (ChangeSet, DeleteEdge, DeleteNode, Delta, Edge, EdgeKey,
                                InsertNode, Node, Op, SetEdge, UpdateEdge, UpdateNode, edge_name)
-from clarc.dsr.errors import (ClarcError, DSRError, GeometryError, InvariantError,
-                              NotFoundError, SubscriberError)
+from clarc.dsr.errors import ClarcError, DSRError, InvariantError, NotFoundError, SubscriberError
 from clarc.dsr.geometry import RT
+from clarc.dsr.kinematics import Kinematics
 from clarc.dsr.ontology import Ontology
 
 Subscriber = Callable[[ChangeSet], None]
-_PAIR_CACHE_SIZE = 4096  # transforms kept between RT changes
 
 
 def _merge(attrs: Mapping[str, Any] | None, kw: dict[str, Any]) -> dict[str, Any]:
@@ -82,9 +87,7 @@ class DSRGraph:
         # add the new parent before deleting the old); single at commit.
         self._rt_parents: dict[str, dict[str, None]] = {}
         self._rt_children: dict[str, dict[str, None]] = {}
-        self._tf_cache: dict[tuple[str, str], tuple[int, np.ndarray]] = {}
-        self._poses: dict[str, tuple[str, np.ndarray]] = {}
-        self._geo_gen = 0  # bumped on every RT change: older pair-cache entries are stale
+        self._kinematics = Kinematics(self)  # transforms and their caches
         self._tx: _Transaction | None = None
         self._subscribers: list[Subscriber] = []
         self._pending: list[ChangeSet] = []
@@ -156,6 +159,11 @@ class DSRGraph:
         """The RT parent of a node (its frame of reference), if any."""
         parents = self._rt_parents.get(name)
         return next(iter(parents)) if parents else None
+
+    def rt_parents(self, name: str) -> list[str]:
+        """Every RT parent of a node: at most one, except inside a transaction
+        that re-parents it (the invariants check there is one at commit)."""
+        return list(self._rt_parents.get(name, ()))
 
     def rt_children(self, name: str) -> list[str]:
         return list(self._rt_children.get(name, ()))
@@ -255,112 +263,20 @@ class DSRGraph:
         """The 4x4 transform mapping coordinates in ``src``'s frame to ``dst``'s.
 
         Equivalently, the pose of ``src`` in the frame of ``dst``. Computed
-        along the kinematic chain through the closest common ancestor.
+        along the kinematic chain through the closest common ancestor
+        (:mod:`clarc.dsr.kinematics`), cached unless ``cache_transforms`` is off.
 
         Raises:
             NotFoundError: a node does not exist.
             GeometryError: the two nodes are not in the same RT tree.
         """
-        for name in (dst, src):
-            if name not in self._nodes:
-                raise NotFoundError(f"no node {name!r}", element=f"node {name!r}",
-                                    rule="exists", agent=self.agent)
-        if not self.cache_transforms:
-            return self._compute_transform(dst, src)
-        key = (dst, src)
-        hit = self._tf_cache.get(key)
-        if hit is not None and hit[0] == self._geo_gen:
-            return hit[1].copy()
-        # Through the cached poses of both nodes in their tree's root frame: the
-        # part of the two chains above the closest common ancestor cancels out.
-        root_d, pose_d = self._pose(dst)
-        root_s, pose_s = self._pose(src)
-        if root_d != root_s:
-            raise GeometryError(
-                f"no kinematic chain between {dst!r} and {src!r}: they have no common RT "
-                "ancestor", element=f"transform({dst!r}, {src!r})", rule="rt-connected",
-                agent=self.agent)
-        m = geometry.invert(pose_d) @ pose_s
-        if len(self._tf_cache) >= _PAIR_CACHE_SIZE:
-            self._tf_cache.clear()
-        m.setflags(write=False)
-        self._tf_cache[key] = (self._geo_gen, m)
-        return m.copy()
-
-    def _pose(self, name: str) -> tuple[str, np.ndarray]:
-        """(root, pose of ``name`` in the root's frame), cached per node.
-
-        Invariant: when a node's pose is cached, so are its ancestors' poses,
-        which lets an RT change invalidate only the cached part of a subtree.
-        """
-        hit = self._poses.get(name)
-        if hit is not None:
-            return hit
-        chain = [name]
-        parent = self.rt_parent(name)
-        while parent is not None and parent not in self._poses:
-            chain.append(parent)
-            parent = self.rt_parent(parent)
-        if parent is None:
-            top = chain.pop()
-            root_entry = (top, np.eye(4))
-            self._poses[top] = root_entry
-            root, pose = root_entry
-            above = top
-        else:
-            root, pose = self._poses[parent]
-            above = parent
-        for node in reversed(chain):
-            pose = pose @ self._edges[(above, node, RT)].transform
-            self._poses[node] = (root, pose)
-            above = node
-        return self._poses[name]
-
-    def _invalidate(self, child: str) -> None:
-        """An RT edge into ``child`` changed: forget the poses below it."""
-        self._geo_gen += 1
-        stack = [child]
-        while stack:
-            n = stack.pop()
-            if self._poses.pop(n, None) is not None:
-                stack.extend(self._rt_children.get(n, ()))
+        return self._kinematics.transform(dst, src, agent=self.agent,
+                                          cached=self.cache_transforms)
 
     def transform_point(self, dst: str, src: str, xyz: Iterable[float]) -> np.ndarray:
         """A point given in ``src``'s frame, expressed in ``dst``'s frame."""
-        p = np.ones(4)
-        p[:3] = np.asarray(list(xyz), dtype=float)
-        return (self.transform(dst, src) @ p)[:3]
-
-    def _chain(self, name: str) -> list[str]:
-        chain = [name]
-        parent = self.rt_parent(name)
-        while parent is not None:
-            chain.append(parent)
-            parent = self.rt_parent(parent)
-        return chain
-
-    def _down(self, chain: list[str], upto: int) -> np.ndarray:
-        """Transform from ``chain[upto]`` (an ancestor) down to ``chain[0]``."""
-        m = np.eye(4)
-        for i in range(upto, 0, -1):
-            edge = self._edges[(chain[i], chain[i - 1], RT)]
-            m = m @ edge.transform
-        return m
-
-    def _compute_transform(self, dst: str, src: str) -> np.ndarray:
-        if dst == src:
-            return np.eye(4)
-        dst_chain = self._chain(dst)
-        depth = {n: i for i, n in enumerate(dst_chain)}
-        src_chain = self._chain(src)
-        for i, n in enumerate(src_chain):
-            if n in depth:
-                to_src = self._down(src_chain, i)
-                to_dst = self._down(dst_chain, depth[n])
-                return geometry.invert(to_dst) @ to_src
-        raise GeometryError(
-            f"no kinematic chain between {dst!r} and {src!r}: they have no common RT ancestor",
-            element=f"transform({dst!r}, {src!r})", rule="rt-connected", agent=self.agent)
+        return self._kinematics.transform_point(dst, src, xyz, agent=self.agent,
+                                                cached=self.cache_transforms)
 
     # -------------------------------------------------------- subscribe ---
 
@@ -385,14 +301,26 @@ class DSRGraph:
         return out
 
     def to_snapshot(self) -> dict[str, Any]:
-        from clarc.dsr.snapshot import to_snapshot
-        return to_snapshot(self)
+        """The graph as snapshot data (:func:`clarc.dsr.snapshot_codec.to_snapshot`)."""
+        return snapshot_codec.to_snapshot(self)
 
     @classmethod
-    def from_snapshot(cls, data: Any, *, agent: str = "clarc", ontology: Ontology | None = None,
+    def from_snapshot(cls, data: Any, *, agent: str = "clarc",
+                      ontology: Ontology | str | Path | None = None,
                       source: str = "<snapshot>") -> "DSRGraph":
-        from clarc.dsr.snapshot import from_snapshot
-        return from_snapshot(data, agent=agent, ontology=ontology, source=source)
+        """A new graph built from snapshot data in one transaction.
+
+        Raises:
+            SnapshotError: bad structure or values, or an element the DSR
+                rejects, at the line of the element.
+        """
+        g = cls(agent=agent, ontology=ontology)  # the ontology is read before the data
+        decoded = snapshot_codec.decode(data, source)
+        try:
+            g.apply(decoded.ops)
+        except DSRError as e:
+            raise decoded.rejected(e) from e
+        return g
 
     # ------------------------------------------------------- internals ---
 
@@ -549,13 +477,15 @@ class DSRGraph:
                 self._rt_parents.setdefault(edge.dst, {})[edge.src] = None
                 self._rt_children.setdefault(edge.src, {})[edge.dst] = None
         if edge.label == RT:
-            self._invalidate(edge.dst)
+            self._kinematics.invalidate(edge.dst)
 
     def _drop_edge(self, key: EdgeKey, tx: _Transaction | None) -> None:
         old = self._edges.pop(key)
         if tx is not None:
             tx.undo.append(("edge", key, old))
         src, dst, label = key
+        index: dict[Any, dict[Any, None]]  # the indexes differ in their key types only
+        d: dict[Any, None]
         for index, k in ((self._out, src), (self._in, dst), (self._by_label, label)):
             d = index[k]
             del d[key]
@@ -567,7 +497,7 @@ class DSRGraph:
                 del d[b]
                 if not d:
                     del index[a]
-            self._invalidate(dst)
+            self._kinematics.invalidate(dst)
 
     def _rollback(self, tx: _Transaction, n_ops: int, n_undo: int) -> None:
         restored = False  # a deleted element came back: put it back in its place
@@ -589,7 +519,7 @@ class DSRGraph:
                     else:  # an update: same key, same indexes
                         self._edges[key] = old
                         if key[2] == RT:
-                            self._invalidate(key[1])
+                            self._kinematics.invalidate(key[1])
                 elif old is not None:
                     self._put_edge(old, None)
                     restored = True
@@ -604,6 +534,7 @@ class DSRGraph:
             d.clear()  # the same dict object: live views stay valid
             d.update(items)
 
+        d: dict[Any, None]
         resort(self._nodes, lambda n: self._nodes[n].seq)
         resort(self._edges, lambda k: self._edges[k].seq)
         for d in self._by_type.values():
@@ -611,10 +542,11 @@ class DSRGraph:
         for index in (self._out, self._in, self._by_label):
             for d in index.values():
                 resort(d, lambda k: self._edges[k].seq)
+        # resort calls seq at once: the lambdas may close over the loop variable.
         for child, parents in self._rt_parents.items():
-            resort(parents, lambda p, c=child: self._edges[(p, c, RT)].seq)
+            resort(parents, lambda p: self._edges[(p, child, RT)].seq)
         for parent, children in self._rt_children.items():
-            resort(children, lambda c, p=parent: self._edges[(p, c, RT)].seq)
+            resort(children, lambda c: self._edges[(parent, c, RT)].seq)
 
     def _commit(self, tx: _Transaction) -> None:
         if not tx.ops:

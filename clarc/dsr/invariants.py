@@ -11,12 +11,18 @@ before deleting the old one):
 - ``rt-acyclic``: RT edges form a tree (no cycles);
 - ``exclusive-group``: at most one label of an ontology exclusive group
   between the same two nodes.
+
+The checks read the graph through :class:`~clarc.dsr.view.GraphView`. The
+structural rules are also a pure function of a list of edges,
+:func:`edge_problems`, for what is not a graph yet (a rule's states, in the
+grammar loader); both use :func:`rt_cycle`, the one definition of an RT cycle.
 """
 
 from __future__ import annotations
 
 import re
-from typing import TYPE_CHECKING, Any
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
 
 import numpy as np
 
@@ -24,9 +30,11 @@ from clarc.dsr import geometry
 from clarc.dsr.changes import EdgeKey, InsertNode, SetEdge, edge_name
 from clarc.dsr.errors import InvariantError, OntologyError
 from clarc.dsr.geometry import RT, RT_ATTRS
+from clarc.dsr.view import GraphView
 
-if TYPE_CHECKING:
-    from clarc.dsr.graph import DSRGraph
+NO_SELF_LOOP = "no-self-loop"
+RT_SINGLE_PARENT = "rt-single-parent"
+RT_ACYCLIC = "rt-acyclic"
 
 
 # Names must be writable in an edge string ("src -label-> dst {...}"),
@@ -42,7 +50,7 @@ def _name_ok(value: Any) -> bool:
     return isinstance(value, str) and NAME_RE.match(value) is not None
 
 
-def check_new_node(g: "DSRGraph", op: InsertNode, agent: str) -> None:
+def check_new_node(g: GraphView, op: InsertNode, agent: str) -> None:
     if not _name_ok(op.name):
         raise InvariantError("node names must be non-empty and contain no spaces, quotes, "
                              f"brackets, braces, commas or '#', got {op.name!r}", element=f"node {op.name!r}", rule="node-name",
@@ -56,7 +64,7 @@ def check_new_node(g: "DSRGraph", op: InsertNode, agent: str) -> None:
                              element=f"node {op.name!r}", rule="unique-name", agent=agent)
 
 
-def check_new_edge(g: "DSRGraph", op: SetEdge, agent: str) -> None:
+def check_new_edge(g: GraphView, op: SetEdge, agent: str) -> None:
     element = f"edge {op.src} -{op.label}-> {op.dst}"
     if not isinstance(op.label, str) or LABEL_RE.match(op.label) is None:
         raise InvariantError(f"edge labels are identifiers (letters, digits, _), got {op.label!r}",
@@ -64,7 +72,7 @@ def check_new_edge(g: "DSRGraph", op: SetEdge, agent: str) -> None:
     if op.src == op.dst:
         kind = "an RT edge" if op.label == RT else "a symbolic edge"
         raise InvariantError(f"{kind} cannot go from a node to itself",
-                             element=element, rule="no-self-loop", agent=agent)
+                             element=element, rule=NO_SELF_LOOP, agent=agent)
 
 
 def rt_transform(label: str, attrs: dict[str, Any], element: str, agent: str) -> np.ndarray | None:
@@ -81,7 +89,7 @@ def rt_transform(label: str, attrs: dict[str, Any], element: str, agent: str) ->
         raise InvariantError(str(e), element=element, rule="rt-value", agent=agent) from e
 
 
-def check_commit(g: "DSRGraph", undo: list[tuple[str, Any, Any]], agent: str) -> None:
+def check_commit(g: GraphView, undo: list[tuple[str, Any, Any]], agent: str) -> None:
     """Check the whole-change-set invariants over what ``undo`` says was touched."""
     rt_children: dict[str, None] = {}
     symbolic: dict[EdgeKey, None] = {}
@@ -94,24 +102,18 @@ def check_commit(g: "DSRGraph", undo: list[tuple[str, Any, Any]], agent: str) ->
         elif groups is not None and groups(key[2]):
             symbolic[key] = None
     for child in rt_children:
-        parents = g._rt_parents.get(child)
-        if parents and len(parents) > 1:
-            names = list(parents)
+        names = g.rt_parents(child)
+        if len(names) > 1:
             raise InvariantError(
                 f"node {child!r} would have {len(names)} RT parents ({', '.join(names)}); "
                 "a node has one frame of reference: delete the old RT edge first",
-                element=f"edge {names[-1]} -RT-> {child}", rule="rt-single-parent", agent=agent)
+                element=f"edge {names[-1]} -RT-> {child}", rule=RT_SINGLE_PARENT, agent=agent)
     for child in reversed(rt_children):  # the latest edge is the one that closed a cycle
-        seen = {child}
-        node = g.rt_parent(child)
-        while node is not None:
-            if node in seen:
-                raise InvariantError(
-                    f"RT edges would form a cycle through {child!r}; RT edges must form a tree",
-                    element=f"edge {g.rt_parent(child)} -RT-> {child}", rule="rt-acyclic",
-                    agent=agent)
-            seen.add(node)
-            node = g.rt_parent(node)
+        if rt_cycle(child, g.rt_parent):
+            raise InvariantError(
+                f"RT edges would form a cycle through {child!r}; RT edges must form a tree",
+                element=f"edge {g.rt_parent(child)} -RT-> {child}", rule=RT_ACYCLIC,
+                agent=agent)
     if groups is None:
         return
     edges = g.edges
@@ -130,3 +132,72 @@ def check_commit(g: "DSRGraph", undo: list[tuple[str, Any, Any]], agent: str) ->
                         f"together (exclusive group {group.name}: {group}); remove one in the "
                         "same change", element=f"edge {edge_name(key)}", rule="exclusive-group",
                         agent=agent)
+
+
+def rt_cycle(start: str, parent_of: Callable[[str], str | None]) -> bool:
+    """Whether climbing RT parents from ``start`` comes back to a node already passed.
+
+    >>> rt_cycle("a", {"a": "b", "b": "a"}.get), rt_cycle("a", {"a": "b"}.get)
+    (True, False)
+    """
+    seen = {start}
+    node = parent_of(start)
+    while node is not None:
+        if node in seen:
+            return True
+        seen.add(node)
+        node = parent_of(node)
+    return False
+
+
+@dataclass(frozen=True)
+class EdgeProblem:
+    """A structural invariant broken by a list of edges, found by :func:`edge_problems`."""
+
+    rule: str
+    """:data:`NO_SELF_LOOP`, :data:`RT_SINGLE_PARENT` or :data:`RT_ACYCLIC`, as the DSR names them."""
+    index: int
+    """The edge at fault, by its position in the list."""
+    node: str
+    """The self-loop's node, the node with two RT parents, or the node whose chain of RT
+    parents loops."""
+    first: int = -1
+    """For :data:`RT_SINGLE_PARENT`: the position of the node's first RT parent edge."""
+
+
+def edge_problems(edges: Sequence[tuple[str, str, str]]) -> list[EdgeProblem]:
+    """The structural invariants broken by ``(src, dst, label)`` edges taken together.
+
+    What the DSR would refuse if the edges were one change set (ontology
+    aside), for lists that are not a graph: a rule's state, say. In order:
+
+    - each edge from a node to itself (:data:`NO_SELF_LOOP`, any label);
+    - each node with more than one RT parent (:data:`RT_SINGLE_PARENT`), at
+      the edge of its last distinct parent, ``first`` at its first one (an RT
+      edge listed twice is one parent), nodes in the order of their first RT
+      edge;
+    - the first node, in that order, whose chain of first RT parents comes
+      back on itself (:data:`RT_ACYCLIC`, at most one: a cycle is reported
+      once, not at each of its nodes), at the node's first RT edge.
+
+    >>> [(p.rule, p.index, p.node) for p in edge_problems(
+    ...     [("a", "b", "RT"), ("c", "b", "RT"), ("b", "a", "RT"), ("a", "a", "sees")])]
+    [('no-self-loop', 3, 'a'), ('rt-single-parent', 1, 'b'), ('rt-acyclic', 0, 'b')]
+    """
+    problems = [EdgeProblem(NO_SELF_LOOP, i, src)
+                for i, (src, dst, _label) in enumerate(edges) if src == dst]
+    parents: dict[str, list[int]] = {}  # child -> its RT edges, one per distinct parent
+    for i, (src, dst, label) in enumerate(edges):
+        if label == RT:
+            lst = parents.setdefault(dst, [])
+            if all(edges[j][0] != src for j in lst):
+                lst.append(i)
+    for child, lst in parents.items():
+        if len(lst) > 1:
+            problems.append(EdgeProblem(RT_SINGLE_PARENT, lst[-1], child, first=lst[0]))
+    first_parent = {child: edges[lst[0]][0] for child, lst in parents.items()}
+    for child, lst in parents.items():
+        if rt_cycle(child, first_parent.get):
+            problems.append(EdgeProblem(RT_ACYCLIC, lst[0], child))
+            break
+    return problems

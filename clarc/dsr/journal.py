@@ -19,22 +19,21 @@ import json
 import os
 import re
 from pathlib import Path
-from typing import IO, TYPE_CHECKING, Any, Callable, Iterable, Iterator
+from typing import IO, Any, Callable, Iterable, Iterator
 
-from clarc.dsr.changes import ChangeSet, InsertNode, Op, SetEdge
 from clarc.dsr import limits
+from clarc.dsr.changes import ChangeSet, InsertNode, Op, SetEdge
 from clarc.dsr.errors import DSRError, JournalError, YAMLSourceError, excerpt
-from clarc.dsr.snapshot import plain_array_problem
+from clarc.dsr.graph import DSRGraph
+from clarc.dsr.ontology import Ontology
+from clarc.dsr.snapshot_codec import plain_array_problem
 from clarc.dsr.source import decode_utf8
-
-if TYPE_CHECKING:
-    from clarc.dsr.graph import DSRGraph
-    from clarc.dsr.ontology import Ontology
+from clarc.dsr.view import Contents
 
 CHANGESET = "changeset"
 
 
-def content_ops(g: "DSRGraph") -> list[Op]:
+def content_ops(g: Contents) -> list[Op]:
     """Ops that rebuild ``g`` from an empty graph."""
     ops: list[Op] = [InsertNode(n.name, n.type, dict(n.attrs)) for n in g.nodes.values()]
     ops += [SetEdge(e.src, e.dst, e.label, dict(e.attrs)) for e in g.edges.values()]
@@ -66,7 +65,7 @@ class JournalWriter:
     def write(self, cs: ChangeSet) -> None:
         self.write_record({"kind": CHANGESET, **cs.to_dict()})
 
-    def attach(self, g: "DSRGraph") -> "JournalWriter":
+    def attach(self, g: DSRGraph) -> JournalWriter:
         """Record ``g``'s present content, then every change set it commits."""
         if len(g.nodes):
             self.write(ChangeSet(agent=g.agent, lamport=g.lamport, time=float(g.clock()),
@@ -74,7 +73,7 @@ class JournalWriter:
         self._unsubscribe = g.subscribe(self.write)
         return self
 
-    def follow(self, g: "DSRGraph") -> "JournalWriter":
+    def follow(self, g: DSRGraph) -> JournalWriter:
         """Record every change set ``g`` commits from now on (a journal being continued)."""
         self._unsubscribe = g.subscribe(self.write)
         return self
@@ -87,7 +86,7 @@ class JournalWriter:
             self._file.close()
             self._file = None
 
-    def __enter__(self) -> "JournalWriter":
+    def __enter__(self) -> JournalWriter:
         return self
 
     def __exit__(self, *exc: object) -> None:
@@ -222,7 +221,7 @@ def read_journal(path: str | Path) -> Iterator[ChangeSet]:
 
 
 def replay(journal: str | Path | Iterable[ChangeSet], until: float | None = None, *,
-           ontology: "Ontology | None" = None, agent: str = "replay") -> "DSRGraph":
+           ontology: Ontology | None = None, agent: str = "replay") -> DSRGraph:
     """Rebuild the DSR as it was at time ``until`` (the end, if ``None``).
 
     Change sets stamped later than ``until`` are not applied.
@@ -230,8 +229,6 @@ def replay(journal: str | Path | Iterable[ChangeSet], until: float | None = None
     Raises:
         JournalError: a malformed journal, or a change set the DSR rejects.
     """
-    from clarc.dsr.graph import DSRGraph
-
     g = DSRGraph(agent=agent, ontology=ontology)
     source = str(journal) if isinstance(journal, (str, Path)) else "<journal>"
     numbered: Iterable[tuple[int, ChangeSet]] = (

@@ -249,10 +249,10 @@ class _Reader:
                     raise self.fail(mark_of(glabels, j, gm),  # type: ignore[arg-type]
                                     f"exclusive group uses undeclared label {excerpt(label)}"
                                     f"{did_you_mean(str(label), labels)}")
-            between = g.get("between")
+            raw_between = g.get("between")
             pair = None
-            if between is not None:
-                pairs = self.pairs([between], _m(g, "between"), "exclusive group", types)
+            if raw_between is not None:
+                pairs = self.pairs([raw_between], _m(g, "between"), "exclusive group", types)
                 pair = pairs[0]
             groups.append(ExclusiveGroup(str(g.get("name", "|".join(glabels))),
                                          frozenset(glabels), pair, gm))

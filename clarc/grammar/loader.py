@@ -507,17 +507,19 @@ class GrammarLoader:
     def check_states(self, match: Match, states: dict[str, State | None], raw: dict[str, Any],
                      mark: Mark) -> None:
         """Static DSR invariants of each state: no self-loops, RT a tree; no element twice."""
-        lhs: dict[tuple[str, str, str], EdgePattern] = {}
+        from clarc.dsr import invariants
+
+        lhs: dict[tuple[str, str, str, bool], EdgePattern] = {}
         before_edges = states["before"].edges() if states["before"] is not None else []
         for e in (*match.edges, *before_edges):
-            key = (e.src, e.dst, e.label, e.negated)
-            first = lhs.get(key)  # type: ignore[arg-type]
+            edge_key = (e.src, e.dst, e.label, e.negated)
+            first = lhs.get(edge_key)
             if first is not None:
                 self.error(e.mark, f"'{e.src} -{e.label}-> {e.dst}' is already in the pattern "
                            f"(line {first.mark.line if first.mark else '?'})",
                            hint="an edge is unique between two nodes: list it once, with all its attributes",
                            code="duplicate")
-            lhs[key] = e  # type: ignore[index]
+            lhs[edge_key] = e
         for key in ("during", "after", "on_fail", "on_cancel"):
             st = states[key]
             seen: dict[tuple[Any, ...], Any] = {}
@@ -535,40 +537,27 @@ class GrammarLoader:
         for key, st in chain:
             if st is None:
                 continue
-            positive = [e for e in (*match.edges, *st.edges()) if not e.negated]
-            for e in st.edges():
-                if e.src == e.dst:
+            # The DSR's own definition of its invariants (clarc.dsr.invariants), asked of
+            # two lists: the state's edges, negated ones too, may not be self-loops;
+            # the positive edges it implies, the match's included, must keep RT a tree.
+            own = st.edges()
+            for p in invariants.edge_problems([(e.src, e.dst, e.label) for e in own]):
+                if p.rule == invariants.NO_SELF_LOOP:
+                    e = own[p.index]
                     self.error(e.mark, f"'{e}' in {key} is a self-loop", hint="an edge joins two different nodes",
                                code="state-invariant")
-            parents: dict[str, list[EdgePattern]] = {}
-            for e in positive:
-                if e.label == RT:
-                    lst = parents.setdefault(e.dst, [])
-                    if all(p.src != e.src for p in lst):
-                        lst.append(e)
-            for child, lst in parents.items():
-                if len(lst) > 1:
-                    self.error(lst[-1].mark, f"{key} gives {child!r} a second RT parent "
-                               f"({lst[0].src} and {lst[-1].src})",
-                               hint=f"remove '{lst[0]}' in the same state (leave it out of {key})",
+            positive = [e for e in (*match.edges, *own) if not e.negated]
+            for p in invariants.edge_problems([(e.src, e.dst, e.label) for e in positive]):
+                if p.rule == invariants.RT_SINGLE_PARENT:
+                    first, last = positive[p.first], positive[p.index]
+                    self.error(last.mark, f"{key} gives {p.node!r} a second RT parent "
+                               f"({first.src} and {last.src})",
+                               hint=f"remove '{first}' in the same state (leave it out of {key})",
                                code="state-invariant")
-            graph = {child: lst[0].src for child, lst in parents.items()}
-            for start in graph:
-                if self._cycle(graph, start):
-                    self.error(parents[start][0].mark, f"{key} makes RT edges form a cycle "
-                               f"through {start!r}", hint="RT edges form a tree: each node has "
+                elif p.rule == invariants.RT_ACYCLIC:
+                    self.error(positive[p.index].mark, f"{key} makes RT edges form a cycle "
+                               f"through {p.node!r}", hint="RT edges form a tree: each node has "
                                "one RT parent and no node is its own ancestor", code="state-invariant")
-                    break
-
-    @staticmethod
-    def _cycle(parent_of: dict[str, str], start: str) -> bool:
-        seen, node = {start}, parent_of.get(start)
-        while node is not None:
-            if node in seen:
-                return True
-            seen.add(node)
-            node = parent_of.get(node)
-        return False
 
 
 def _shift(mark: Mark, offset: int) -> Mark:
