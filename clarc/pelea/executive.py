@@ -249,7 +249,7 @@ class Executive:
         made = self.runner.deliver("plan", {"action": step.name, "item": step.args[0] if step.args else "",
                                             "step": k + 1})
         if made == 0:
-            log.warning("pelea: no rule of %s can carry out %s now", self.grammar.source, step)
+            log.warning("pelea: no rule of %s can carry out %s now", self.grammar.file, step)
             self.runner.runtime.scheduler.soon(lambda: self._retry(f"no rule can carry out {step} now")
                                                if token == self._token else None)
             return

@@ -168,3 +168,19 @@ def test_an_unexpected_fluent_is_a_deviation(session: Session) -> None:
     session.pelea.monitor()
     assert session.pelea.progress.replans == 1
     assert [p["reason"] for p in _replanned(session)] == [f"observed {a}, {c}"]  # a: not removed yet
+
+
+# ------------------------------------------- a step no rule can carry out --
+
+
+def test_a_step_no_rule_can_carry_out_is_retried_then_given_up(session: Session,
+                                                             caplog: pytest.LogCaptureFixture) -> None:
+    runner = session.pelea.runner  # set when the agent joined the runtime
+    assert runner is not None
+    runner.deliver = lambda *a, **k: 0  # type: ignore[method-assign]
+    with caplog.at_level("WARNING", logger="clarc.pelea"):
+        session.run()
+    p = session.pelea.progress
+    assert session.ended == ["failed"]
+    assert p.reason == "no rule can carry out greet now; gave up after 3 attempts"
+    assert "pelea: no rule of" in caplog.text and "grammars/pelea.yaml can carry out greet now" in caplog.text
