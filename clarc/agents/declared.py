@@ -49,6 +49,7 @@ from clarc.dsr.source import Mark, PosDict, PosList, load_yaml, mark_of
 from clarc.errors import GrammarError, SourceError
 from clarc.grammar.loader import load_grammar
 from clarc.grammar.model import Grammar
+from clarc.resources import package_dir
 
 ROBOT_PROFILE = Path(__file__).with_name("robot.yaml")
 """CLARC's own agents, in the order the runtime starts them."""
@@ -245,17 +246,19 @@ def _load(decl: AgentDecl, folders: Sequence[Path]) -> Grammar:
         raise decl.fail(f"its grammar does not load:\n  {e}") from e
 
 
-def resolve(decls: Iterable[AgentDecl], folders: Sequence[Path] = ()) -> list[ResolvedAgent]:
+def resolve(decls: Iterable[AgentDecl], folders: Sequence[Path] | None = None) -> list[ResolvedAgent]:
     """Load each grammar and find each module's handlers; the first problem is raised.
 
-    ``folders``: where a grammar given by file name is looked up (the
-    package's and the project's grammar folders).
+    ``folders``: where a grammar given by file name is looked up (default:
+    the package's grammars; a session gives the project's first).
     """
+    if folders is None:
+        folders = (package_dir("grammars"),)
     out = []
     for decl in decls:
         grammar = _load(decl, folders)
         if grammar.agent != decl.name:
-            raise decl.fail(f"its grammar {grammar.source} is for agent {grammar.agent!r}",
+            raise decl.fail(f"its grammar {grammar.file} is for agent {grammar.agent!r}",
                             hint=f"set 'agent: {decl.name}' in the grammar, or declare it as {grammar.agent!r}")
         resolved = ResolvedAgent(decl, grammar)
         if decl.module is not None:
@@ -264,7 +267,7 @@ def resolve(decls: Iterable[AgentDecl], folders: Sequence[Path] = ()) -> list[Re
                          - set(resolved.handlers) - set(GRAMMAR_ONLY))
         if missing and resolved.factory is None:
             rule = next(r for r in grammar.rules if r.action is not None and r.action.name in missing)
-            where = f"{rule.mark.file}:{rule.mark.line}" if rule.mark else grammar.source
+            where = f"{rule.mark.file}:{rule.mark.line}" if rule.mark else grammar.file
             provider = f"module {decl.module}" if decl.module else "a grammar-only agent"
             raise decl.fail(f"its grammar uses action {missing[0]!r} ({where}), which {provider} "
                             f"does not provide",
