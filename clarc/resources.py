@@ -31,7 +31,7 @@ from dataclasses import dataclass
 from importlib import resources as _ir
 from pathlib import Path
 
-from clarc.dsr.ontology import project_table
+from clarc.dsr.ontology import find_ontology, project_table
 from clarc.errors import SourceError
 
 FOLDERS = ("protocols", "scenarios", "grammars", "asp", "profiles")
@@ -120,3 +120,13 @@ def load_resources(start: str | Path | None = None) -> Resources:
             own = package_dir(key).resolve()
             search[key] = (path,) if path == own else (path, own)
     return Resources(ontology, search, pyproject)
+
+
+def project_ontology(start: str | Path) -> Path | None:
+    """The ontology lint, rule tests and ``clarc show`` check a file against: its
+    project's ``[tool.clarc] ontology``, or clarc's own when the project names
+    none (what its sessions use); None outside any ``[tool.clarc]`` project."""
+    found = find_ontology(start)
+    if found is not None:
+        return found
+    return package_dir("ontology") if project_table(start) is not None else None

@@ -60,3 +60,13 @@ def test_a_wrong_setting_is_one_clear_message_naming_the_file(tmp_path, capsys, 
     assert main(["run", "--db", "none", "--quiet"]) == 2
     err = capsys.readouterr().err
     assert message in err and str(tmp_path / "pyproject.toml") in err and "Traceback" not in err
+
+
+def test_a_project_that_names_no_ontology_is_checked_against_clarcs_own(tmp_path):
+    from clarc.resources import package_dir, project_ontology
+    assert project_ontology(tmp_path) is None  # no project: no ontology to check against
+    (tmp_path / "pyproject.toml").write_text("[tool.clarc]\n")
+    assert project_ontology(tmp_path / "g.yaml") == package_dir("ontology")
+    (tmp_path / "mine.yaml").write_text("ontology: 1\ntypes: {}\nlabels: {}\n")
+    (tmp_path / "pyproject.toml").write_text('[tool.clarc]\nontology = "mine.yaml"\n')
+    assert project_ontology(tmp_path / "g.yaml") == (tmp_path / "mine.yaml").resolve()

@@ -6,8 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from clarc.dsr import DSRGraph, Ontology, find_ontology, load_snapshot
+from clarc.dsr import DSRGraph, Ontology, load_snapshot
 from clarc.errors import UsageError
+from clarc.resources import project_ontology
 
 
 def add_ontology_arguments(p: argparse.ArgumentParser) -> None:
@@ -26,7 +27,7 @@ def resolve_ontology(args: argparse.Namespace, near: str | Path) -> Ontology | N
         if not Path(args.ontology).is_file():
             raise UsageError(f"ontology file not found: {args.ontology}")
         return Ontology.load(args.ontology)
-    found = find_ontology(near)
+    found = project_ontology(near)
     if found is None:
         print(f"note: no [tool.clarc] ontology configured above {near}: ontology checks are off",
               file=sys.stderr)

@@ -15,13 +15,15 @@ from typing import Any
 
 from clarc.agents.declared import AgentDecl, AgentDeclarationError, known_agents
 from clarc.dsr import Ontology, find_ontology
-from clarc.dsr.source import Mark
+from clarc.dsr.ontology import project_table
 from clarc.dsr.errors import OntologyFileError, SourceError, YAMLSourceError
 from clarc.dsr.snapshot import from_snapshot
+from clarc.dsr.source import Mark
 from clarc.dsr.source import load_yaml
 from clarc.errors import GrammarError
 from clarc.grammar.loader import GrammarLoader
 from clarc.grammar.model import Grammar
+from clarc.resources import project_ontology
 from clarc.testing.cases import RuleTestError, load_rule_tests
 
 YAML_SUFFIXES = (".yaml", ".yml", ".json")
@@ -53,9 +55,30 @@ class LintContext:
     test_errors: list[RuleTestError] = field(default_factory=list)
     other_errors: list[SourceError] = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
-    # The declared agents (the package's, installed packages', the project's,
-    # --agent's), by name; None when the declarations themselves are broken.
-    agents: dict[str, AgentDecl] | None = None
+    # --agent FILE: grammars linted as the agents clarc run --agent adds.
+    agent_files: list[str] = field(default_factory=list)
+    _agents: dict[Path | None, dict[str, AgentDecl] | None] = field(default_factory=dict)
+
+    def agents_for(self, path: Path) -> dict[str, AgentDecl] | None:
+        """The agents declared for the project ``path`` is in (the package's, installed
+        packages', the project's, --agent's), by name; None when the declarations
+        themselves are broken (reported once, as a file error)."""
+        found = project_table(path)
+        key = found[0] if found is not None else None
+        if key not in self._agents:
+            try:
+                agents = known_agents(path)
+            except AgentDeclarationError as e:
+                self.other_errors.append(e)
+                self._agents[key] = None
+                return None
+            for a in self.agent_files:
+                gf = next((g for g in self.grammars if g.path.resolve() == Path(a).resolve()), None)
+                if gf is not None and gf.grammar is not None and gf.grammar.agent not in agents:
+                    agents[gf.grammar.agent] = AgentDecl(gf.grammar.agent, a, where=Mark(a, 1, 1),
+                                                         origin="--agent")
+            self._agents[key] = agents
+        return self._agents[key]
 
 
 def kind_of(path: Path, data: Any) -> str:
@@ -105,7 +128,7 @@ def build_context(paths: list[str], ontology_path: str | None = None,
         chosen = Path(ontology_path) if ontology_path else None
         if chosen is None:
             for f in files:
-                chosen = find_ontology(f)
+                chosen = project_ontology(f)
                 if chosen is not None:
                     break
         if chosen is not None:
@@ -176,20 +199,7 @@ def build_context(paths: list[str], ontology_path: str | None = None,
                     pass
     for s in ctx.snapshots:
         ctx.snapshot_labels |= s.labels
-    _declared_agents(ctx, files, agent_files or [])
+    ctx.agent_files = list(agent_files or [])
+    for gf in ctx.grammars:  # declaration errors are found before the checks run
+        ctx.agents_for(gf.path)
     return ctx
-
-
-def _declared_agents(ctx: LintContext, files: list[Path], agent_files: list[str]) -> None:
-    """The agents of the project the files are in (or of the current directory's)."""
-    start = next((f for f in files if find_ontology(f) is not None), None)
-    try:
-        ctx.agents = known_agents(start)
-    except AgentDeclarationError as e:
-        ctx.other_errors.append(e)
-        return
-    for a in agent_files:
-        gf = next((g for g in ctx.grammars if g.path.resolve() == Path(a).resolve()), None)
-        if gf is not None and gf.grammar is not None and gf.grammar.agent not in ctx.agents:
-            ctx.agents[gf.grammar.agent] = AgentDecl(gf.grammar.agent, a, where=Mark(a, 1, 1),
-                                                     origin="--agent")

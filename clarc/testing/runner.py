@@ -16,11 +16,12 @@ from pathlib import Path
 from typing import Any
 
 from clarc.clock import VirtualClock
-from clarc.dsr import DSRGraph, Ontology, find_ontology, load_snapshot, values
+from clarc.dsr import DSRGraph, Ontology, load_snapshot, values
 from clarc.dsr.changes import Node
 from clarc.dsr.snapshot import from_snapshot
 from clarc.grammar.loader import load_grammar
 from clarc.grammar.model import Grammar, Rule
+from clarc.resources import project_ontology
 from clarc.rete.engine import Engine, Firing, FiringError, Runaway, Status
 from clarc.testing.cases import Case, EdgeExpect, RuleTestFile, load_rule_tests
 from clarc.testing.explain import explain
@@ -83,7 +84,7 @@ class Runner:
             return None
         if isinstance(self.ontology_override, Ontology):
             return self.ontology_override
-        found = find_ontology(path)
+        found = project_ontology(path)
         return Ontology.load(found) if found is not None and found.is_file() else None
 
     def grammars(self, tf: RuleTestFile) -> list[Grammar]:

@@ -271,7 +271,7 @@ class _CatalogCheck(Check):
         if gf.grammar is None:
             return None
         name = gf.grammar.agent
-        decl = (ctx.agents or {}).get(name)
+        decl = (ctx.agents_for(gf.path) or {}).get(name)
         return catalog_for(name, decl.module if decl else None, declared=decl is not None)
 
 
@@ -296,14 +296,15 @@ class UnknownAgent(Check):
     code, name = "C306", "unknown-agent"
 
     def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
-        if gf.grammar is None or ctx.agents is None or gf.grammar.agent in ctx.agents:
+        agents = ctx.agents_for(gf.path) if gf.grammar is not None else None
+        if gf.grammar is None or agents is None or gf.grammar.agent in agents:
             return
         name = gf.grammar.agent
         yield self.diag(_agent_mark(gf), str(gf.path),
-                        f"no agent {name!r} is declared{did_you_mean(name, ctx.agents)}",
+                        f"no agent {name!r} is declared{did_you_mean(name, agents)}",
                         hint="declare it in pyproject.toml ([tool.clarc.agents] " + name
                         + ' = "path/to/grammar.yaml"), or lint and run it with --agent FILE; declared: '
-                        + ", ".join(sorted(ctx.agents)))
+                        + ", ".join(sorted(agents)))
 
 
 def _agent_mark(gf: "GrammarFile") -> Mark | None:
