@@ -13,10 +13,9 @@ import re
 from pathlib import Path
 from typing import Any, Iterable
 
-from clarc.dsr import values
+from clarc.dsr import invariants, values
 from clarc.dsr.elements import split_element
 from clarc.dsr.errors import YAMLSourceError, excerpt
-from clarc.dsr.geometry import RT
 from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark, PosDict, PosList, key_mark_of, load_yaml, load_yaml_text, mark_of
 from clarc.errors import ExprError, GrammarError
@@ -507,7 +506,6 @@ class GrammarLoader:
     def check_states(self, match: Match, states: dict[str, State | None], raw: dict[str, Any],
                      mark: Mark) -> None:
         """Static DSR invariants of each state: no self-loops, RT a tree; no element twice."""
-        from clarc.dsr import invariants
 
         lhs: dict[tuple[str, str, str, bool], EdgePattern] = {}
         before_edges = states["before"].edges() if states["before"] is not None else []

@@ -23,6 +23,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Iterable, Mapping, NamedTuple
 
+from clarc.dsr.journal import read_records
+
 #: Rules that end a wait for an answer, and the label of the wait they end.
 WAIT_ENDS = {("speech", "got_answer"): "voice", ("speech", "no_answer"): "silence",
              ("panel", "touched_option"): "touch", ("tablet", "pressed_button"): "tablet",
@@ -99,7 +101,6 @@ class Timeline:
         Raises:
             JournalError: an unreadable file or a malformed line.
         """
-        from clarc.dsr.journal import read_records
 
         return cls.from_records(record for _, record in read_records(path))
 

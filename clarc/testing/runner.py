@@ -18,6 +18,7 @@ from typing import Any
 from clarc.clock import VirtualClock
 from clarc.dsr import DSRGraph, Ontology, load_snapshot, values
 from clarc.dsr.changes import Node
+from clarc.dsr.journal import content_ops
 from clarc.dsr.snapshot import from_snapshot
 from clarc.grammar.loader import load_grammar
 from clarc.grammar.model import Grammar, Rule
@@ -280,7 +281,6 @@ class _Recording:
 
 def _copy(g: DSRGraph) -> DSRGraph:
     c = DSRGraph(agent=g.agent)
-    from clarc.dsr.journal import content_ops
     c.apply(content_ops(g))
     return c
 
