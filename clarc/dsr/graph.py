@@ -244,18 +244,13 @@ class DSRGraph:
                 self._rollback(tx, *mark)
                 raise
             return
-        tx = _Transaction(agent or self.agent)
-        self._tx = tx
-        self._last_committed: ChangeSet | None = None
+        tx = self._open(agent or self.agent)
         try:
             yield self
-            invariants.check_commit(self, tx.undo, tx.agent)
         except BaseException:
-            self._rollback(tx, 0, 0)
-            self._tx = None
+            self._abort(tx)
             raise
-        self._tx = None
-        self._commit(tx)
+        self._close(tx)
 
     # ------------------------------------------------------- geometry ---
 
@@ -328,18 +323,13 @@ class DSRGraph:
         if self._tx is None:
             # One edit outside a transaction: the same steps as transaction(),
             # without the generator machinery (the common case of a single edit).
-            tx = _Transaction(self.agent)
-            self._tx = tx
-            self._last_committed = None
+            tx = self._open(self.agent)
             try:
                 self._apply_op(op, tx)
-                invariants.check_commit(self, tx.undo, tx.agent)
             except BaseException:
-                self._rollback(tx, 0, 0)
-                self._tx = None
+                self._abort(tx)
                 raise
-            self._tx = None
-            self._commit(tx)
+            self._close(tx)
             return
         tx = self._tx
         mark = (len(tx.ops), len(tx.undo))
@@ -498,6 +488,26 @@ class DSRGraph:
                 if not d:
                     del index[a]
             self._kinematics.invalidate(dst)
+
+    def _open(self, agent: str) -> _Transaction:
+        """Begin the outer transaction (see :meth:`transaction`)."""
+        tx = self._tx = _Transaction(agent)
+        self._last_committed: ChangeSet | None = None
+        return tx
+
+    def _close(self, tx: _Transaction) -> None:
+        """End the outer transaction: check what it can break, then commit, or undo it all."""
+        try:
+            invariants.check_commit(self, tx.undo, tx.agent)
+        except BaseException:
+            self._abort(tx)
+            raise
+        self._tx = None
+        self._commit(tx)
+
+    def _abort(self, tx: _Transaction) -> None:
+        self._rollback(tx, 0, 0)
+        self._tx = None
 
     def _rollback(self, tx: _Transaction, n_ops: int, n_undo: int) -> None:
         restored = False  # a deleted element came back: put it back in its place
