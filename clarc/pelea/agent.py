@@ -42,13 +42,14 @@ def pelea_agent(grammar: Grammar, store: Store, notify: Notify, call: Call,
 
 def default_total(g: DSRGraph, test: str) -> int:
     """The ``store`` action by default: the total of the answered items."""
-    return sum(int(g.get_node(e.dst).attrs.get("score") or 0) for e in g.get_edges(test, label="has")
-               if g.get_node(e.dst).type == "item" and g.get_node(e.dst).attrs.get("status") == "answered")
+    items = (g.nodes[e.dst] for e in g.get_edges(test, label="has"))
+    return sum(int(n.attrs.get("score") or 0) for n in items
+               if n.type == "item" and n.attrs.get("status") == "answered")
 
 
 def default_message(g: DSRGraph, test: str) -> str:
     """The test's notify sentence with its {total} and {max_total} filled in."""
-    attrs = g.get_node(test).attrs
+    attrs = g.nodes[test].attrs
     text = str(attrs.get("notify_text") or "The results of the test are ready for validation.")
     for key in ("total", "max_total"):
         text = text.replace("{" + key + "}", str(attrs.get(key) if attrs.get(key) is not None else ""))

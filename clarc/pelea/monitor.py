@@ -108,7 +108,7 @@ def sentence_failed(g: DSRGraph, test: str) -> str | None:
     """The Speech agent could not say the sentence of the step in flight."""
     for e in g.get_edges(test, label="is_in"):
         text = e.attrs.get("text")
-        failed = g.get_node(e.dst).attrs.get("failed")
+        failed = g.nodes[e.dst].attrs.get("failed")
         if text and failed == text:
             return f"could not say {text!r}"
     return None
