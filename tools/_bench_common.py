@@ -15,7 +15,7 @@ import platform
 import statistics
 import sys
 import time
-from typing import Any, Sequence
+from typing import Any, Callable, Sequence
 
 now_ns = time.perf_counter_ns
 
@@ -85,6 +85,15 @@ def timer_overhead_ns(calls: int = 20000) -> float:
         t0 = now_ns()
         samples.append(now_ns() - t0)
     return float(statistics.median(samples))
+
+
+def progress_log(t0: float, quiet: bool = False) -> Callable[[str], None]:
+    """A function printing a progress line on stderr, stamped with the seconds
+    since ``t0`` (a ``time.perf_counter()``); silent when ``quiet``."""
+    def log(msg: str) -> None:
+        if not quiet:
+            print(f"[{time.perf_counter() - t0:6.1f} s] {msg}", file=sys.stderr, flush=True)
+    return log
 
 
 def fence() -> None:

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import tools.bench_rete as bench_rete
-from tools._bench_common import machine_info, timer_overhead_ns
+from tools._bench_common import machine_info, progress_log, timer_overhead_ns
 from tools.bench_rete.common import (DEFAULT_GUESTS, DEFAULT_SIZES, PHASES, ROOT, Backends, Config,
                                      probe_backends, versions)
 from tools.bench_rete.join import ClarcJoin, bench_join_size, make_join_plan
@@ -120,11 +120,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.profile:
         return profile_clarc(cfg, args.profile, paths)
     t0 = time.perf_counter()
-
-    def log(msg: str) -> None:
-        if not args.quiet:
-            print(f"[{time.perf_counter() - t0:6.1f} s] {msg}", file=sys.stderr, flush=True)
-
+    log = progress_log(t0, args.quiet)
     meta = machine_info()
     be = probe_backends()
     vers = versions(be)
