@@ -45,4 +45,13 @@ printf '[tool.clarc]\nontology = "%s"\n' "$onto" > "$work/project/pyproject.toml
 cd "$work/project"
 "$clarc" lint grammars/
 "$clarc" test grammars/tests/
-say "ok: the installed wheel runs a session, lints and tests"
+
+say "a project that adds an agent (examples/absence_watch): linted, tested, run"
+cp -r "$here/examples/absence_watch" "$work/absence_watch"
+cd "$work/absence_watch"
+"$clarc" lint grammars/
+"$clarc" test grammars/tests/
+"$clarc" run --scenario leaves_then_returns --out "$work/aw" --db "$work/aw.db" --quiet
+grep -q '"agent": "absence_watch", "rule": "patient_out_of_view", "phase": "done"' "$work/aw/journal.jsonl" || {
+  say "the project's agent did not fire in the session"; exit 1; }
+say "ok: the installed wheel runs a session, lints and tests, and runs a project's own agent"
