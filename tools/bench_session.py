@@ -15,7 +15,11 @@ rendered by espeak-ng's worker process), then again with the cache that
 run filled (warm: every sentence is read back). The user's own cache is
 never touched (``CLARC_TTS_CACHE`` points each child at a temporary one).
 
-    .venv/bin/python tools/bench_session.py [--scenarios a,b] [--repeat 3]
+    .venv/bin/python tools/bench_session.py [--scenarios a,b] [--repeat 3] [--against DIR]
+
+``--against DIR`` runs the same sessions, interleaved in the same run, with
+the code of another checkout (e.g. ``git worktree add /tmp/base main~5``):
+the side-by-side figures of a change that must not slow sessions down.
 """
 
 from __future__ import annotations
@@ -38,8 +42,8 @@ ROOT = Path(__file__).resolve().parents[1]
 CACHE_ENV = "CLARC_TTS_CACHE"  # hal.tts.cache.CACHE_ENV (not imported: the parent stays light)
 
 
-def child(scenario: str, out: str) -> None:
-    sys.path.insert(0, str(ROOT))
+def child(scenario: str, out: str, root: str) -> None:
+    sys.path.insert(0, root)
     from clarc.session.engine import SessionConfig, SessionEngine
     from clarc.session.scenario import load_scenario
     from hal.tts import TTS
@@ -72,11 +76,12 @@ def child(scenario: str, out: str) -> None:
                       "voice_calls": voice["calls"]}))
 
 
-def run_child(name: str, out: Path, cache: Path) -> dict:
-    """One session in a fresh process, its audio cache at ``cache``; the child's figures."""
-    env = {**os.environ, CACHE_ENV: str(cache)}
+def run_child(name: str, out: Path, cache: Path, root: Path = ROOT) -> dict:
+    """One session in a fresh process on the code of ``root``, its audio cache at
+    ``cache``; the child's figures."""
+    env = {**os.environ, CACHE_ENV: str(cache), "PYTHONPATH": str(root)}
     t0 = time.perf_counter()
-    proc = subprocess.run([sys.executable, __file__, "--child", name, str(out)],
+    proc = subprocess.run([sys.executable, __file__, "--child", name, str(out), str(root)],
                           capture_output=True, text=True, check=True, env=env)
     r = json.loads(proc.stdout.strip().splitlines()[-1])
     r["process_s"] = time.perf_counter() - t0
@@ -87,7 +92,9 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--scenarios", default="cooperative,leaves_then_returns,difficult,quarter_hour")
     ap.add_argument("--repeat", type=int, default=3)
-    ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    ap.add_argument("--against", type=Path, metavar="DIR",
+                    help="also run every session with the code of this checkout, interleaved")
+    ap.add_argument("--child", nargs=3, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
         child(*args.child)
@@ -98,24 +105,34 @@ def main(argv: list[str] | None = None) -> int:
           "| voice's time, cold / warm (median) | sentences said (distinct, cached) | process wall (cold) "
           "| events/s (cold) | change sets | peak memory |")
     print("|---|---|---|---|---|---|---|---|---|---|---|")
+    roots = [ROOT] + ([args.against.resolve()] if args.against else [])
     for name in args.scenarios.split(","):
-        cold, warm, entries = [], [], 0
+        runs: dict[Path, tuple[list[dict], list[dict]]] = {root: ([], []) for root in roots}
+        entries = 0
         for _ in range(args.repeat):
-            with tempfile.TemporaryDirectory() as tmp:
-                cache = Path(tmp) / "tts-cache"  # empty: the cold run fills it
-                cold.append(run_child(name, Path(tmp) / "cold", cache))
-                entries = sum(1 for _ in cache.rglob("*.wav"))
-                warm.append(run_child(name, Path(tmp) / "warm", cache))
-        med_cold = statistics.median(r["session_wall_s"] for r in cold)
-        med_warm = statistics.median(r["session_wall_s"] for r in warm)
-        r = cold[0]
-        print(f"| {name} | {r['robot_s'] / 60:.1f} min | {med_cold:.2f} s | {med_warm:.2f} s | "
-              f"{med_cold - med_warm:.2f} s ({1 - med_warm / med_cold:.0%}) | "
-              f"{statistics.median(x['voice_s'] for x in cold):.3f} s / "
-              f"{statistics.median(x['voice_s'] for x in warm):.3f} s | "
-              f"{r['voice_calls']} ({entries}) | "
-              f"{statistics.median(x['process_s'] for x in cold):.2f} s | {r['events'] / med_cold:,.0f} | "
-              f"{r['changesets']:,} | {max(x['peak_mb'] for x in cold + warm):.0f} MB |")
+            for root in roots:  # interleaved: the machine's noise falls on both alike
+                cold, warm = runs[root]
+                with tempfile.TemporaryDirectory() as tmp:
+                    cache = Path(tmp) / "tts-cache"  # empty: the cold run fills it
+                    cold.append(run_child(name, Path(tmp) / "cold", cache, root))
+                    entries = sum(1 for _ in cache.rglob("*.wav"))
+                    warm.append(run_child(name, Path(tmp) / "warm", cache, root))
+        for root in roots:
+            row(name if root == ROOT else f"{name} ({root})", *runs[root], entries)
+    return 0
+
+
+def row(name: str, cold: list[dict], warm: list[dict], entries: int) -> None:
+    med_cold = statistics.median(r["session_wall_s"] for r in cold)
+    med_warm = statistics.median(r["session_wall_s"] for r in warm)
+    r = cold[0]
+    print(f"| {name} | {r['robot_s'] / 60:.1f} min | {med_cold:.2f} s | {med_warm:.2f} s | "
+          f"{med_cold - med_warm:.2f} s ({1 - med_warm / med_cold:.0%}) | "
+          f"{statistics.median(x['voice_s'] for x in cold):.3f} s / "
+          f"{statistics.median(x['voice_s'] for x in warm):.3f} s | "
+          f"{r['voice_calls']} ({entries}) | "
+          f"{statistics.median(x['process_s'] for x in cold):.2f} s | {r['events'] / med_cold:,.0f} | "
+          f"{r['changesets']:,} | {max(x['peak_mb'] for x in cold + warm):.0f} MB |", flush=True)
     return 0
 
 
