@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any, Iterable, Mapping
 
 from clarc.dsr.graph import DSRGraph
+from clarc.session.states import RESOLVED, ItemStatus
 
 
 def item_results(g: DSRGraph, test: str = "test") -> dict[str, dict[str, Any]]:
@@ -19,9 +20,9 @@ def item_results(g: DSRGraph, test: str = "test") -> dict[str, dict[str, Any]]:
     out: dict[str, dict[str, Any]] = {}
     for n in items:
         a = n.attrs
-        status = a.get("status") if a.get("status") in ("answered", "skipped") else \
-            "unfinished" if a.get("tries") else "not_asked"  # asked when the session stopped
-        answered = status == "answered"
+        status = ItemStatus(a["status"]) if a.get("status") in RESOLVED else \
+            ItemStatus.UNFINISHED if a.get("tries") else ItemStatus.NOT_ASKED  # asked when it stopped
+        answered = status == ItemStatus.ANSWERED
         out[str(a.get("id", n.name))] = {
             "status": status, "option": a.get("option") if answered else None,
             "score": a.get("score") if answered else None, "by": a.get("by") if answered else None,
@@ -59,17 +60,17 @@ def collect(g: DSRGraph, records: list[Mapping[str, Any]], *, protocol: str, pat
             who: Mapping[str, str] | None = None) -> dict[str, Any]:
     items = item_results(g)
     for item, by in (who or {}).items():
-        if by != "patient" and item in items and items[item]["status"] == "answered":
+        if by != "patient" and item in items and items[item]["status"] == ItemStatus.ANSWERED:
             items[item]["who"] = by  # a relative answered for the patient
-    total = sum(i["score"] or 0 for i in items.values() if i["status"] == "answered")
+    total = sum(i["score"] or 0 for i in items.values() if i["status"] == ItemStatus.ANSWERED)
     plans = [r for r in records if r.get("kind") == "plan"]
     failures = [r for r in records if r.get("kind") == "firing" and r.get("phase") == "failed"]
     calls = clinician_calls(records)
     out: dict[str, Any] = {
         "protocol": protocol, "patient": patient, "lang": lang, "items": items,
         "total": total, "max_total": max_total,
-        "answered": sum(i["status"] == "answered" for i in items.values()),
-        "skipped": sum(i["status"] == "skipped" for i in items.values()),
+        "answered": sum(i["status"] == ItemStatus.ANSWERED for i in items.values()),
+        "skipped": sum(i["status"] == ItemStatus.SKIPPED for i in items.values()),
         "clinician_called": g.get_edge("robot", "clinician", "calls") is not None or bool(calls),
         "clinician_calls": calls,
         "patient_lost": count(records, "person", "person_left"),

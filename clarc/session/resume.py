@@ -27,6 +27,7 @@ from clarc.dsr.graph import DSRGraph
 from clarc.dsr.journal import read_journal, read_records, replay
 from clarc.dsr.ontology import Ontology
 from clarc.errors import JournalError, UsageError
+from clarc.session.states import ItemStatus
 
 RESUME_AGENT = "session.resume"
 MAX_TIME = 7 * 24 * 3600.0
@@ -200,7 +201,7 @@ def _uncount_interrupted_try(g: DSRGraph) -> None:
         return
     item = g.get_node(current).attrs
     tries = item.get("tries")
-    if item.get("status") != "asking" or not isinstance(tries, int) or tries < 2:
+    if item.get("status") != ItemStatus.ASKING or not isinstance(tries, int) or tries < 2:
         return  # a first try is asked again without counting one (PELEA's repeat_question)
     if any(g.get_edge("person", "answer", label) is not None for label in ("got", "none")) \
             or any(e.dst == "help" for e in g.get_edges("person", label="wants")):

@@ -28,12 +28,12 @@ import sqlite3
 from collections.abc import Callable, Collection, Iterator, Mapping
 from contextlib import contextmanager
 from datetime import datetime, timezone
-from enum import StrEnum
 from pathlib import Path
 from types import TracebackType
 from typing import Any, TypeGuard
 
 from clarc.errors import ClarcError
+from clarc.session.states import RESOLVED, ItemStatus, SessionStatus
 
 SCHEMA_VERSION = 1
 
@@ -108,20 +108,7 @@ def known_scores(protocol: str, item: str) -> Collection[int] | None:
     return BARTHEL_SCORES.get(item) if protocol == "barthel" else None
 
 
-class SessionStatus(StrEnum):
-    """Where a session is in its life."""
-
-    SCHEDULED = "scheduled"
-    """Booked for a patient and a protocol; the robot has not started it."""
-    RUNNING = "running"
-    """The robot is administering it now."""
-    DONE = "done"
-    """Finished; its results are stored."""
-    INTERRUPTED = "interrupted"
-    """Stopped before the end (patient left for good, robot fault); results may be partial."""
-
-
-ITEM_STATUSES = ("answered", "skipped")
+ITEM_STATUSES = RESOLVED  # the outcomes an item is stored with
 
 
 class StoreError(ClarcError):
@@ -372,7 +359,7 @@ class Store:
         if status not in ITEM_STATUSES:
             raise InvalidResultsError(f"{where}: status must be one of {', '.join(ITEM_STATUSES)}, "
                                       f"not {status!r}")
-        if status == "answered":
+        if status == ItemStatus.ANSWERED:
             self._check_score(protocol, item, score, where)
             if option is not None and (not _is_int(option) or option < 1):
                 raise InvalidResultsError(f"{where}: option must be a number from 1, not {option!r}")
@@ -383,7 +370,7 @@ class Store:
         self._db.execute('INSERT INTO item_results(session, item, ord, status, option, score, "by", '
                          "tries) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
                          (session_id, item, ord_, status, option, score, r.get("by"), tries))
-        return score if status == "answered" else None
+        return score if status == ItemStatus.ANSWERED else None
 
     def _check_score(self, protocol: str, item: str, score: object, where: str) -> None:
         if not _is_int(score) or score < 0:

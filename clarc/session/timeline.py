@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, NamedTuple
 
 from clarc.dsr.journal import read_records
+from clarc.session.states import ItemStatus
 
 #: Rules that end a wait for an answer, and the label of the wait they end.
 WAIT_ENDS = {("speech", "got_answer"): "voice", ("speech", "no_answer"): "silence",
@@ -197,7 +198,7 @@ class _Builder:
         elif rule in ("record_answer", "skip_item"):
             start = self.items.pop(item, self.now)
             self.tl.items.append(ItemSpan(item, start, self.now,
-                                          "answered" if rule == "record_answer" else "skipped"))
+                                          ItemStatus.ANSWERED if rule == "record_answer" else ItemStatus.SKIPPED))
 
     def _plan(self, r: Mapping[str, Any]) -> None:
         if r.get("event") == "replanned":
@@ -224,6 +225,6 @@ class _Builder:
             tl.waiting.append(Span(self.waiting, self.now, "open"))
         if self.absent is not None:
             tl.absent.append(Span(self.absent, self.now, "open"))
-        tl.items += [ItemSpan(item, start, self.now, "unfinished") for item, start in self.items.items()]
+        tl.items += [ItemSpan(item, start, self.now, ItemStatus.UNFINISHED) for item, start in self.items.items()]
         tl.items.sort(key=lambda s: s.start)
         return tl

@@ -13,9 +13,10 @@ from __future__ import annotations
 from html import escape
 from typing import Callable
 
+from clarc.session.states import ItemStatus
 from clarc.session.timeline import Span, Timeline
 
-COLOURS = {"answered": "#4caf50", "skipped": "#ff9800", "unfinished": "#9e9e9e",
+COLOURS = {ItemStatus.ANSWERED: "#4caf50", ItemStatus.SKIPPED: "#ff9800", ItemStatus.UNFINISHED: "#9e9e9e",
            "speaking": "#2196f3", "silence": "#e53935", "help": "#8e24aa", "wait": "#90caf9",
            "absent": "#616161", "replan": "#d81b60"}
 LANES = ("Items", "Speaking", "Waiting", "Patient absent")
@@ -54,7 +55,7 @@ def timeline_svg(tl: Timeline) -> str:
     out.append(f'<text x="{LEFT + plot_w / 2:.1f}" y="{axis_y + 30}" text-anchor="middle">'
                'session time (mm:ss)</text>')
     for span in tl.items:
-        fill = "url(#hatch)" if span.outcome == "skipped" else COLOURS.get(span.outcome, "#9e9e9e")
+        fill = "url(#hatch)" if span.outcome == ItemStatus.SKIPPED else COLOURS.get(span.outcome, "#9e9e9e")
         out.append(_bar(x(span.start), x(span.end), 0, fill, f"{span.item}: {span.outcome}"))
         mid = (x(span.start) + x(span.end)) / 2
         if x(span.end) - x(span.start) > 6 * len(span.item):
@@ -72,7 +73,7 @@ def timeline_svg(tl: Timeline) -> str:
                    'replan</text>')
     lx = LEFT
     for key, label in LEGEND:
-        fill = "url(#hatch)" if key == "skipped" else COLOURS[key]
+        fill = "url(#hatch)" if key == ItemStatus.SKIPPED else COLOURS[key]
         out.append(f'<rect x="{lx}" y="{axis_y + 42}" width="12" height="10" fill="{fill}"/>'
                    f'<text x="{lx + 16}" y="{axis_y + 51}">{label}</text>')
         lx += 22 + 7 * len(label)

@@ -12,6 +12,7 @@ from typing import Any, Mapping, Sequence
 
 from clarc.dsr.graph import DSRGraph
 from clarc.dsr.ontology import Ontology
+from clarc.session.states import ItemStatus
 
 STATUSES = ("speaking", "answer", "help", "recording", "moving")
 DEVICES = ("panel", "tablet", "camera", "base")
@@ -77,7 +78,7 @@ def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, it
                           # read out: they come as a cue on the second try
                           prompt=it.text if getattr(it, "check", None) else f"{it.text} {it.repeat}",
                           repeat=it.repeat,
-                          describe=it.describe, options=[o.text for o in it.options], status="pending",
+                          describe=it.describe, options=[o.text for o in it.options], status=ItemStatus.PENDING.value,
                           tries=0, max_score=max(o.score for o in it.options))
             g.insert_or_assign_edge("test", it.id, "has")
             for o in it.options:
