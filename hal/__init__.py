@@ -2,12 +2,17 @@
 
 Backends are registered by name in :data:`hal.base.REGISTRY` (role ->
 name -> ``module:Class``) and imported lazily; a profile
-(``hal/profiles/*.yaml``) chooses one per role.
+(``hal/profiles/*.yaml``) chooses one per role. Each declares the
+capabilities it offers (:mod:`hal.capabilities`); every device runs on one
+kind of clock (:mod:`hal.clock`).
 """
 
 from hal import catalog as _catalog  # noqa: F401  (fills the registry)
 from hal.base import (REGISTRY, BackendUnavailable, Device, DeviceError, Event, HALError,
                       backend_class, create, register)
+from hal.capabilities import MissingCapability, has, require
+from hal.clock import Clock, VirtualClock, WallClock
 
-__all__ = ["REGISTRY", "BackendUnavailable", "Device", "DeviceError", "Event", "HALError",
-           "backend_class", "create", "register"]
+__all__ = ["REGISTRY", "BackendUnavailable", "Clock", "Device", "DeviceError", "Event", "HALError",
+           "MissingCapability", "VirtualClock", "WallClock", "backend_class", "create", "has",
+           "register", "require"]

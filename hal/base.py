@@ -1,18 +1,25 @@
 """What every device of the hardware abstraction layer shares.
 
 A device is created from a profile entry (``backend`` plus options), knows
-the clock it runs on (real or simulated: any object with ``now()``), and
+the clock it runs on (a :class:`hal.clock.Clock`, real or virtual), and
 reports what happens as :class:`Event` values to the sink it is given
-(``emit``). The HAL knows nothing of the DSR: agents turn events into DSR
-edits and DSR states into device calls.
+(``emit``), each stamped with the time it happened. A simulated device
+schedules its own events on that clock (``clock.call_at``), so nobody polls
+it. What a device can do for its callers is declared as typed capabilities
+(:mod:`hal.capabilities`). The HAL knows nothing of the DSR: agents turn
+events into DSR edits and DSR states into device calls.
 """
 
 from __future__ import annotations
 
 import importlib
-import time
 from dataclasses import dataclass, field
-from typing import Any, Callable, Protocol
+from typing import Any, Callable, Protocol, runtime_checkable
+
+from hal.clock import Clock, WallClock
+
+__all__ = ["REGISTRY", "BackendUnavailable", "Clock", "Device", "DeviceError", "Event",
+           "EventSource", "HALError", "Sink", "WallClock", "backend_class", "create", "register"]
 
 
 class HALError(Exception):
@@ -28,20 +35,6 @@ class BackendUnavailable(HALError):
 
 class DeviceError(HALError):
     """A device failed while doing something (the action fails, not the agent)."""
-
-
-class Clock(Protocol):
-    def now(self) -> float: ...
-
-
-class WallClock:
-    """Seconds since creation (the default when no clock is given)."""
-
-    def __init__(self) -> None:
-        self._t0 = time.monotonic()
-
-    def now(self) -> float:
-        return time.monotonic() - self._t0
 
 
 @dataclass(frozen=True)
@@ -61,14 +54,35 @@ class Event:
 Sink = Callable[[Event], None]
 
 
+@runtime_checkable
+class EventSource(Protocol):
+    """The capability every device has: it reports what happens as events, to the sink
+    it is connected to (see :mod:`hal.capabilities` for the others)."""
+
+    role: str
+
+    def connect(self, emit: Sink) -> None: ...
+
+    def emit(self, name: str, /, **args: Any) -> Event: ...
+
+
 class Device:
     """Base of every backend.
 
-    Subclasses set ``role`` and ``supports`` (the capabilities they offer,
-    e.g. ``{"speak", "wav"}``) and may override :meth:`close`.
+    Subclasses set ``role``, ``capabilities`` (the protocols of
+    :mod:`hal.capabilities` their callers may rely on: the whole tuple, a
+    base's included, as ``Device.capabilities + (Screen,)``) and ``supports`` (finer features, as strings, for
+    diagnostics: ``{"photo_face"}``), and may override :meth:`close`.
+
+    Attributes:
+        clock: the clock the device runs on (a :class:`~hal.clock.WallClock` when none is given).
+        notes: lines saying how the device runs here when that is not as
+            configured (a voice without a sound card speaking silently...);
+            a session reports them.
     """
 
     role = "device"
+    capabilities: tuple[type, ...] = (EventSource,)
     supports: frozenset[str] = frozenset()
 
     def __init__(self, *, clock: Clock | None = None, emit: Sink | None = None,
@@ -76,6 +90,7 @@ class Device:
         self.clock: Clock = clock or WallClock()
         self._emit = emit
         self.options = options
+        self.notes: list[str] = []
 
     def connect(self, emit: Sink) -> None:
         """Where to report events (the agent's queue)."""
@@ -91,6 +106,14 @@ class Device:
         if self._emit is not None:
             self._emit(ev)
         return ev
+
+    def emit_when(self, t: float, name: str, /, **args: Any) -> None:
+        """Report ``name(**args)`` at clock time ``t``: now if ``t`` is not later, else when
+        the clock gets there (a virtual clock's call returned at once, its outcome comes later)."""
+        if t <= self.clock.now():
+            self.emit_at(t, name, **args)
+        else:
+            self.clock.call_at(t, lambda: self.emit_at(t, name, **args))
 
     def close(self) -> None:
         """Release the device (files, windows, engines)."""

@@ -23,7 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from hal.base import Clock, Device, Event, Sink
+from hal.base import Device, Sink
+from hal.capabilities import Playable
+from hal.clock import Alarm, Clock
 
 Point = tuple[float, float, float]
 
@@ -42,17 +44,6 @@ chair); ``walking_away`` walks ``walk_distance`` away from the chair
 toward the camera, ``walking_back`` walks back to the chair; ``turning``
 turns half a turn on the spot.
 """
-
-
-def _emit_at(device: Device, t: float, event: str, /, **args: Any) -> Event:
-    """Emit an event stamped with the time it happened, not the time it is delivered.
-
-    (Unlike ``Device.emit``, the event may have an argument called ``name``.)
-    """
-    ev = Event(device.role, event, args, t)
-    if device._emit is not None:
-        device._emit(ev)
-    return ev
 
 
 class BodyTracker(Device):
@@ -101,9 +92,9 @@ class SimBodyTracker(BodyTracker):
     the script now; a slower patient has longer phases (walking speed is the
     distance over the phase's duration). Joint positions are computed
     continuously from the clock: hips rise when standing up, the body moves
-    along z when walking, feet alternate with the gait. :meth:`poll`
-    delivers the events whose time has come; :meth:`next_event_time` says
-    when the next one is due. It never sleeps.
+    along z when walking, feet alternate with the gait. Each event is
+    reported when its time comes, on the tracker's clock (``clock.call_at``).
+    It never sleeps.
 
     The chair faces the camera at ``chair_distance`` along z; the floor is
     ``camera_height`` below the camera.
@@ -119,6 +110,8 @@ class SimBodyTracker(BodyTracker):
             for a given ``seed`` and time).
         seed: the noise's seed.
     """
+
+    capabilities = BodyTracker.capabilities + (Playable,)
 
     def __init__(self, *, clock: Clock | None = None, emit: Sink | None = None,
                  height: float = 1.65, chair_distance: float = 4.5, chair_x: float = 0.0,
@@ -140,6 +133,7 @@ class SimBodyTracker(BodyTracker):
         self._events: list[tuple[float, str, dict[str, Any]]] = []
         self._next = 0  # index in _events of the next one to deliver
         self._tracked = False  # as last reported
+        self._alarm = Alarm(self.clock, self._report_due)
 
     # The script.
 
@@ -148,9 +142,9 @@ class SimBodyTracker(BodyTracker):
 
         Replaces a script being played. Returns the phases in clock time.
         The events (``tracked``, ``phase``, ``lost``, ``finished``) are
-        delivered by :meth:`poll`.
+        reported at their times.
         """
-        self.poll()
+        self._report_due()
         now = self.clock.now()
         t = now if at is None else max(float(at), now)
         phases = []
@@ -186,17 +180,19 @@ class SimBodyTracker(BodyTracker):
                 tracked = visible
         events.append((phases[-1].end, "finished", {}))
         self._events = events
+        self._alarm.set(self._next_event_time())
         return list(phases)
 
     def stop(self) -> None:
         """End the script now: nobody is tracked (``lost()`` if someone was)."""
-        self.poll()
+        self._report_due()
         now = self.clock.now()
         self._stop_events(now)
         if self._tracked:
             self._events.append((now, "lost", {}))
         self._phases, self._starts = [], []
-        self.poll()
+        self._alarm.cancel()
+        self._report_due()
 
     def _stop_events(self, now: float) -> None:
         del self._events[self._next:]
@@ -225,23 +221,26 @@ class SimBodyTracker(BodyTracker):
                    None)
         return None if sit is None else sit.end - rise.start
 
-    # Scheduling.
+    # Its own events, on the clock.
 
-    def next_event_time(self) -> float | None:
+    def close(self) -> None:
+        self._alarm.cancel()
+        super().close()
+
+    def _next_event_time(self) -> float | None:
         """When the next event is due, or None."""
         return self._events[self._next][0] if self._next < len(self._events) else None
 
-    def poll(self) -> list[Event]:
-        """Report the events due by the clock's now, in time order (also emitted)."""
+    def _report_due(self) -> None:
+        """Report the events due by the clock's now, in time order; wake for the next."""
         now = self.clock.now()
-        out = []
         while self._next < len(self._events) and self._events[self._next][0] <= now:
             t, name, args = self._events[self._next]
             self._next += 1
             if name in ("tracked", "lost"):
                 self._tracked = name == "tracked"
-            out.append(_emit_at(self, t, name, **args))
-        return out
+            self.emit_at(t, name, **args)
+        self._alarm.set(self._next_event_time())
 
     # Joints.
 

@@ -22,7 +22,8 @@ from typing import Any, Mapping
 import cv2
 import numpy as np
 
-from hal.base import Device, DeviceError
+from hal.base import BackendUnavailable, Device, DeviceError
+from hal.capabilities import FrameSource, Staged
 
 #: The horizontal field of view assumed when a camera does not say (degrees).
 DEFAULT_HFOV_DEG = 60.0
@@ -56,6 +57,7 @@ class Camera(Device):
     """What every camera offers (role ``camera``)."""
 
     role = "camera"
+    capabilities = Device.capabilities + (FrameSource,)
     supports: frozenset[str] = frozenset({"read"})
 
     def read(self) -> Frame | None:
@@ -232,6 +234,8 @@ class SyntheticCamera(Camera):
         seed: the noise's random seed (frames are reproducible).
     """
 
+    capabilities = Camera.capabilities + (Staged,)
+
     def __init__(self, width: int = 640, height: int = 480, fps: float = 15.0,
                  scene: Scene | Mapping[str, Any] | None = None, *, face: str = "auto",
                  hfov_deg: float = DEFAULT_HFOV_DEG, noise: float = 2.0, seed: int = 0,
@@ -375,11 +379,10 @@ def _draw_room(width: int, height: int) -> np.ndarray:
 
 def _astronaut_head(required: bool) -> np.ndarray | None:
     """The head cut out of ``skimage.data.astronaut()`` as BGRA (alpha: a soft ellipse)."""
-    try:
+    try:  # scikit-image is optional (a test extra): the drawn face stands in without it
         from skimage import data
     except ImportError as e:
         if required:
-            from hal.base import BackendUnavailable
             raise BackendUnavailable("synthetic camera face='photo' needs scikit-image "
                                      "(skimage.data.astronaut): pip install scikit-image, "
                                      "or use face='drawn'") from e

@@ -18,9 +18,10 @@ from __future__ import annotations
 import math
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
 
-from hal.base import Clock, Device, Event, Sink
+from hal.base import Device, Sink
+from hal.capabilities import Drivable, PoseHistory
+from hal.clock import Alarm, Clock
 
 Pose = tuple[float, float, float]
 Circle = tuple[float, float, float]  # centre x, centre y, radius [m]
@@ -32,21 +33,11 @@ def _wrap(angle: float) -> float:
     return math.pi if a == -math.pi else a
 
 
-def _emit_at(device: Device, t: float, event: str, /, **args: Any) -> Event:
-    """Emit an event stamped with the time it happened, not the time it is delivered.
-
-    (Unlike ``Device.emit``, the event may have an argument called ``name``.)
-    """
-    ev = Event(device.role, event, args, t)
-    if device._emit is not None:
-        device._emit(ev)
-    return ev
-
-
 class MobileBase(Device):
     """A base that drives to a pose in the world frame."""
 
     role = "base"
+    capabilities = Device.capabilities + (Drivable,)
     supports = frozenset({"go_to", "stop", "pose"})
 
     def go_to(self, x: float, y: float, theta: float) -> None:
@@ -122,10 +113,11 @@ class SimBase(MobileBase):
     To reach a goal it turns in place toward the goal's position at
     ``max_turn_rate``, drives straight at ``max_speed``, and turns in place
     to the goal's theta (no acceleration). Its state is computed from the
-    clock: :attr:`pose` is exact at any instant, and it never sleeps.
-    :meth:`poll` reports ``progress`` every ``progress_interval`` seconds
-    after the goal was set, then ``arrived`` (or ``blocked``);
-    :meth:`next_event_time` tells a scheduler when.
+    clock: :attr:`pose` is exact at any instant, and it never sleeps. It
+    reports ``progress`` every ``progress_interval`` seconds after the goal
+    was set, then ``arrived`` (or ``blocked``), waking on its clock at those
+    times (``clock.call_at``); :meth:`pose_at` says where it was at an
+    event's time.
 
     The base is a disc of ``radius``; ``obstacles`` are circles it must not
     touch. Driving into one stops it at contact with ``blocked``. Turning in
@@ -139,6 +131,8 @@ class SimBase(MobileBase):
         radius: the base's radius [m].
         obstacles: circles ``[x, y, r]`` in the world frame.
     """
+
+    capabilities = MobileBase.capabilities + (PoseHistory,)
 
     def __init__(self, *, clock: Clock | None = None, emit: Sink | None = None,
                  max_speed: float = 0.4, max_turn_rate: float = 1.0,
@@ -159,6 +153,7 @@ class SimBase(MobileBase):
         self._obstacles: tuple[Circle, ...] = tuple(_circle(c) for c in obstacles)
         self._plan: _Plan | None = None
         self._next_progress = math.inf
+        self._alarm = Alarm(self.clock, self._report_due)
 
     # The interface.
 
@@ -183,20 +178,22 @@ class SimBase(MobileBase):
         if not all(math.isfinite(float(v)) for v in (x, y, theta)):
             raise ValueError(f"go_to() needs a finite pose, got ({x}, {y}, {theta})")
         goal = (float(x), float(y), _wrap(float(theta)))
-        self.poll()  # what happened before the new goal is reported first
+        self._report_due()  # what happened before the new goal is reported first
         now = self.clock.now()
         self._plan = self._make_plan(now, self.pose_at(now), goal)
         self._next_progress = now + self.progress_interval
         self.emit("moving", goal=list(goal))
+        self._alarm.set(self._next_event_time())
 
     def stop(self) -> None:
         """Stop now (emits ``stopped``); nothing happens when the base is not moving."""
-        self.poll()
+        self._report_due()
         if self._plan is None:
             return
         now = self.clock.now()
         self._rest = self._plan.pose_at(now)
         self._plan = None
+        self._alarm.cancel()
         x, y, th = self._rest
         self.emit("stopped", x=x, y=y, theta=th, reason="requested")
 
@@ -209,49 +206,53 @@ class SimBase(MobileBase):
     @obstacles.setter
     def obstacles(self, circles: Iterable[Sequence[float]]) -> None:
         """Replace the obstacles; a motion under way takes them into account from now on."""
-        self.poll()
+        self._report_due()
         self._obstacles = tuple(_circle(c) for c in circles)
         if self._plan is not None:
             now = self.clock.now()
             self._plan = self._make_plan(now, self._plan.pose_at(now), self._plan.goal)
+            self._alarm.cancel()  # the motion ends at another time now
+            self._alarm.set(self._next_event_time())
 
     def add_obstacle(self, x: float, y: float, r: float) -> None:
         """A circle the base must not touch (a person stepping into its way...)."""
         self.obstacles = (*self._obstacles, (x, y, r))
 
-    # Scheduling.
+    # Its own events, on the clock.
 
-    def next_event_time(self) -> float | None:
+    def close(self) -> None:
+        self._alarm.cancel()
+        super().close()
+
+    def _next_event_time(self) -> float | None:
         """When the next ``progress``, ``arrived`` or ``blocked`` is due, or None when idle."""
         if self._plan is None:
             return None
         return min(self._next_progress, self._plan.end)
 
-    def poll(self) -> list[Event]:
-        """Report what is due by the clock's now, in time order (also emitted)."""
+    def _report_due(self) -> None:
+        """Report what is due by the clock's now, in time order; wake for what comes next."""
         now = self.clock.now()
-        events: list[Event] = []
         while self._plan is not None:
             plan = self._plan
             if self._next_progress < plan.end and self._next_progress <= now:
                 t = self._next_progress
                 x, y, _ = plan.pose_at(t)
                 remaining = math.hypot(plan.goal[0] - x, plan.goal[1] - y)
-                events.append(_emit_at(self, t, "progress", remaining=round(remaining, 4)))
+                self.emit_at(t, "progress", remaining=round(remaining, 4))
                 self._next_progress += self.progress_interval
             elif plan.end <= now:
                 self._rest = plan.pose_at(plan.end)
                 self._plan = None
                 x, y, th = self._rest
                 if plan.block is None:
-                    events.append(_emit_at(self, plan.end, "arrived", x=x, y=y, theta=th))
+                    self.emit_at(plan.end, "arrived", x=x, y=y, theta=th)
                 else:
                     obstacle = list(self._obstacles[plan.block[1]])
-                    events.append(_emit_at(self, plan.end, "blocked", x=x, y=y, theta=th,
-                                           obstacle=obstacle))
+                    self.emit_at(plan.end, "blocked", x=x, y=y, theta=th, obstacle=obstacle)
             else:
                 break
-        return events
+        self._alarm.set(self._next_event_time())
 
     # Planning.
 

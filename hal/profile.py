@@ -16,9 +16,10 @@ missing here). :func:`load_profile` checks roles, backends and keys against
 the registry without importing any backend, and reports ``file:line``.
 :func:`open_devices` creates the devices.
 
-Devices that run on the clock (simulated ones, and any backend with
-``poll()`` and ``next_event_time()``, see :class:`Scheduled`) are polled
-together through :meth:`Devices.poll` and :meth:`Devices.next_event_time`.
+Devices that run on the clock (the simulated ones) schedule their own
+events on the clock they are given (``clock.call_at``): nothing polls them.
+A caller asks :meth:`Devices.require` for the capability it needs
+(:mod:`hal.capabilities`), and :meth:`Devices.has` for an optional one.
 """
 
 from __future__ import annotations
@@ -28,13 +29,16 @@ from collections.abc import Iterator, Mapping, Sequence
 from importlib import resources
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol, runtime_checkable
+from typing import Any, TypeVar, cast
 
 import yaml
 
 from hal import catalog as _catalog  # noqa: F401  (fills the registry)
-from hal.base import (REGISTRY, BackendUnavailable, Clock, Device, DeviceError, Event, HALError, Sink,
-                      WallClock, backend_class)
+from hal.base import REGISTRY, BackendUnavailable, Device, DeviceError, HALError, Sink, backend_class
+from hal.capabilities import Asked, MissingCapability, has, offering, require
+from hal.clock import Clock, WallClock
+
+C = TypeVar("C")
 
 # importlib.resources, not the source file's folder: the profiles ship as
 # package data and are found wherever hal is installed.
@@ -261,36 +265,50 @@ class _Parser:
         return Backend(name, opts, self.source, at.start_mark.line + 1)
 
 
-@runtime_checkable
-class Scheduled(Protocol):
-    """A device that runs on the clock: it reports what is due when polled.
-
-    ``next_event_time()`` is the clock time of its next event (None: none
-    pending); ``poll()`` emits the events due by ``clock.now()`` and returns
-    them, stamped with the times they happened.
-    """
-
-    def next_event_time(self) -> float | None: ...
-
-    def poll(self) -> list[Event]: ...
-
-
 class Devices(Mapping[str, Device]):
     """The devices of a session, by role (``devices["panel"]``), as opened by :func:`open_devices`.
 
     Attributes:
         profile: the profile they come from.
         backends: role -> the backend actually used (the fallback's name if it was used).
-        notes: one line per fallback taken, saying why.
     """
 
     def __init__(self, profile: Profile, devices: dict[str, Device], backends: dict[str, str],
                  notes: list[str]) -> None:
         self.profile = profile
         self.backends = backends
-        self.notes = notes
+        self._fallbacks = notes
         self._devices = devices
         self._closed = False
+
+    @property
+    def notes(self) -> list[str]:
+        """One line per fallback taken, saying why; then what each device says of how
+        it runs here (``"tts: no audio output here; ..."``)."""
+        return [*self._fallbacks,
+                *(f"{role}: {note}" for role, d in self._devices.items() for note in d.notes)]
+
+    def require(self, role: str, capability: Asked[C], needed_by: str | None = None) -> C:
+        """The device of ``role``, typed as ``capability``.
+
+        Args:
+            needed_by: who needs it and what for, for the message (one clause).
+
+        Raises:
+            MissingCapability: the profile has no such device, or its backend does not
+                offer the capability; the message names the role, the backend, the
+                capability and the backends that offer it.
+        """
+        if role not in self._devices:
+            protocol = cast(type, capability)
+            raise MissingCapability(role, None, protocol, needed_by, offering(role, protocol),
+                                    profile=self.profile.name)
+        return require(self._devices[role], capability, role=role, backend=self.backends[role],
+                       needed_by=needed_by)
+
+    def has(self, role: str, capability: Asked[Any]) -> bool:
+        """Whether there is a device of ``role`` that offers ``capability`` (an optional use)."""
+        return role in self._devices and has(self._devices[role], capability)
 
     def __getitem__(self, role: str) -> Device:
         try:
@@ -304,27 +322,6 @@ class Devices(Mapping[str, Device]):
 
     def __len__(self) -> int:
         return len(self._devices)
-
-    @property
-    def scheduled(self) -> dict[str, Scheduled]:
-        """The devices that run on the clock (see :class:`Scheduled`), by role."""
-        return {r: d for r, d in self._devices.items() if isinstance(d, Scheduled)}
-
-    def next_event_time(self) -> float | None:
-        """The earliest next event of any device on the clock, or None when none is pending."""
-        times = [t for d in self.scheduled.values() if (t := d.next_event_time()) is not None]
-        return min(times, default=None)
-
-    def poll(self) -> list[Event]:
-        """Poll every device on the clock; the events due, sorted by time (each is also emitted).
-
-        Devices are polled earliest-due first, so the sink sees events in
-        time order when the clock is advanced one event time at a time.
-        """
-        due = sorted(self.scheduled.values(),
-                     key=lambda d: (t if (t := d.next_event_time()) is not None else float("inf")))
-        events = [ev for d in due for ev in d.poll()]
-        return sorted(events, key=lambda ev: ev.time)
 
     def close(self) -> None:
         """Close every device, the last opened first; closing twice does nothing."""

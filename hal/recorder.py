@@ -17,6 +17,7 @@ import cv2
 import numpy as np
 
 from hal.base import Device, DeviceError
+from hal.capabilities import Recorder
 from hal.camera import Frame
 
 #: suffix -> FOURCC codes tried in order (the first that opens the file wins).
@@ -44,6 +45,7 @@ class VideoRecorder(Device):
     """
 
     role = "recorder"
+    capabilities = Device.capabilities + (Recorder,)
     supports = frozenset({"video", "overlay", "timestamp"})
 
     def __init__(self, *, codecs: Mapping[str, Sequence[str]] | None = None,

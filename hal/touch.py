@@ -14,10 +14,9 @@ Events (``source`` is the device's role, ``panel`` or ``tablet``):
   option on screen, or nothing shown.
 
 The simulated screens (:class:`SimPanel`, :class:`SimTablet`) are driven by
-:meth:`SimTouchScreen.press`, which schedules a touch; :meth:`~SimTouchScreen.poll`
-delivers the touches whose time has come and
-:meth:`~SimTouchScreen.next_event_time` tells a scheduler when the next one is
-due. They never sleep, so they run on a virtual clock as well as on a real one.
+:meth:`SimTouchScreen.press`, which schedules a touch; each is reported when
+its time comes, on the screen's clock (``clock.call_at``). They never sleep,
+so they run on a virtual clock as well as on a real one.
 """
 
 from __future__ import annotations
@@ -33,7 +32,9 @@ from typing import Any
 import cv2
 import numpy as np
 
-from hal.base import Clock, Device, Event, Sink
+from hal.base import Device, Event, Sink
+from hal.capabilities import Pressable, Screen
+from hal.clock import Alarm, Clock
 
 BGR = tuple[int, int, int]
 
@@ -52,17 +53,6 @@ class Shown:
         return 1 <= option <= len(self.options)
 
 
-def _emit_at(device: Device, t: float, event: str, /, **args: Any) -> Event:
-    """Emit an event stamped with the time it happened, not the time it is delivered.
-
-    (Unlike ``Device.emit``, the event may have an argument called ``name``.)
-    """
-    ev = Event(device.role, event, args, t)
-    if device._emit is not None:
-        device._emit(ev)
-    return ev
-
-
 class TouchScreen(Device):
     """A screen that shows a text and numbered options and reports touches.
 
@@ -72,6 +62,7 @@ class TouchScreen(Device):
     for the recorder and the session report.
     """
 
+    capabilities = Device.capabilities + (Screen,)
     supports = frozenset({"show", "clear", "touch", "render"})
 
     #: Size of :meth:`render`'s image, (width, height) in pixels.
@@ -144,14 +135,14 @@ class TouchScreen(Device):
         """
         t = at if delivered is None else delivered
         if screen is None:
-            return _emit_at(self, t, "ignored_touch", option=option, reason="nothing shown")
+            return self.emit_at(t, "ignored_touch", option=option, reason="nothing shown")
         if not screen.has_option(option):
             n = len(screen.options)
             reason = f"option {option} is not shown ({n} option{'s' if n != 1 else ''})"
-            return _emit_at(self, t, "ignored_touch", option=option, reason=reason)
+            return self.emit_at(t, "ignored_touch", option=option, reason=reason)
         if screen is self._shown:
             self._last_touch = (option, at)
-        return _emit_at(self, t, "touched", option=option)
+        return self.emit_at(t, "touched", option=option)
 
     # Rendering.
 
@@ -215,13 +206,15 @@ class SimTouchScreen(TouchScreen):
 
     A touch is judged against what was shown at the instant of the touch
     (an option not on screen, or a blank screen: ``ignored_touch``) and
-    reported ``latency`` seconds later, as a touch controller does.
+    reported ``latency`` seconds later, as a touch controller does: the
+    screen wakes on its clock then, and the event is stamped with that time.
 
     Args:
         latency: seconds from the touch to its event (default: the class's
             :attr:`default_latency`).
     """
 
+    capabilities = TouchScreen.capabilities + (Pressable,)
     default_latency: float = 0.05
 
     def __init__(self, *, clock: Clock | None = None, emit: Sink | None = None,
@@ -234,12 +227,13 @@ class SimTouchScreen(TouchScreen):
         self._seq = 0
         # What was shown since when, kept as far back as a pending touch needs.
         self._screens: list[tuple[float, Shown | None]] = [(-math.inf, None)]
+        self._alarm = Alarm(self.clock, self._report_due)
 
     def press(self, option: int, at: float | None = None) -> float:
         """Schedule a touch on ``option`` (1-based) at clock time ``at`` (default: now).
 
         A time already past means now. Returns when the touch will be
-        reported (``at`` plus the latency); :meth:`poll` reports it.
+        reported (``at`` plus the latency), on the clock.
         """
         if isinstance(option, bool) or not isinstance(option, int):
             raise TypeError(f"press() takes an option number, not {option!r}")
@@ -248,6 +242,7 @@ class SimTouchScreen(TouchScreen):
         due = at + self.latency
         heapq.heappush(self._pending, (due, self._seq, at, option))
         self._seq += 1
+        self._alarm.set(due)
         return due
 
     @property
@@ -255,19 +250,18 @@ class SimTouchScreen(TouchScreen):
         """Touches not reported yet, as (touch time, option), earliest first."""
         return [(at, option) for _, _, at, option in sorted(self._pending)]
 
-    def next_event_time(self) -> float | None:
-        """When the next touch is reported, or None when none is pending."""
-        return self._pending[0][0] if self._pending else None
+    def close(self) -> None:
+        self._alarm.cancel()  # a touch not reported by now never will be
+        super().close()
 
-    def poll(self) -> list[Event]:
-        """Report the touches due by the clock's now, in time order (also emitted)."""
+    def _report_due(self) -> None:
+        """Report the touches due by the clock's now, in time order; wake for the next."""
         now = self.clock.now()
-        events = []
         while self._pending and self._pending[0][0] <= now:
             due, _, at, option = heapq.heappop(self._pending)
-            events.append(self._touched(option, at, self._screen_at(at), delivered=due))
+            self._touched(option, at, self._screen_at(at), delivered=due)
         self._forget_screens()
-        return events
+        self._alarm.set(self._pending[0][0] if self._pending else None)
 
     def _on_show(self, shown: Shown) -> None:
         self._screens.append((shown.since, shown))

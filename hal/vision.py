@@ -21,6 +21,7 @@ import cv2
 import numpy as np
 
 from hal.base import BackendUnavailable, Device
+from hal.capabilities import PersonDetector
 from hal.camera import DEFAULT_HFOV_DEG, Frame, focal_px
 
 FACE_CASCADE = "haarcascade_frontalface_default.xml"
@@ -94,6 +95,7 @@ class HaarDetector(Device):
     """
 
     role = "vision"
+    capabilities = Device.capabilities + (PersonDetector,)
     supports = frozenset({"face", "upper_body", "distance", "bearing"})
 
     def __init__(self, *, focal_px: float | None = None, hfov_deg: float = DEFAULT_HFOV_DEG,

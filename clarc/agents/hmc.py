@@ -11,9 +11,11 @@ from typing import Any
 from clarc.agents.runtime import Agent, AgentRunner
 from clarc.dsr.changes import ChangeSet
 from clarc.grammar.model import Grammar
+from hal.base import Event
+from hal.capabilities import EventSource
 
 
-def make_hmc(grammar: Grammar, body: Any, *, test: str = "test") -> Agent:
+def make_hmc(grammar: Grammar, body: EventSource, *, test: str = "test") -> Agent:
     walk: dict[str, Any] = {"go": None, "sitting_down": False, "done": False}
 
     def setup(runner: AgentRunner) -> None:
@@ -25,15 +27,14 @@ def make_hmc(grammar: Grammar, body: Any, *, test: str = "test") -> Agent:
                 walk["go"] = runner.runtime.scheduler.now()
         g.subscribe(changed)
 
-    def on_event(runner: AgentRunner, event: Any) -> None:
+    def on_event(runner: AgentRunner, event: Event) -> None:
         if event.name != "phase" or walk["go"] is None or walk["done"]:
             return
         phase = event.args.get("name")
         if phase == "sitting_down":
             walk["sitting_down"] = True
         elif phase == "sitting" and walk["sitting_down"]:
-            t = getattr(event, "time", None)
-            seconds = (t if t is not None else runner.runtime.scheduler.now()) - walk["go"]
+            seconds = event.time - walk["go"]  # when the patient sat, not when it is heard
             walk["done"] = True
             g = runner.runtime.graph
             with g.transaction(agent="hmc"):

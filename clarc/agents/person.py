@@ -11,15 +11,16 @@ to date from the detection (a perception, written straight into the DSR).
 from __future__ import annotations
 
 import math
-from typing import Any
-
 from clarc.agents.runtime import Agent, AgentRunner
 from clarc.dsr.errors import DSRError
 from clarc.grammar.model import Grammar
+from hal.base import Event
+from hal.capabilities import FrameSource, PersonDetector, require
 
 
-def make_person(grammar: Grammar, camera: Any, vision: Any, *, period: float = 0.5,
-                robot: str = "robot", person: str = "person", world: str = "world") -> Agent:
+def make_person(grammar: Grammar, camera: FrameSource, vision: PersonDetector, *,
+                period: float = 0.5, robot: str = "robot", person: str = "person",
+                world: str = "world") -> Agent:
     def tick(runner: AgentRunner) -> None:
         frame = camera.read()
         if frame is not None:
@@ -27,10 +28,13 @@ def make_person(grammar: Grammar, camera: Any, vision: Any, *, period: float = 0
         runner.runtime.scheduler.after(period, lambda: tick(runner))
 
     def setup(runner: AgentRunner) -> None:
+        require(camera, FrameSource, role="camera", needed_by="the Person agent looks through it")
+        require(vision, PersonDetector, role="vision",
+                needed_by="the Person agent finds the patient with it")
         runner.runtime.attach_device("vision", vision)
         runner.runtime.scheduler.soon(lambda: tick(runner))
 
-    def on_event(runner: AgentRunner, event: Any) -> None:
+    def on_event(runner: AgentRunner, event: Event) -> None:
         if event.name not in ("person_seen", "person_moved"):
             return
         g = runner.runtime.graph

@@ -7,6 +7,7 @@ from typing import Any
 
 from clarc.agents.runtime import ActionContext, Agent, AgentRunner, Done
 from clarc.grammar.model import Grammar
+from hal.capabilities import FrameSource, Recorder, require
 
 
 def overlay(g: Any) -> list[str]:
@@ -28,7 +29,7 @@ def overlay(g: Any) -> list[str]:
     return lines
 
 
-def make_recorder(grammar: Grammar, camera: Any, recorder: Any, *, path: str | Path,
+def make_recorder(grammar: Grammar, camera: FrameSource, recorder: Recorder, *, path: str | Path,
                   fps: float = 2.0, size: tuple[int, int] | None = None) -> Agent:
     state = {"on": False}
 
@@ -51,6 +52,10 @@ def make_recorder(grammar: Grammar, camera: Any, recorder: Any, *, path: str | P
         out = recorder.stop() if recorder.recording else None
         return Done(result=str(out) if out else None)
 
+    def setup(runner: AgentRunner) -> None:
+        require(camera, FrameSource, role="camera", needed_by="the Recorder agent films through it")
+        require(recorder, Recorder, role="recorder", needed_by="the Recorder agent films with it")
+
     return Agent("recorder", grammar, {"start_recording": start_recording,
                                        "stop_recording": stop_recording},
-                 listens=(), devices={"camera": camera, "recorder": recorder})
+                 listens=(), devices={"camera": camera, "recorder": recorder}, setup=setup)

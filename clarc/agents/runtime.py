@@ -149,7 +149,6 @@ class AgentRunner:
             self.engine.run(self, max_firings=None)
         finally:
             self._pumping = False
-        self.runtime.rearm()
         due = self.engine.next_due()
         if due is not None and due != self._timer_at:
             self._timer_at = due
@@ -202,7 +201,6 @@ class AgentRunner:
                 firing.fail(error)
         except FiringError:
             return  # journalled by the recorder
-        self.runtime.rearm()
 
     def _preempted(self, firing: Firing) -> None:
         # Told inside a DSR notification: act once the change set is everywhere.
@@ -257,8 +255,6 @@ class Runtime:
         self.journal: Journal = journal if journal is not None else MemoryJournal()
         self.recorder = FiringRecorder(self.journal, self.scheduler.now, on_error=_log_error)
         self.runners: dict[str, AgentRunner] = {}
-        self._polled: list[Any] = []
-        self._poll_at: float | None = None
         self._unsubscribe = graph.subscribe(self._changed)
 
     def add(self, agent: Agent) -> AgentRunner:
@@ -278,51 +274,27 @@ class Runtime:
         return self.runners[agent].deliver(name, dict(args or {}))
 
     def emit_to(self, role: str) -> Callable[[Any], None]:
-        """An event sink for a device of ``role``: its events reach the agents that listen."""
+        """An event sink for a device of ``role``: its events reach the agents that listen.
+
+        Callable from any thread: the agents perceive the event on the
+        scheduler's thread, right after the callback that reported it.
+        """
         def sink(event: Any) -> None:
             def deliver() -> None:
                 for runner in self.runners.values():
                     if role in runner.agent.listens:
                         runner.perceive(event)
-            t = getattr(event, "time", None)
-            if self.scheduler.virtual and t is not None and t > self.scheduler.now():
-                # A simulated device stamps what it will report later (a patient
-                # answering after 2 s): deliver it then, in virtual time.
-                self.scheduler.at(t, deliver)
-            else:
-                self.scheduler.post(deliver)
+            self.scheduler.post(deliver)
         return sink
 
     def attach_device(self, role: str, device: Any) -> None:
-        """Route a device's events to the agents listening to ``role``; poll it on time.
+        """Route the events of ``device`` (a :class:`hal.capabilities.EventSource`) to the
+        agents listening to ``role``.
 
-        Simulated devices report ``next_event_time()`` and deliver with
-        ``poll()``: the runtime polls each when its next event is due.
+        A simulated device reports each event when it happens, on its clock
+        (``clock.call_at``): nothing polls it.
         """
         device.connect(self.emit_to(role))
-        if hasattr(device, "next_event_time") and hasattr(device, "poll"):
-            self._polled.append(device)
-        self.rearm()
-
-    def rearm(self) -> None:
-        """Schedule the next device poll (call after anything that commands a device)."""
-        times = [t for d in self._polled if (t := d.next_event_time()) is not None]
-        if not times:
-            return
-        t = max(min(times), self.scheduler.now())
-        if self._poll_at is None or t < self._poll_at:
-            self._poll_at = t
-            self.scheduler.at(t, self._poll)
-
-    def _poll(self) -> None:
-        if self._poll_at is not None and self._poll_at > self.scheduler.now():
-            return  # superseded by an earlier poll
-        self._poll_at = None
-        for d in self._polled:
-            t = d.next_event_time()
-            if t is not None and t <= self.scheduler.now():
-                d.poll()
-        self.rearm()
 
     def run(self, until: float | None = None) -> None:
         self.scheduler.run(until)

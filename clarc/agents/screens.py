@@ -8,11 +8,12 @@ from __future__ import annotations
 
 from typing import Any
 
-from clarc.agents.runtime import ActionContext, Agent, Done
+from clarc.agents.runtime import ActionContext, Agent, AgentRunner, Done
 from clarc.grammar.model import Grammar
+from hal.capabilities import Screen, require
 
 
-def make_panel(grammar: Grammar, panel: Any) -> Agent:
+def make_panel(grammar: Grammar, panel: Screen) -> Agent:
     def show(ctx: ActionContext, text: str, options: list[Any] | None = None) -> Done:
         panel.show(text, [str(o) for o in options or []])
         return Done()
@@ -21,11 +22,14 @@ def make_panel(grammar: Grammar, panel: Any) -> Agent:
         panel.clear()
         return Done()
 
+    def setup(runner: AgentRunner) -> None:
+        require(panel, Screen, role="panel", needed_by="the Panel agent shows the question on it")
+
     return Agent("panel", grammar, {"show": show, "clear": clear}, listens=("panel",),
-                 devices={"panel": panel})
+                 devices={"panel": panel}, setup=setup)
 
 
-def make_tablet(grammar: Grammar, tablet: Any) -> Agent:
+def make_tablet(grammar: Grammar, tablet: Screen) -> Agent:
     def offer(ctx: ActionContext, options: list[Any]) -> Done:
         tablet.show("", [str(o) for o in options])
         return Done()
@@ -34,5 +38,8 @@ def make_tablet(grammar: Grammar, tablet: Any) -> Agent:
         tablet.clear()
         return Done()
 
+    def setup(runner: AgentRunner) -> None:
+        require(tablet, Screen, role="tablet", needed_by="the Tablet agent offers the options on it")
+
     return Agent("tablet", grammar, {"offer": offer, "clear": clear}, listens=("tablet",),
-                 devices={"tablet": tablet})
+                 devices={"tablet": tablet}, setup=setup)

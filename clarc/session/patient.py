@@ -20,6 +20,11 @@ from typing import Any, Callable
 from clarc.dsr.changes import ChangeSet
 from clarc.dsr.graph import DSRGraph
 from clarc.session.scenario import Response, Scenario
+from hal.capabilities import Playable, Pressable, ScriptableRecognizer, Staged
+from hal.profile import Devices
+
+#: The device a response's ``by`` acts on (voice goes through the recogniser).
+SCREENS = {"touch": "panel", "tablet": "tablet"}
 
 
 @dataclass
@@ -31,23 +36,41 @@ class _Pending:
 
 
 class SimulatedPatient:
-    """Acts a :class:`Scenario` on ``devices`` (``asr``, ``panel``, ``tablet``, ``camera``).
+    """Acts a :class:`Scenario` on ``devices`` (``asr``, ``panel``, ``tablet``, ``camera``, ``body``).
+
+    The patient speaks through a scripted recogniser, touches pressable screens,
+    steps out of a staged camera's view and walks in front of a body tracker that
+    plays a script; the devices report it all when it happens.
 
     Args:
         note: journals what the patient did (``{"kind": "patient", ...}``).
         scores: the scores of an item's options, in order (for ``answer: any/best/worst``).
+
+    Raises:
+        MissingCapability: a device the scenario needs cannot be acted on that way
+            (the recogniser is not scripted, a screen it answers on cannot be
+            pressed, the camera's scene cannot be set).
     """
 
-    def __init__(self, scenario: Scenario, graph: DSRGraph, scheduler: Any, devices: Any, *,
+    def __init__(self, scenario: Scenario, graph: DSRGraph, scheduler: Any, devices: Devices, *,
                  scores: Callable[[str], list[int]], note: Callable[[dict[str, Any]], None] | None = None,
-                 seed: int = 1, rearm: Callable[[], None] | None = None) -> None:
+                 seed: int = 1) -> None:
         self.scenario = scenario
         self.g = graph
         self.sched = scheduler
         self.devices = devices
         self.scores = scores
         self.note = note or (lambda rec: None)
-        self.rearm = rearm or (lambda: None)
+        self.asr = devices.require("asr", ScriptableRecognizer,
+                                   "the simulated patient needs a scripted recogniser")
+        used = {r.by for chain in (scenario.default, *scenario.items.values()) for r in chain}
+        self.screens: dict[str, Pressable] = {
+            by: devices.require(role, Pressable, f"the scenario's patient answers by {by} on it")
+            for by, role in SCREENS.items() if by in used}
+        self.camera: Staged | None = None
+        if any(ev.kind == "leaves_view" for ev in scenario.events):
+            self.camera = devices.require("camera", Staged,
+                                          "the scenario's patient leaves the camera's view")
         self.rng = random.Random(seed)
         self.used: dict[str, int] = {}  # item -> responses of its chain used up
         self.pending: _Pending | None = None
@@ -66,8 +89,9 @@ class SimulatedPatient:
                 start = since  # under way when the session stopped
             else:
                 continue
-            if ev.kind == "leaves_view":
-                self.sched.at(start, lambda d=left: self._leave(d))
+            if ev.kind == "leaves_view" and self.camera is not None:
+                camera = self.camera
+                self.sched.at(start, lambda d=left, c=camera: self._leave(c, d))
             elif ev.kind == "relative_answers":
                 self.sched.at(start, lambda d=left: self._relative(d))
         return self.g.subscribe(self._changed)
@@ -122,9 +146,8 @@ class SimulatedPatient:
             p.due = now + p.response.after
         r = p.response
         if r.by == "voice":
-            asr = self.devices["asr"]
-            asr.clear()
-            asr.script([_asr_response(r, max(0.0, p.due - now))])
+            self.asr.clear()
+            self.asr.script([_asr_response(r, max(0.0, p.due - now))])
         else:
             self.sched.at(max(p.due, now), lambda: self._press(p))
 
@@ -172,29 +195,27 @@ class SimulatedPatient:
             return
         if self.g.get_edge("person", "answer", "waiting") is None or self._current() != p.item:
             return  # the robot is not listening now: try again at its next wait
-        device = self.devices["panel" if p.response.by == "touch" else "tablet"]
-        device.press(int(p.response.answer))  # type: ignore[arg-type]
-        self._log(p.item, f"pressed {p.response.answer} on the {'panel' if p.response.by == 'touch' else 'tablet'}")
+        self.screens[p.response.by].press(int(p.response.answer))  # type: ignore[arg-type]
+        self._log(p.item, f"pressed {p.response.answer} on the {SCREENS[p.response.by]}")
         self._delivered(p)
         self.pending = None
-        self.rearm()
 
     def _walk(self) -> None:
+        body = self.devices.require("body", Playable, "the simulated patient walks the Get Up & Go")
         script = list(self.scenario.walk) + [("sitting", 1.0)]
-        self.devices["body"].play(script)
+        body.play(script)
         self._log(None, "gets up and walks: " + ", ".join(f"{p} {t:.1f} s" for p, t in self.scenario.walk))
-        self.rearm()
 
     # --------------------------------------------------------------- events --
 
-    def _leave(self, seconds: float) -> None:
-        self.devices["camera"].set_scene(person_visible=False)
+    def _leave(self, camera: Staged, seconds: float) -> None:
+        camera.set_scene(person_visible=False)
         self.lost += 1
         self._log(self._current(), f"leaves the camera's view for {seconds:g} s")
-        self.sched.after(seconds, self._back)
+        self.sched.after(seconds, lambda: self._back(camera))
 
-    def _back(self) -> None:
-        self.devices["camera"].set_scene(person_visible=True)
+    def _back(self, camera: Staged) -> None:
+        camera.set_scene(person_visible=True)
         self._log(self._current(), "is back in front of the robot")
 
     def _relative(self, seconds: float) -> None:

@@ -18,9 +18,10 @@ waits for the next one, still due at the same moment: a late answer
 arrives during the question's second asking, as it would.
 
 On a real clock ``listen`` sleeps until the response is due; on a virtual
-one it returns at once and the :attr:`Recognition.after` says when the
-runtime should deliver it. With nothing left to hear, a listen is silence
-(or, with ``exhausted="error"``, a :class:`ScriptError`).
+one it returns at once, :attr:`Recognition.after` says when the response is
+heard, and the recogniser reports it then, on its clock. With nothing left
+to hear, a listen is silence (or, with ``exhausted="error"``, a
+:class:`ScriptError`).
 """
 
 from __future__ import annotations
@@ -31,9 +32,12 @@ from collections import deque
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping
 
-from hal.asr import ASR, COMMAND_PHRASES, COMMANDS, Kind, QuestionGrammar, Recognition
-from hal.base import Clock, HALError
-from hal.tts import is_virtual
+from hal.asr.base import ASR
+from hal.asr.grammar import Kind, QuestionGrammar, Recognition
+from hal.asr.phrases import COMMAND_PHRASES, COMMANDS
+from hal.base import HALError
+from hal.capabilities import ScriptableRecognizer
+from hal.clock import Clock
 
 __all__ = ["ScriptError", "ScriptedASR"]
 
@@ -62,6 +66,7 @@ class ScriptedASR(ASR):
         exhausted: "silence" (default) or "error" when the script runs out.
     """
 
+    capabilities = ASR.capabilities + (ScriptableRecognizer,)
     supports = frozenset({"listen", "script"})
 
     def __init__(self, *, clock: Clock | None = None, emit: Any = None,
@@ -125,7 +130,7 @@ class ScriptedASR(ASR):
 
     def _after(self, seconds: float, rec: Recognition) -> Recognition:
         """Deliver ``rec`` ``seconds`` after the listen began."""
-        if not is_virtual(self.clock) and seconds > 0:
+        if not self.clock.virtual and seconds > 0:
             self._closed.wait(seconds)
         return Recognition(rec.kind, rec.value, rec.text, rec.confidence, round(seconds, 3))
 

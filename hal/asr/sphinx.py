@@ -25,9 +25,12 @@ from typing import Any
 
 import numpy as np
 
-from hal.asr import (ASR, Kind, QuestionGrammar, Recognition, open_microphone, read_wav,
-                     speech_seconds)
-from hal.base import BackendUnavailable, Clock, DeviceError
+from hal.asr.audio import open_microphone, read_wav, speech_seconds
+from hal.asr.base import ASR
+from hal.asr.grammar import Kind, QuestionGrammar, Recognition
+from hal.base import BackendUnavailable, DeviceError
+from hal.capabilities import WavRecognizer
+from hal.clock import Clock
 
 __all__ = ["PocketSphinxASR"]
 
@@ -53,6 +56,7 @@ class PocketSphinxASR(ASR):
         BackendUnavailable: pocketsphinx is not installed, or no model for ``lang``.
     """
 
+    capabilities = ASR.capabilities + (WavRecognizer,)
     supports = frozenset({"wav", "listen", "grammar"})
 
     def __init__(self, *, clock: Clock | None = None, emit: Any = None, lang: str = "en",
@@ -60,7 +64,7 @@ class PocketSphinxASR(ASR):
                  min_speech: float = 0.1, min_coverage: float = 0.6,
                  max_speech: float = 10.0, **options: Any) -> None:
         super().__init__(clock=clock, emit=emit, **options)
-        try:
+        try:  # when a recogniser is made, not when its class is looked up (its capabilities...)
             import pocketsphinx
         except ImportError as e:
             raise BackendUnavailable("asr backend 'pocketsphinx' needs pocketsphinx: "

@@ -18,9 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from hal.asr import (ASR, LANGUAGES, Kind, QuestionGrammar, Recognition, open_microphone,
-                     read_wav, speech_seconds)
-from hal.base import BackendUnavailable, Clock, DeviceError
+from hal.asr.audio import open_microphone, read_wav, speech_seconds
+from hal.asr.base import ASR
+from hal.asr.grammar import Kind, QuestionGrammar, Recognition
+from hal.asr.phrases import LANGUAGES
+from hal.base import BackendUnavailable, DeviceError
+from hal.capabilities import WavRecognizer
+from hal.clock import Clock
 
 __all__ = ["VoskASR"]
 
@@ -42,6 +46,7 @@ class VoskASR(ASR):
         BackendUnavailable: vosk is not installed, or no usable model_dir.
     """
 
+    capabilities = ASR.capabilities + (WavRecognizer,)
     supports = frozenset({"wav", "listen", "grammar"})
 
     def __init__(self, *, clock: Clock | None = None, emit: Any = None,
@@ -54,7 +59,7 @@ class VoskASR(ASR):
         directory = Path(model_dir).expanduser()
         if not directory.is_dir():
             raise BackendUnavailable(f"{NEEDS_MODEL} (no directory {directory})")
-        try:
+        try:  # when a recogniser is made, not when its class is looked up (its capabilities...)
             import vosk
         except ImportError as e:
             raise BackendUnavailable("asr backend 'vosk' needs vosk: pip install vosk") from e

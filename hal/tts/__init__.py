@@ -6,16 +6,15 @@ virtual-time sessions use as the speaking time. :meth:`TTS.say` speaks it
 aloud now, blocking until it ends or :meth:`TTS.cancel` interrupts it, and
 reports ``started`` then ``finished`` or ``cancelled``.
 
-Backends override the hooks ``_synthesize``, ``_speak`` and ``_stop``;
-the public methods do the checks, the timing and the events.
+Backends override the hooks ``_synthesize``, ``_speak``, ``_stop`` and
+``_output_problem``; the public methods do the checks, the timing, the
+events and the choice between sound and silence (the ``sound`` option).
 
 Example (the silent backend, on a simulated clock)::
 
+    >>> from hal.clock import VirtualClock
     >>> from hal.tts.silent import SilentTTS
-    >>> class Virtual:
-    ...     def now(self): return 0.0
-    ...     def advance(self, s): pass
-    >>> tts = SilentTTS(clock=Virtual())
+    >>> tts = SilentTTS(clock=VirtualClock())
     >>> tts.say("Do you need help to eat?").duration
     2.75
 """
@@ -32,13 +31,19 @@ from enum import Enum
 from pathlib import Path
 from typing import IO, Any, Callable, Mapping
 
-from hal.base import Clock, Device, DeviceError, WallClock
+from hal.base import Device, DeviceError
+from hal.capabilities import Voice, VoiceIncidents
+from hal.clock import Clock
 from hal.tts.cache import write_private
 
-__all__ = ["FailureKind", "NoticeKind", "Speech", "TTS", "VoiceNotice", "is_virtual",
+__all__ = ["FailureKind", "NO_SOUND", "NoticeKind", "SOUND", "Speech", "TTS", "VoiceNotice",
            "write_silence", "wav_duration"]
 
 LANGUAGES = ("en", "es", "fr")
+SOUND = ("auto", "on", "off")
+"""The values of a voice's ``sound`` option."""
+NO_SOUND = "no audio output here; speaking without sound, with the real durations"
+"""The voice's note (in ``notes``) when ``sound: auto`` found no audio output."""
 
 log = logging.getLogger("hal.tts")
 
@@ -108,20 +113,6 @@ class VoiceNotice:
     failure: FailureKind | None = None
 
 
-def is_virtual(clock: Clock) -> bool:
-    """Whether a clock is simulated (time moves only when the runtime says so).
-
-    A clock is taken as virtual when it can be advanced (``advance``), as
-    ``clarc.clock.VirtualClock`` can; :class:`hal.base.WallClock` and
-    ``clarc.clock.RealClock`` are real. A clock may state it outright with a
-    boolean ``virtual`` attribute.
-    """
-    flag = getattr(clock, "virtual", None)
-    if isinstance(flag, bool):
-        return flag
-    return not isinstance(clock, WallClock) and callable(getattr(clock, "advance", None))
-
-
 def primary_language(lang: str) -> str:
     """``"en-US"`` / ``"es_ES"`` / ``"FR"`` -> ``"en"`` / ``"es"`` / ``"fr"``."""
     return re.split(r"[-_]", lang.strip(), maxsplit=1)[0].lower()
@@ -156,12 +147,19 @@ class TTS(Device):
         wpm: words per minute of :meth:`estimate`.
         comma_pause, sentence_pause: seconds :meth:`estimate` adds for each
             ``, ; :`` and each sentence end.
-
+        sound: ``"auto"`` (default): aloud where there is an audio output;
+            where there is none, :meth:`say` speaks without sound, taking
+            the real duration of the speech, and ``notes`` says so. ``"on"``:
+            aloud, or :class:`~hal.base.DeviceError` without an output.
+            ``"off"``: never aloud, with the real durations (to time a
+            session on a server). On a virtual clock nothing is played.
         on_notice: called with each :class:`VoiceNotice` as it happens (from
             the thread that was synthesizing; it must not call the voice).
 
     Events: ``started(text=...)``, then ``finished(text=..., duration=...)``
-    or ``cancelled(text=...)``.
+    or ``cancelled(text=...)`` when the speech ends (on a virtual clock
+    :meth:`say` returns at once and the end is reported when the clock gets
+    there).
 
     Incidents (every backend has these; only a backend with a worker, as
     :mod:`hal.tts.espeak`, has incidents to report):
@@ -175,6 +173,7 @@ class TTS(Device):
     degraded: str | None = None
 
     role = "tts"
+    capabilities = Device.capabilities + (Voice, VoiceIncidents)
     supports: frozenset[str] = frozenset({"speak", "synthesize", "estimate", "cancel"})
     #: Default voice per language; backends replace it with their own ids.
     default_voices: Mapping[str, str] = {lang: lang for lang in LANGUAGES}
@@ -183,9 +182,13 @@ class TTS(Device):
     def __init__(self, *, clock: Clock | None = None, emit: Any = None,
                  voices: Mapping[str, str] | None = None, wpm: float | None = None,
                  comma_pause: float = 0.2, sentence_pause: float = 0.35,
-                 on_notice: Callable[[VoiceNotice], None] | None = None,
+                 sound: str = "auto", on_notice: Callable[[VoiceNotice], None] | None = None,
                  **options: Any) -> None:
         super().__init__(clock=clock, emit=emit, **options)
+        if sound not in SOUND:
+            raise ValueError(f"sound must be one of {', '.join(SOUND)}, not {sound!r}")
+        self.sound = sound
+        self._muted: bool | None = None if sound == "auto" else sound == "off"  # None: not known yet
         self.on_notice = on_notice
         self.notices: list[VoiceNotice] = []
         self.voices: dict[str, str] = {**self.default_voices, **(voices or {})}
@@ -269,13 +272,13 @@ class TTS(Device):
             self._speaking = False
             cancelled = self._cancel.is_set()
         duration = round(duration, 3)
-        # On a virtual clock say() returned at once: the end is stamped when
-        # it will be, as the runtime advances time by the duration.
-        end = start + duration if is_virtual(self.clock) else self.clock.now()
+        # On a virtual clock say() returned at once: the end comes when the
+        # runtime has advanced time by the duration.
+        end = start + duration if self.clock.virtual else self.clock.now()
         if cancelled:
-            self.emit_at(end, "cancelled", text=text)
+            self.emit_when(end, "cancelled", text=text)
         else:
-            self.emit_at(end, "finished", text=text, duration=duration)
+            self.emit_when(end, "finished", text=text, duration=duration)
         return Speech(text, primary_language(lang), duration, None, not cancelled)
 
     def cancel(self) -> None:
@@ -298,17 +301,47 @@ class TTS(Device):
         """Render; return (seconds, WAV written or None)."""
         raise NotImplementedError
 
+    @property
+    def audible(self) -> bool:
+        """Whether :meth:`say` plays sound (a backend that makes sound plays it only then).
+
+        Never on a virtual clock or with ``sound: off``; with ``sound: auto``,
+        when there is an audio output (looked for once).
+        """
+        if self.clock.virtual:
+            return False
+        if self._muted is None:
+            self._settle_sound()
+        return not self._muted
+
     def sound_problem(self) -> str | None:
         """Why :meth:`say` cannot produce sound here, or None if it can."""
-        try:
-            self._check_output()
-        except DeviceError as e:
-            return str(e)
-        return None
+        return self._output_problem()
+
+    def _settle_sound(self) -> None:
+        """``sound: auto``: look for an audio output once; without one, speak silently, and say so."""
+        problem = self._output_problem()
+        self._muted = problem is not None
+        if problem is not None:
+            log.info("tts: %s (%s)", NO_SOUND, problem)
+            self.notes.append(NO_SOUND)
 
     def _check_output(self) -> None:
-        """Raise :class:`DeviceError` if :meth:`say` cannot produce sound here
-        (called before ``started`` is emitted)."""
+        """Raise :class:`DeviceError` if :meth:`say` must make sound and cannot
+        (``sound: on``; called before ``started`` is emitted)."""
+        if self.clock.virtual or self.sound != "on":
+            return
+        problem = self._output_problem()
+        if problem is not None:
+            raise DeviceError(problem)
+
+    def _output_problem(self) -> str | None:
+        """Why this backend cannot make sound here (no output device...), or None.
+
+        The base makes no sound, so it has no problem; a backend that plays
+        audio says what is missing and what to do.
+        """
+        return None
 
     def _speak(self, text: str, voice: str, lang: str) -> float:
         """Say it aloud; return the seconds spoken. Return early when cancelled."""
@@ -338,7 +371,7 @@ class TTS(Device):
         """
         if self._cancel.is_set():
             return 0.0
-        if is_virtual(self.clock):
+        if self.clock.virtual:
             return seconds
         start = self.clock.now()
         self._cancel.wait(seconds)

@@ -39,9 +39,11 @@ silently where aplay is missing and prints to stdout. Here the WAV is played
 with sounddevice (PortAudio) or a player command that :meth:`cancel` can
 stop mid-sentence.
 
-Without a sound card ``say`` raises :class:`DeviceError`, unless the profile
-sets ``playback: none``: then the robot speaks without sound, taking the real
-duration of the synthesized audio (useful to time sessions on a server).
+Without a sound card the voice speaks without sound, taking the real
+duration of the synthesized audio, and its ``notes`` say so (the TTS option
+``sound: auto``, the default); ``sound: off`` (or the older ``playback:
+none``) always does, which is useful to time sessions on a server, and
+``sound: on`` makes ``say`` raise :class:`DeviceError` instead.
 """
 
 from __future__ import annotations
@@ -59,9 +61,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from hal.base import BackendUnavailable, Clock, DeviceError
-from hal.tts import (_WORD, TTS, FailureKind, NoticeKind, VoiceNotice, is_virtual, wav_duration,
-                     write_silence)
+import numpy as np
+
+from hal.base import BackendUnavailable, DeviceError
+from hal.clock import Clock
+from hal.tts import _WORD, TTS, FailureKind, NoticeKind, VoiceNotice, wav_duration, write_silence
 from hal.tts.cache import AudioCache, copy_private, default_cache_dir
 from hal.tts.supervisor import FaultPlan, Worker, WorkerFailure
 
@@ -124,9 +128,10 @@ class EspeakTTS(TTS):
             and clear for older listeners). Also the default ``wpm`` of
             :meth:`estimate`.
         volume: 0.0-1.0.
-        playback: ``"auto"`` (sounddevice, else a player command on PATH),
-            ``"none"`` (no sound: ``say`` takes the audio's duration),
-            ``"sounddevice"``, or a player command (``"aplay"``, ``"paplay"``...).
+        playback: how sound is played: ``"auto"`` (sounddevice, else a player
+            command on PATH), ``"sounddevice"``, or a player command
+            (``"aplay"``, ``"paplay"``...); ``"none"`` is ``sound: off``.
+        sound: ``"auto"``, ``"on"`` or ``"off"`` (see :class:`hal.tts.TTS`).
         voices: ``{lang: espeak voice id}`` overrides.
         cache: the audio cache's folder; True (default): the user's cache
             folder (see :func:`hal.tts.cache.default_cache_dir`); False: none.
@@ -158,11 +163,13 @@ class EspeakTTS(TTS):
             raise ValueError(f"volume must be between 0.0 and 1.0, not {volume}")
         if not float(timeout) > 0:
             raise ValueError(f"timeout must be positive, not {timeout}")
+        if playback == "none":  # what profiles said before the ``sound`` option
+            options["sound"] = "off"
         super().__init__(clock=clock, emit=emit, wpm=wpm if wpm is not None else rate,
                          **options)
         self.rate = int(rate)
         self.volume = float(volume)
-        self.playback = playback
+        self.playback = "auto" if playback == "none" else playback
         self.timeout = float(timeout)
         self.python = python
         self.restarts = 0
@@ -189,6 +196,8 @@ class EspeakTTS(TTS):
             self._slot.close()
             raise DeviceError(f"espeak-ng has no voice {missing} (see `espeak-ng --voices`; "
                               f"the languages come with espeak-ng-data)")
+        if self.sound == "auto" and not self.clock.virtual:
+            self._settle_sound()  # look for the audio output now, not in the first sentence
 
     @property
     def worker_pid(self) -> int | None:
@@ -219,9 +228,12 @@ class EspeakTTS(TTS):
         finally:
             audio.release()
 
-    def _check_output(self) -> None:
-        if not (is_virtual(self.clock) or self.playback == "none"):
+    def _output_problem(self) -> str | None:
+        try:
             self._player()
+        except DeviceError as e:
+            return str(e)
+        return None
 
     def _speak(self, text: str, voice: str, lang: str) -> float:
         audio = self._audio(text, voice) if text.strip() else None
@@ -230,7 +242,7 @@ class EspeakTTS(TTS):
         try:
             if self._cancel.is_set():
                 return 0.0
-            if is_virtual(self.clock) or self.playback == "none":
+            if not self.audible:
                 return self._wait(audio.seconds)
             return self._play(audio.path, audio.seconds)
         finally:
@@ -363,7 +375,7 @@ class EspeakTTS(TTS):
             reasons.append(f"sounddevice: {problem}")
             if choice == "sounddevice":
                 raise DeviceError(f"no audio output: {problem}; set the tts option "
-                                  f"playback: none to time speech without sound")
+                                  f"sound: off to time speech without sound")
         if choice != "auto":
             command = PLAYERS.get(choice, [choice])
             if shutil.which(command[0]) is None:
@@ -375,11 +387,10 @@ class EspeakTTS(TTS):
         reasons.append(f"none of {', '.join(PLAYERS)} on PATH")
         raise DeviceError(f"no audio output here ({'; '.join(reasons)}): install "
                           f"libportaudio2 and connect a sound device, or set the tts option "
-                          f"playback: none to time speech without sound")
+                          f"sound: off to time speech without sound")
 
     def _play_sounddevice(self, wav: Path) -> None:
-        import numpy as np
-        import sounddevice as sd
+        import sounddevice as sd  # optional: _player() chose it because it imports here
 
         with wave.open(str(wav), "rb") as w:
             rate = w.getframerate()
@@ -392,7 +403,7 @@ class EspeakTTS(TTS):
                     break
         except sd.PortAudioError as e:
             raise DeviceError(f"the sound device failed: {e}; set the tts option "
-                              f"playback: none to time speech without sound") from e
+                              f"sound: off to time speech without sound") from e
 
     def _play_command(self, command: list[str], wav: Path) -> None:
         proc = subprocess.Popen([*command, str(wav)], stdout=subprocess.DEVNULL,
@@ -410,7 +421,7 @@ class EspeakTTS(TTS):
         if proc.returncode != 0:
             last = err.splitlines()[-1] if err else f"exit status {proc.returncode}"
             raise DeviceError(f"{command[0]} could not play audio ({last}); set the tts "
-                              f"option playback: none to time speech without sound")
+                              f"option sound: off to time speech without sound")
 
 
 
@@ -421,7 +432,7 @@ def _quote(text: str, limit: int = 60) -> str:
 
 def _sounddevice_problem() -> str | None:
     """Why sounddevice cannot play here, or None if it can."""
-    try:
+    try:  # optional: only a machine that plays sound needs it
         import sounddevice as sd
     except (ImportError, OSError) as e:  # OSError: the PortAudio library is missing
         return str(e)

@@ -14,7 +14,11 @@ from hal.tts import TTS, write_silence
 
 
 class SilentTTS(TTS):
-    """Speaks nothing, in any of en, es, fr; timing from the words-per-minute model."""
+    """Speaks nothing, in any of en, es, fr; timing from the words-per-minute model.
+
+    It makes no sound whatever the ``sound`` option says: ``say`` always takes
+    the estimated time (none on a virtual clock).
+    """
 
     supports = frozenset({"speak", "synthesize", "estimate", "cancel", "wav"})
 

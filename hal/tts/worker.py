@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib.metadata
 import json
 import os
 import signal
@@ -160,9 +161,9 @@ class _Unavailable(Exception):
 
 def _load() -> tuple[Any, dict[str, Any]]:
     """pyttsx3's espeak engine and what the hello says about it."""
+    # pyttsx3 (and libespeak-ng with it) is loaded here, in the worker, and only here:
+    # the robot's process imports this module too, and must never load espeak.
     try:
-        import importlib.metadata
-
         import pyttsx3
         from pyttsx3.drivers import _espeak
     except (ImportError, OSError) as e:  # OSError: _espeak loads libespeak-ng when imported
@@ -227,7 +228,7 @@ def _render(engine: Any, text: str, voice: str, rate: int, volume: float, path: 
 
 def _wait_idle(timeout: float = 2.0) -> None:
     """Until espeak's command thread is idle (its last callback has returned)."""
-    from pyttsx3.drivers import _espeak
+    from pyttsx3.drivers import _espeak  # the worker's own (see _load): loaded by then
 
     deadline = time.monotonic() + timeout
     while _espeak.IsPlaying() and time.monotonic() < deadline:
@@ -246,7 +247,7 @@ def _configure(engine: Any, voice: str, rate: int, volume: float, timeout: float
     has run), set the rate itself, wait for it, then until espeak is idle.
     Through the driver, not the engine, which queues properties while busy.
     """
-    from pyttsx3.drivers import _espeak
+    from pyttsx3.drivers import _espeak  # the worker's own (see _load): loaded by then
 
     driver = engine.proxy._driver
     # pyttsx3's GetParameter binding drops the "current" argument: call the

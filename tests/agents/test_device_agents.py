@@ -1,18 +1,24 @@
-"""CogniDrive, Recorder and HMC with their simulated devices, in virtual time."""
+"""CogniDrive, Recorder, HMC and Panel with their simulated devices, in virtual time; the
+simulated patient's devices."""
 
 from __future__ import annotations
 
 import math
+import re
 from pathlib import Path
 
 import cv2
 import numpy as np
 import pytest
 
-from clarc.agents.robot import build_robot
+from clarc.agents.robot import GRAMMARS, build_robot
+from clarc.agents.runtime import Runtime
 from clarc.agents.scheduler import Scheduler
+from clarc.agents.screens import make_panel
 from clarc.clock import VirtualClock
 from clarc.dsr import load_snapshot
+from clarc.grammar.loader import load_grammar
+from hal.base import HALError
 
 SNAPS = Path(__file__).resolve().parents[2] / "grammars" / "tests" / "snapshots"
 
@@ -68,9 +74,45 @@ def test_hmc_turns_body_phases_into_the_posture(ontology, tmp_path):
     rt, g, devices_, clock = robot_with(ontology, "item.yaml", devices, tmp_path)
     body_holder["b"].play([("sitting", 1.0), ("standing_up", 1.5), ("walking_away", 3.0),
                            ("turning", 1.0), ("walking_back", 3.0), ("sitting_down", 1.5)])
-    rt.rearm()
     rt.run(until=2.0)
     assert g.get_node("person").attrs["posture"] == "standing_up"
     rt.run(until=20.0)
     assert g.get_node("person").attrs["posture"] == "sitting_down"
     assert body_holder["b"].elapsed_test_time() == pytest.approx(10.0)
+
+
+def test_a_panel_press_at_3_s_reaches_the_agents_at_3_s_with_no_polling(ontology, tmp_path):
+    from hal.touch import SimPanel
+    clock = VirtualClock()
+    sched = Scheduler(clock)
+    g = load_snapshot(SNAPS / "item.yaml", ontology=ontology)
+    g.clock = clock.now
+    panel = SimPanel(clock=sched, latency=0.0)  # as a session does: the scheduler is its clock
+    rt = Runtime(g, sched)
+    rt.attach_device("panel", panel)
+    agent = make_panel(load_grammar(GRAMMARS / "panel.yaml"), panel)
+    heard = []
+    agent.on_event = lambda runner, event: heard.append((event.name, event.time, sched.now()))
+    rt.add(agent)
+    sched.at(3.0, lambda: panel.press(2))
+    rt.run(until=10.0)
+    assert [h for h in heard if h[0] != "shown"] == [("touched", 3.0, 3.0)]
+
+
+def test_the_simulated_patient_needs_a_scripted_recogniser(ontology):
+    pytest.importorskip("pocketsphinx")
+    from hal.capabilities import MissingCapability
+    from hal.profile import open_devices, parse_profile
+
+    from clarc.session.patient import SimulatedPatient
+    from clarc.session.scenario import default_scenario
+    try:
+        devices = open_devices(parse_profile("roles:\n  asr: pocketsphinx\n"), VirtualClock())
+    except HALError as e:
+        pytest.skip(f"pocketsphinx cannot run here: {e}")
+    g = load_snapshot(SNAPS / "item.yaml", ontology=ontology)
+    with devices, pytest.raises(MissingCapability, match=re.escape(
+            "asr backend 'pocketsphinx' cannot be scripted (ScriptableRecognizer): the simulated "
+            "patient needs a scripted recogniser; use backend 'scripted'")):
+        SimulatedPatient(default_scenario(), g, Scheduler(VirtualClock()), devices,
+                         scores=lambda item: [0, 5, 10])

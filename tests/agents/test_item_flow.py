@@ -80,7 +80,7 @@ def test_sentence_speaking_finish_waiting_then_a_voice_answer(robot):
 
 def test_an_answer_by_touch(robot):
     robot.devices["asr"].script([{"silent": True}])
-    robot.sched.at(3.0, lambda: (robot.devices["panel"].press(2), robot.rt.rearm()))
+    robot.sched.at(3.0, lambda: robot.devices["panel"].press(2))  # reported 0.05 s later, on its own
     robot.rt.run(until=30.0)
     got = robot.g.get_edge("person", "answer", "got")
     assert got is not None and got.attrs == {"value": 2, "by": "touch"}

@@ -18,21 +18,11 @@ from hal.asr import (ASR, GrammarError, Kind, QuestionGrammar, Recognition, read
                      speech_seconds)
 from hal.asr.scripted import ScriptedASR, ScriptError
 from hal.base import BackendUnavailable, DeviceError, Event
+from hal.clock import VirtualClock, WallClock
 
 FEEDING = ["Unable", "Needs help cutting, spreading butter, etc.", "Independent"]
 FEEDING_ES = ["Incapaz", "Necesita ayuda para cortar, untar mantequilla, etc.", "Independiente"]
 FEEDING_FR = ["Incapable", "A besoin d'aide pour couper, étaler le beurre, etc.", "Autonome"]
-
-
-class VirtualClock:
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def now(self) -> float:
-        return self.t
-
-    def advance(self, seconds: float) -> None:
-        self.t += seconds
 
 
 def heard(grammar: QuestionGrammar, text: str) -> tuple[str, object] | None:
@@ -165,7 +155,11 @@ def test_scripted_responses_in_order_with_their_events() -> None:
     asr, events = scripted({"answer": 2}, {"says": "help"}, {"says": "banana"},
                            {"silent": True}, {"command": "repeat"})
     g = QuestionGrammar(FEEDING)
-    got = [asr.listen(g, 10.0) for _ in range(5)]
+    clock = asr.clock
+    got = []
+    for _ in range(5):
+        got.append(asr.listen(g, 10.0))
+        clock.advance(got[-1].after)  # the robot listens again once it heard the last
     assert [(r.kind.value, r.value) for r in got] == [
         ("answer", 2), ("command", "help"), ("unrecognised", None), ("silence", None),
         ("command", "repeat")]
@@ -194,14 +188,18 @@ def test_scripted_delays_are_reported_not_slept_on_a_virtual_clock() -> None:
     assert (silence.kind, silence.after) == (Kind.SILENCE, 8.0)
 
 
-def test_events_are_stamped_when_heard() -> None:
-    clock = VirtualClock()
-    clock.t = 100.0
+def test_events_are_reported_when_heard() -> None:
+    clock = VirtualClock(100.0)
     asr, events = scripted({"answer": 3, "after": 2.0}, {"silent": True}, clock=clock)
     asr.listen(QuestionGrammar(FEEDING), 8.0)
     asr.listen(QuestionGrammar(FEEDING), 8.0)
+    assert events == []  # listen returned at once: the patient has not spoken yet
+    heard_at: list[float] = []
+    asr.connect(lambda e: (events.append(e), heard_at.append(clock.now())))
+    clock.advance(60.0)
     assert [(e.name, e.time) for e in events] == [("answer", 102.0), ("silence", 108.0)]
-    real = hal.base.WallClock()
+    assert heard_at == [102.0, 108.0]  # on the clock, when each is heard
+    real = WallClock()
     asr, events = scripted({"answer": 1, "after": 0.1}, clock=real)
     asr.listen(QuestionGrammar(FEEDING), 5.0)
     assert events[0].time == pytest.approx(real.now(), abs=0.05)  # not 0.1 s later again
@@ -216,11 +214,12 @@ def test_a_late_answer_comes_during_the_second_asking() -> None:
     clock.advance(10.0 + 2.5)  # the timeout, then the question asked again
     second = asr.listen(g, 10.0)
     assert (second.kind, second.value, second.after) == (Kind.ANSWER, 1, 1.5)
-    assert [e.name for e in events] == ["silence", "answer"]
+    clock.advance(1.5)
+    assert [(e.name, e.time) for e in events] == [("silence", 10.0), ("answer", 14.0)]
 
 
 def test_scripted_delays_are_slept_on_a_real_clock() -> None:
-    asr, _ = scripted({"answer": 1, "after": "200ms"}, clock=hal.base.WallClock())
+    asr, _ = scripted({"answer": 1, "after": "200ms"}, clock=WallClock())
     start = time.monotonic()
     rec = asr.listen(QuestionGrammar(FEEDING), 5.0)
     assert 0.18 <= time.monotonic() - start < 1.0 and rec.after == 0.2

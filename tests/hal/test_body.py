@@ -1,4 +1,4 @@
-"""The simulated body tracker: a Get Up & Go test played from a script."""
+"""The simulated body tracker: a Get Up & Go test played from a script, reported on its own."""
 
 from __future__ import annotations
 
@@ -6,30 +6,23 @@ import pytest
 
 from hal.base import Event
 from hal.body import JOINTS, BodyTracker, SimBodyTracker
+from hal.clock import VirtualClock
 
 SCRIPT = [("sitting", 2.0), ("standing_up", 1.5), ("walking_away", 4.0), ("turning", 1.5),
           ("walking_back", 4.0), ("sitting_down", 2.0)]
 
 
-class Clock:
-    def __init__(self, t: float = 0.0) -> None:
-        self.t = t
-
-    def now(self) -> float:
-        return self.t
-
-
-def make(**options: object) -> tuple[Clock, SimBodyTracker, list[Event]]:
-    clock, events = Clock(), []
+def make(**options: object) -> tuple[VirtualClock, SimBodyTracker, list[Event]]:
+    clock, events = VirtualClock(), []
     return clock, SimBodyTracker(clock=clock, emit=events.append, **options), events
 
 
-def run(clock: Clock, body: SimBodyTracker) -> list[Event]:
-    out = []
-    while (t := body.next_event_time()) is not None:
-        clock.t = max(clock.t, t)
-        out += body.poll()
-    return out
+def run(clock: VirtualClock, events: list[Event]) -> list[Event]:
+    """Let time pass from one wake-up of the tracker to the next; what it reported meanwhile."""
+    seen = len(events)
+    while (t := clock.next_due()) is not None:
+        clock.set(max(clock.now(), t))
+    return events[seen:]
 
 
 def hip_height(joints: dict) -> float:
@@ -39,11 +32,11 @@ def hip_height(joints: dict) -> float:
 def test_phases_come_at_the_scripts_times() -> None:
     clock, body, events = make()
     assert isinstance(body, BodyTracker) and body.role == "body"
-    clock.t = 10.0
+    clock.set(10.0)
     phases = body.play(SCRIPT)
     assert [(p.name, p.start, p.end) for p in phases][:2] == [("sitting", 10.0, 12.0),
                                                               ("standing_up", 12.0, 13.5)]
-    got = run(clock, body)
+    got = run(clock, events)
     assert [(e.name, e.args.get("name"), e.time) for e in got] == [
         ("phase", "sitting", 10.0), ("tracked", None, 10.0),
         ("phase", "standing_up", 12.0), ("phase", "walking_away", 13.5),
@@ -52,13 +45,14 @@ def test_phases_come_at_the_scripts_times() -> None:
     assert events == got and all(e.source == "body" for e in got)
 
 
-def test_nothing_is_due_before_its_time() -> None:
+def test_nothing_is_reported_before_its_time() -> None:
     clock, body, events = make()
     body.play(SCRIPT)
-    body.poll()
-    assert body.next_event_time() == 2.0
-    clock.t = 1.999
-    assert body.poll() == []
+    clock.advance(0.0)
+    assert [e.name for e in events] == ["phase", "tracked"]
+    assert clock.next_due() == 2.0
+    clock.set(1.999)
+    assert len(events) == 2
     assert body.phase_at() == "sitting"
 
 
@@ -126,7 +120,7 @@ def test_feet_alternate_when_walking() -> None:
 def test_absent_means_lost_then_tracked_again() -> None:
     clock, body, events = make()
     body.play([("sitting", 1.0), ("absent", 5.0), ("sitting", 1.0)])
-    got = run(clock, body)
+    got = run(clock, events)
     assert [(e.name, e.time) for e in got if e.name in ("tracked", "lost")] == [
         ("tracked", 0.0), ("lost", 1.0), ("tracked", 6.0)]
     assert body.joints(3.0) is None and body.joints(6.5) is not None
@@ -135,10 +129,10 @@ def test_absent_means_lost_then_tracked_again() -> None:
 def test_stop_loses_the_person() -> None:
     clock, body, events = make()
     body.play(SCRIPT)
-    clock.t = 5.0
+    clock.set(5.0)
     body.stop()
     assert [e.name for e in events][-1] == "lost" and events[-1].time == 5.0
-    assert body.joints() is None and body.next_event_time() is None
+    assert body.joints() is None and clock.next_due() is None
 
 
 def test_noise_is_deterministic() -> None:

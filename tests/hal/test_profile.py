@@ -8,8 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from hal.base import REGISTRY, BackendUnavailable, Event, register
+from hal.base import REGISTRY, BackendUnavailable, register
 from hal.body import SimBodyTracker
+from hal.clock import VirtualClock
 from hal.drive import SimBase
 from hal.profile import Devices, ProfileError, load_profile, open_devices, parse_profile
 from hal.touch import SimPanel, SimTablet
@@ -22,14 +23,6 @@ roles:
   base:   {backend: sim, options: {max_speed: 0.5}}
   body:   sim
 """
-
-
-class Clock:
-    def __init__(self, t: float = 0.0) -> None:
-        self.t = t
-
-    def now(self) -> float:
-        return self.t
 
 
 @pytest.fixture
@@ -127,46 +120,53 @@ def test_bad_yaml_and_bad_shapes(tmp_path: Path) -> None:
 
 
 def test_open_devices_creates_each_role_on_the_clock() -> None:
-    clock, events = Clock(), []
+    clock, events = VirtualClock(), []
     with open_devices(parse_profile(SIMULATED), clock, events.append) as devices:
         assert isinstance(devices, Devices)
         assert isinstance(devices["panel"], SimPanel) and isinstance(devices["tablet"], SimTablet)
         assert isinstance(devices["base"], SimBase) and isinstance(devices["body"], SimBodyTracker)
         assert devices["base"].max_speed == 0.5 and devices["panel"].latency == 0.0
         assert devices.backends == {"panel": "sim", "tablet": "sim", "base": "sim", "body": "sim"}
-        assert devices.notes == [] and set(devices.scheduled) == set(devices)
+        assert devices.notes == [] and all(d.clock is clock for d in devices.values())
         assert "camera" not in devices
         with pytest.raises(KeyError, match="no 'camera' device"):
             devices["camera"]
 
 
-def test_devices_are_polled_together_in_time_order() -> None:
-    clock, events = Clock(), []
+def test_devices_on_one_clock_report_in_time_order_on_their_own() -> None:
+    clock, events = VirtualClock(), []
     devices = open_devices(parse_profile(SIMULATED), clock, events.append)
     panel, base, body = devices["panel"], devices["base"], devices["body"]
-    assert devices.next_event_time() is None
+    assert clock.next_due() is None
     panel.show("Feeding?", ["a", "b", "c"])
     panel.press(3, at=2.5)
     base.go_to(1.0, 0.0, 0.0)  # 2 s at 0.5 m/s, progress at 1 s
     body.play([("sitting", 1.5), ("standing_up", 1.5)])
     events.clear()
-    seen: list[Event] = []
-    while (t := devices.next_event_time()) is not None:
-        clock.t = t
-        seen += devices.poll()
-    assert [(e.source, e.name, e.time) for e in seen] == [
+    heard_at: list[float] = []
+    for d in devices.values():
+        d.connect(lambda e: (events.append(e), heard_at.append(clock.now())))
+    clock.advance(60.0)  # one move: each device wakes at its events' times
+    assert [(e.source, e.name, e.time) for e in events] == [
         ("body", "phase", 0.0), ("body", "tracked", 0.0), ("base", "progress", 1.0),
         ("body", "phase", 1.5), ("base", "arrived", 2.0), ("panel", "touched", 2.5),
         ("body", "finished", 3.0)]
-    assert events == seen  # each was also emitted to the sink
+    assert heard_at == [e.time for e in events]  # reported when they happened
     devices.close()
     devices.close()
+
+
+def test_devices_notes_say_how_a_device_runs_here() -> None:
+    devices = open_devices(parse_profile("roles:\n  tts: silent\n  panel: sim\n"), VirtualClock())
+    assert devices.notes == []
+    devices["tts"].notes.append("no audio output here; speaking without sound, with the real durations")
+    assert devices.notes == ["tts: no audio output here; speaking without sound, with the real durations"]
 
 
 def test_an_unavailable_backend_falls_back(tmp_path: Path, ghost_backend: str) -> None:
     path = write(tmp_path, "roles:\n  panel: {backend: ghost, options: {latency: 0.2},"
                            " fallback: sim}\n")
-    devices = open_devices(load_profile(path), Clock())
+    devices = open_devices(load_profile(path), VirtualClock())
     assert isinstance(devices["panel"], SimPanel)
     assert devices["panel"].latency == 0.2  # a fallback named alone gets the same options
     assert devices.backends == {"panel": "sim"}
@@ -178,28 +178,28 @@ def test_an_unavailable_backend_falls_back(tmp_path: Path, ghost_backend: str) -
 def test_a_fallback_with_its_own_options(ghost_backend: str) -> None:
     profile = parse_profile("roles:\n  panel:\n    backend: ghost\n    options: {colour: red}\n"
                             "    fallback: {backend: sim, options: {latency: 0.3}}\n")
-    assert open_devices(profile, Clock())["panel"].latency == 0.3
+    assert open_devices(profile, VirtualClock())["panel"].latency == 0.3
 
 
 def test_an_unavailable_backend_without_fallback_fails_with_its_line(ghost_backend: str) -> None:
     profile = parse_profile("roles:\n  base: sim\n  panel: ghost\n", "p.yaml")
     with pytest.raises(BackendUnavailable, match=r"^p\.yaml:3:\d+: .*ghost.*no fallback"):
-        open_devices(profile, Clock())
+        open_devices(profile, VirtualClock())
 
 
 def test_options_a_backend_does_not_take_are_reported_with_their_line() -> None:
     profile = parse_profile("roles:\n  base:\n    backend: sim\n    options: {top_speed: 2}\n",
                             "p.yaml")
     with pytest.raises(ProfileError, match=r"^p\.yaml:4:\d+: base backend 'sim' .*top_speed"):
-        open_devices(profile, Clock())
+        open_devices(profile, VirtualClock())
 
 
 def test_overrides_add_options() -> None:
-    devices = open_devices(parse_profile(SIMULATED), Clock(),
+    devices = open_devices(parse_profile(SIMULATED), VirtualClock(),
                            overrides={"base": {"max_speed": 0.2}})
     assert devices["base"].max_speed == 0.2
     with pytest.raises(ProfileError, match="camera"):
-        open_devices(parse_profile(SIMULATED), Clock(), overrides={"camera": {}})
+        open_devices(parse_profile(SIMULATED), VirtualClock(), overrides={"camera": {}})
 
 
 def test_hal_does_not_import_clarc() -> None:

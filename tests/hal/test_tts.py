@@ -1,5 +1,6 @@
 """Text to speech: the estimate model, the silent backend's timing and events,
-cancelling mid-sentence, and espeak-ng's real voices (skipped without it)."""
+cancelling mid-sentence, speaking with or without sound (the ``sound``
+option), and espeak-ng's real voices (skipped without it)."""
 
 from __future__ import annotations
 
@@ -14,25 +15,13 @@ import numpy as np
 import pytest
 
 import hal
-from hal.base import DeviceError, Event, WallClock
-from hal.tts import TTS, Speech, is_virtual, wav_duration
+from hal.base import DeviceError, Event
+from hal.clock import VirtualClock, WallClock
+from hal.tts import NO_SOUND, TTS, Speech, wav_duration
 from hal.tts.cache import CACHE_ENV, AudioCache, default_cache_dir, wav_problem
 from hal.tts.silent import SilentTTS
 
 TEN_WORDS = "Do you need any help to eat your meals every day?"
-
-
-class VirtualClock:
-    """Moves only when told to (like clarc.clock.VirtualClock)."""
-
-    def __init__(self) -> None:
-        self.t = 0.0
-
-    def now(self) -> float:
-        return self.t
-
-    def advance(self, seconds: float) -> None:
-        self.t += seconds
 
 
 def names(events: list[Event]) -> list[str]:
@@ -68,22 +57,10 @@ def test_voices_for_en_es_fr_and_a_clear_error_otherwise() -> None:
         tts.say("Hallo", "de")
 
 
-def test_virtual_and_real_clocks_are_told_apart() -> None:
-    assert is_virtual(VirtualClock())
-    assert not is_virtual(WallClock())
-
-    class Declared:
-        virtual = True
-
-        def now(self) -> float:
-            return 0.0
-
-    assert is_virtual(Declared())
-
-
 # -- the silent backend ------------------------------------------------------------
 
-def test_silent_say_on_a_virtual_clock_returns_at_once_with_the_events() -> None:
+def test_silent_say_on_a_virtual_clock_returns_at_once_and_finishes_when_the_clock_gets_there(
+        ) -> None:
     events: list[Event] = []
     clock = VirtualClock()
     tts = hal.create("tts", "silent", clock=clock, emit=events.append)
@@ -91,10 +68,13 @@ def test_silent_say_on_a_virtual_clock_returns_at_once_with_the_events() -> None
     speech = tts.say(TEN_WORDS)
     assert time.monotonic() - start < 0.1
     assert speech == Speech(TEN_WORDS, "en", tts.estimate(TEN_WORDS), None, True)
+    assert names(events) == ["started"] and events[0].args == {"text": TEN_WORDS}
+    clock.advance(speech.duration - 0.01)
+    assert names(events) == ["started"]  # not said to the end yet
+    clock.advance(1.0)
     assert names(events) == ["started", "finished"]
-    assert events[0].args == {"text": TEN_WORDS}
     assert events[1].args == {"text": TEN_WORDS, "duration": speech.duration}
-    assert events[1].time == pytest.approx(events[0].time + speech.duration)  # when it will end
+    assert events[1].time == pytest.approx(events[0].time + speech.duration)  # when it ended
 
 
 def test_silent_say_on_a_real_clock_takes_the_estimated_time() -> None:
@@ -201,15 +181,33 @@ def test_espeak_rate_holds_in_a_new_worker() -> None:
 
 def test_espeak_say_on_a_virtual_clock_takes_the_real_audio_duration() -> None:
     events: list[Event] = []
-    tts = espeak_or_skip(clock=VirtualClock(), emit=events.append)
+    clock = VirtualClock()
+    tts = espeak_or_skip(clock=clock, emit=events.append)
     speech = tts.say(TEN_WORDS)
     assert speech.duration == pytest.approx(tts.synthesize(TEN_WORDS).duration, abs=0.1)
+    clock.advance(speech.duration)
+    assert names(events) == ["started", "finished"] and tts.notes == []
+
+
+@pytest.mark.parametrize("options", [{"sound": "off"}, {"playback": "none"}],
+                         ids=["sound off", "playback none (older profiles)"])
+def test_espeak_say_without_sound_takes_the_real_duration(options: dict[str, str]) -> None:
+    events: list[Event] = []
+    tts = espeak_or_skip(emit=events.append, **options)
+    assert not tts.audible
+    real = tts.synthesize("one two three four").duration
+    start = time.monotonic()
+    speech = tts.say("one two three four")
+    took = time.monotonic() - start
+    assert speech.completed and speech.duration == pytest.approx(real, abs=0.05)
+    assert real - 0.05 <= took < real + 1.0  # on the wall clock, as long as the audio
     assert names(events) == ["started", "finished"]
+    assert tts.notes == []  # off as configured: nothing to report
 
 
 def test_espeak_say_without_sound_can_be_cancelled_mid_sentence() -> None:
     events: list[Event] = []
-    tts = espeak_or_skip(playback="none", emit=events.append)
+    tts = espeak_or_skip(sound="off", emit=events.append)
     threading.Timer(0.3, tts.cancel).start()
     start = time.monotonic()
     speech = tts.say(TEN_WORDS)
@@ -219,19 +217,45 @@ def test_espeak_say_without_sound_can_be_cancelled_mid_sentence() -> None:
     assert tts.synthesize("two").duration > 0.2  # the engine still works after a cancel
 
 
-def test_espeak_say_needs_an_audio_output_or_says_how_to_do_without() -> None:
+def test_espeak_sound_on_needs_an_audio_output_or_says_how_to_do_without() -> None:
     events: list[Event] = []
-    tts = espeak_or_skip(emit=events.append)
-    try:
-        tts._player()
-    except DeviceError:
-        with pytest.raises(DeviceError, match="playback: none"):
+    tts = espeak_or_skip(sound="on", emit=events.append)
+    if tts.sound_problem() is not None:
+        with pytest.raises(DeviceError, match="sound: off"):
             tts.say("two")
         assert events == []  # nothing was started
         return
     # A machine with a sound device: speak for real.
     speech = tts.say("two")
     assert speech.completed and names(events) == ["started", "finished"]
+
+
+def test_espeak_sound_auto_speaks_silently_where_there_is_no_output_and_says_so() -> None:
+    tts = espeak_or_skip()  # sound: auto, on the wall clock
+    if tts.sound_problem() is None:
+        assert tts.audible and tts.notes == []
+        return
+    assert not tts.audible and tts.notes == [NO_SOUND]  # known at open, before a sentence
+    speech = tts.say("two")
+    assert speech.completed and speech.duration == pytest.approx(
+        tts.synthesize("two").duration, abs=0.05)
+    assert tts.notes == [NO_SOUND]  # said once
+
+
+def test_sound_is_auto_on_or_off() -> None:
+    assert SilentTTS().sound == "auto" and SilentTTS(sound="off").sound == "off"
+    with pytest.raises(ValueError, match="sound must be one of auto, on, off"):
+        SilentTTS(sound="loud")
+
+
+def test_a_voice_with_no_output_notes_it_once() -> None:
+    class Mute(SilentTTS):
+        def _output_problem(self) -> str | None:
+            return "no sound card"
+
+    tts = Mute(clock=WallClock())
+    assert not tts.audible and tts.notes == [NO_SOUND]
+    assert SilentTTS(clock=VirtualClock()).audible is False  # virtual time plays nothing
 
 
 def test_wav_duration_reads_the_header(tmp_path: Path) -> None:
