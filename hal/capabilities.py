@@ -16,16 +16,18 @@ names the role, the backend, the capability and the backends that have it:
     asr backend 'pocketsphinx' cannot be scripted (ScriptableRecognizer): the
     simulated patient needs a scripted recogniser; use backend 'scripted'
 
-:func:`has` is the question for an optional use. An object that is not a HAL
-:class:`~hal.base.Device` (a test's stand-in) declares nothing: it is judged
-by its methods alone.
+:func:`has` is the question for an optional use. Every device is an
+:class:`~hal.base.EventSource` (it reports events); an object that is not a
+HAL :class:`~hal.base.Device` (a test's stand-in) declares nothing: it is
+judged by its methods alone.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Callable, Protocol, TypeGuard, TypeVar, cast, runtime_checkable
+from typing import (TYPE_CHECKING, Any, Callable, Protocol, TypeGuard, TypeVar, cast,
+                    runtime_checkable)
 
 from hal.base import REGISTRY, Device, EventSource, HALError, backend_class
 
@@ -134,7 +136,7 @@ class Staged(Protocol):
 
 @runtime_checkable
 class PersonDetector(EventSource, Protocol):
-    """Finds the patient in frames and reports ``person_seen`` / ``person_lost`` (role ``vision``)."""
+    """Finds the patient in frames, reports ``person_seen`` / ``person_lost`` (role ``vision``)."""
 
     def observe(self, frame: Frame | np.ndarray) -> Detection | None: ...
 

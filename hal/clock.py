@@ -154,7 +154,8 @@ class VirtualClock:
         return self._t
 
     def set(self, t: float) -> None:
-        """Move to time ``t``, running the callbacks due by then (``t`` may be now: those due now run)."""
+        """Move to time ``t``, running the callbacks due by then (``t`` may be now: those
+        due now run)."""
         if t < self._t:
             raise ValueError(f"a virtual clock does not go backwards ({t} < {self._t})")
         while True:
@@ -174,7 +175,8 @@ class VirtualClock:
 
 
 class Alarm:
-    """A device's next wake-up on its clock: one ``call_at`` pending, at the earliest time asked for.
+    """A device's next wake-up on its clock: one ``call_at`` pending, at the earliest time
+    asked for.
 
     A device with timed events (a touch's delivery, a base's arrival, a
     phase of a walk) keeps one. After anything that changes what is due it

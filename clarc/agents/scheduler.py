@@ -176,6 +176,8 @@ class Scheduler:
                 return
             nxt = self.next_time()
             if until is not None and (nxt is None or nxt > until) and not self._busy:
+                if self._drain_posted():
+                    continue  # what a thread handed over may be due before ``until``
                 if self._stepped is not None and self.now() < until:
                     self._stepped.set(until)
                 self._drain_posted()

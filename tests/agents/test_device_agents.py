@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 import re
+import threading
 from pathlib import Path
 
 import cv2
@@ -116,3 +117,36 @@ def test_the_simulated_patient_needs_a_scripted_recogniser(ontology):
             "patient needs a scripted recogniser; use backend 'scripted'")):
         SimulatedPatient(default_scenario(), g, Scheduler(VirtualClock()), devices,
                          scores=lambda item: [0, 5, 10])
+
+
+def test_the_scheduler_is_the_devices_clock():
+    from hal.clock import Clock, WallClock
+
+    sched = Scheduler(VirtualClock())
+    assert isinstance(sched, Clock) and sched.virtual
+    ran = []
+    sched.call_at(2.0, lambda: ran.append(("second", sched.now())))
+    cancel = sched.call_at(1.0, lambda: ran.append(("cancelled", sched.now())))
+    sched.call_at(1.0, lambda: ran.append(("first", sched.now())))
+    cancel()
+    sched.run()
+    assert ran == [("first", 1.0), ("second", 2.0)]
+
+    class Pretend:  # virtual, but not a clock the scheduler can move
+        virtual = True
+
+        def now(self):
+            return 0.0
+
+    with pytest.raises(TypeError, match="VirtualClock"):
+        Scheduler(Pretend())
+
+    real = Scheduler(WallClock())
+    assert not real.virtual
+    me, where = threading.current_thread(), []
+    device = threading.Thread(target=lambda: real.call_at(
+        real.now() + 0.05, lambda: where.append(threading.current_thread())))
+    device.start()
+    device.join()
+    real.run(until=real.now() + 0.5)
+    assert where == [me]  # asked from a device's thread, run on the scheduler's

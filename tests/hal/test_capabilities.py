@@ -65,7 +65,8 @@ def make(role: str, name: str, tmp_path: Path) -> Device:
 @pytest.mark.parametrize("role, name", BACKENDS, ids=[f"{r}-{n}" for r, n in BACKENDS])
 def test_a_backends_declared_capabilities_hold(role: str, name: str, tmp_path: Path) -> None:
     cls = backend_class(role, name)
-    assert cls.capabilities[0] is EventSource and len(set(cls.capabilities)) == len(cls.capabilities)
+    assert cls.capabilities[0] is EventSource
+    assert len(set(cls.capabilities)) == len(cls.capabilities)
     assert all(c in CAPABILITIES for c in cls.capabilities), cls.capabilities
     for capability in cls.capabilities:  # on the class: what needs no instance
         methods, _ = members(capability)
@@ -174,6 +175,7 @@ def test_the_check_finds_a_probed_device() -> None:
 
 
 def test_no_agent_or_session_code_probes_a_device() -> None:
-    problems = [f"{f.relative_to(ROOT)}:{p}" for folder in CALLERS for f in sorted(folder.rglob("*.py"))
+    files = [f for folder in CALLERS for f in sorted(folder.rglob("*.py"))]
+    problems = [f"{f.relative_to(ROOT)}:{p}" for f in files
                 for p in probes(f.read_text(encoding="utf-8"))]
     assert problems == [], "ask hal.capabilities (require / has) instead:\n" + "\n".join(problems)

@@ -47,11 +47,16 @@ def test_a_press_at_3_s_is_reported_at_exactly_3_s_with_no_polling() -> None:
     panel.press(2, at=3.0)
     clock.advance(2.999)
     assert touches(events) == []  # not yet
-    seen: list[float] = []
-    panel.connect(lambda e: seen.append(clock.now()) or events.append(e))
+    heard_at: list[float] = []
+
+    def sink(event: Event) -> None:
+        events.append(event)
+        heard_at.append(clock.now())
+
+    panel.connect(sink)
     clock.advance(10.0)  # one move past it: the panel wakes at 3 s on its own
     (ev,) = touches(events)
-    assert str(ev) == "panel.touched(option=2)" and ev.time == 3.0 and seen == [3.0]
+    assert str(ev) == "panel.touched(option=2)" and ev.time == 3.0 and heard_at == [3.0]
 
 
 def test_a_touch_is_reported_after_the_latency() -> None:

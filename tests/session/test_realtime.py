@@ -12,6 +12,9 @@ from pathlib import Path
 
 from clarc.session.engine import SessionConfig, SessionEngine
 from clarc.session.scenario import loads_scenario
+from hal.clock import WallClock
+from hal.profile import open_devices
+from hal.tts import NO_SOUND
 
 QUICK = Path(__file__).resolve().parents[1] / "data" / "protocols" / "quick.yaml"
 
@@ -30,3 +33,7 @@ def test_a_realtime_session_takes_its_robot_time_on_the_wall_clock(tmp_path):
     # Robot time is wall time here (the session's own seconds, without start-up).
     assert 0.5 * wall < res["duration_s"] <= wall + 0.5
     assert res["duration_s"] > 2.0  # sentences are said at their real length
+    # Without an audio output the voice spoke silently, and the session says so.
+    with open_devices("sim", WallClock()) as devices:
+        silent = devices["tts"].sound_problem() is not None
+    assert (f"tts: {NO_SOUND}" in outcome.notes) == silent, outcome.notes
