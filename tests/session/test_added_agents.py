@@ -30,7 +30,7 @@ rules:
     match:
       nodes: {item: item}
       where: "$item.status == 'answered' and $item.order == 1"
-    action: note(text='first answer: ' + $item.id)
+    action: note(text='first answer ' + $item.id)
 """
 
 
@@ -50,7 +50,7 @@ def test_run_agent_makes_its_rules_fire_in_a_real_session(tmp_path, capsys):
     mine = [(r["rule"], r["phase"]) for r in recs if r.get("kind") == "firing" and r["agent"] == "door_watch"]
     assert mine == [("first_answer", "start"), ("first_answer", "done"),
                     ("patient_gone", "start"), ("patient_gone", "done")]
-    assert [r["text"] for r in recs if r.get("kind") == "note"] == ["first answer: feeding"]
+    assert [r["text"] for r in recs if r.get("kind") == "note"] == ["first answer feeding"]
     results = json.loads((out / "results.json").read_text())
     (call,) = results["clinician_calls"]
     assert (call["agent"], call["rule"], call["reason"]) == ("door_watch", "patient_gone",
