@@ -128,10 +128,19 @@ class SessionEngine:
         """The profile's devices, on the scheduler's clock: what they schedule runs in its order.
 
         A voice with no audio output here speaks without sound, with the real
-        durations, and says so in ``devices.notes`` (its ``sound: auto``).
+        durations, and says so in ``devices.notes`` (its ``sound: auto``). With
+        a scripted recogniser the scenario's patient acts on the devices: those
+        it cannot act on are refused now, before the session starts.
         """
         profile = hal_profile.load_profile(self.config.hal, self.res.folders("profiles"))
-        return hal_profile.open_devices(profile, clock=sched)
+        devices = hal_profile.open_devices(profile, clock=sched)
+        try:
+            if devices.has("asr", ScriptableRecognizer):
+                SimulatedPatient.check(self.scenario, devices)
+        except BaseException:
+            devices.close()
+            raise
+        return devices
 
     def run(self) -> SessionOutcome:
         """A new session; refuses an output directory that holds one already."""

@@ -61,16 +61,7 @@ class SimulatedPatient:
         self.devices = devices
         self.scores = scores
         self.note = note or (lambda rec: None)
-        self.asr = devices.require("asr", ScriptableRecognizer,
-                                   "the simulated patient needs a scripted recogniser")
-        used = {r.by for chain in (scenario.default, *scenario.items.values()) for r in chain}
-        self.screens: dict[str, Pressable] = {
-            by: devices.require(role, Pressable, f"the scenario's patient answers by {by} on it")
-            for by, role in SCREENS.items() if by in used}
-        self.camera: Staged | None = None
-        if any(ev.kind == "leaves_view" for ev in scenario.events):
-            self.camera = devices.require("camera", Staged,
-                                          "the scenario's patient leaves the camera's view")
+        self.asr, self.screens, self.camera = _acted_on(scenario, devices)
         self.rng = random.Random(seed)
         self.used: dict[str, int] = {}  # item -> responses of its chain used up
         self.pending: _Pending | None = None
@@ -78,6 +69,15 @@ class SimulatedPatient:
         self.who: dict[str, str] = {}  # item -> who gave the answer the robot heard
         self.lost = 0
         self._walked = False  # the Get Up & Go walk was started
+
+    @staticmethod
+    def check(scenario: Scenario, devices: Devices) -> None:
+        """Refuse now, before a session starts, devices the scenario's patient cannot act on.
+
+        Raises:
+            MissingCapability: as the constructor would.
+        """
+        _acted_on(scenario, devices)
 
     def attach(self, since: float = 0.0) -> Callable[[], None]:
         """Start acting; a session resumed at ``since`` skips the events already over."""
@@ -224,6 +224,23 @@ class SimulatedPatient:
 
     def _log(self, item: str | None, detail: str) -> None:
         self.note({"kind": "patient", "event": "act", "item": item, "detail": detail})
+
+
+def _acted_on(scenario: Scenario, devices: Devices
+              ) -> tuple[ScriptableRecognizer, dict[str, Pressable], Staged | None]:
+    """The devices the scenario's patient acts on, as what it does with them: the scripted
+    recogniser, the screens it answers on (by ``by``), the camera it steps out of (if it does).
+    The body tracker is asked for when the walk starts (only a timed test has one)."""
+    asr = devices.require("asr", ScriptableRecognizer,
+                          "the simulated patient needs a scripted recogniser")
+    used = {r.by for chain in (scenario.default, *scenario.items.values()) for r in chain}
+    screens: dict[str, Pressable] = {
+        by: devices.require(role, Pressable, f"the scenario's patient answers by {by} on it")
+        for by, role in SCREENS.items() if by in used}
+    camera = None
+    if any(ev.kind == "leaves_view" for ev in scenario.events):
+        camera = devices.require("camera", Staged, "the scenario's patient leaves the camera's view")
+    return asr, screens, camera
 
 
 def answered_by(records: list[dict[str, Any]]) -> dict[str, str]:

@@ -150,3 +150,20 @@ def test_the_scheduler_is_the_devices_clock():
     device.join()
     real.run(until=real.now() + 0.5)
     assert where == [me]  # asked from a device's thread, run on the scheduler's
+
+
+def test_a_session_whose_patient_cannot_act_on_a_device_does_not_start(tmp_path):
+    from hal.capabilities import MissingCapability
+
+    from clarc.session.engine import SessionConfig, SessionEngine
+    from clarc.session.scenario import loads_scenario
+    profile = tmp_path / "no_tablet.yaml"
+    profile.write_text("profile: no-tablet\nroles:\n  tts: silent\n  asr: scripted\n  panel: sim\n")
+    scenario = loads_scenario("scenario: by-tablet\ndefault: {answer: 2, by: tablet}\n")
+    engine = SessionEngine(SessionConfig(scenario=scenario, out=tmp_path / "out",
+                                         db=tmp_path / "cga.db", hal=str(profile)))
+    with pytest.raises(MissingCapability, match=re.escape(
+            "profile 'no-tablet' has no tablet device, so nothing can be pressed (Pressable): "
+            "the scenario's patient answers by tablet on it; add a tablet role with backend 'sim'")):
+        engine.run()
+    assert not (tmp_path / "out" / "journal.jsonl").exists()  # refused before it began
