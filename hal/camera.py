@@ -68,15 +68,19 @@ class Camera(Device):
         """
         raise NotImplementedError
 
+    # Set by each camera when it opens.
+    _size: tuple[int, int]
+    _fps: float
+
     @property
     def size(self) -> tuple[int, int]:
         """``(width, height)`` of the frames :meth:`read` returns."""
-        raise NotImplementedError
+        return self._size
 
     @property
     def fps(self) -> float:
         """Frames per second the camera delivers (the rate to read at)."""
-        raise NotImplementedError
+        return self._fps
 
 
 class OpenCVCamera(Camera):
@@ -124,14 +128,6 @@ class OpenCVCamera(Camera):
         self._fps = float(self._cap.get(cv2.CAP_PROP_FPS)) or 30.0
         self._index = 0
         self._ended = False
-
-    @property
-    def size(self) -> tuple[int, int]:
-        return self._size
-
-    @property
-    def fps(self) -> float:
-        return self._fps
 
     @property
     def frame_count(self) -> int | None:
@@ -261,14 +257,6 @@ class SyntheticCamera(Camera):
         self._room = _draw_room(*self._size)
         self._still: tuple[Scene, np.ndarray] | None = None
         self._index = 0
-
-    @property
-    def size(self) -> tuple[int, int]:
-        return self._size
-
-    @property
-    def fps(self) -> float:
-        return self._fps
 
     @property
     def scene(self) -> Scene:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any, Callable, Iterable
 
 from clarc.dsr import invariants, values
 from clarc.dsr.elements import split_element
@@ -76,18 +76,14 @@ class GrammarLoader:
     # ------------------------------------------------------------ reading --
 
     def load_file(self, path: str | Path) -> Grammar | None:
-        try:
-            data = load_yaml(path)
-        except YAMLSourceError as e:
-            err = GrammarError(e.message, file=e.file, line=e.line, column=e.column, hint=e.hint)
-            err.code = "yaml-syntax"
-            self.errors.append(err)
-            return None
-        return self.load_data(data)
+        return self._load(lambda: load_yaml(path))
 
     def load_text(self, text: str) -> Grammar | None:
+        return self._load(lambda: load_yaml_text(text, self.source))
+
+    def _load(self, read: Callable[[], Any]) -> Grammar | None:
         try:
-            data = load_yaml_text(text, self.source)
+            data = read()
         except YAMLSourceError as e:
             err = GrammarError(e.message, file=e.file, line=e.line, column=e.column, hint=e.hint)
             err.code = "yaml-syntax"
