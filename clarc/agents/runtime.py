@@ -33,10 +33,16 @@ from clarc.dsr.changes import ChangeSet
 from clarc.dsr.graph import DSRGraph
 from clarc.dsr.journal import JournalWriter, read_records
 from clarc.grammar.model import Grammar
-from clarc.rete.engine import Engine, Firing, FiringError, Status
+from clarc.rete.engine import Engine, Firing, FiringError, Runaway, Status
 from clarc.rete.recording import FiringRecorder, Journal, MemoryJournal, plain
 
 log = logging.getLogger("clarc.agents")
+
+RUNAWAY_FIRINGS = 1000
+"""Firings of one agent within one second of clock time that make it a runaway:
+rules that re-enable themselves, alone or with another agent's. CLARC's own
+agents fire at most a few times a second; the runaway is stopped (journalled
+as an error) and the session goes on without it, instead of never ending."""
 
 
 @dataclass
@@ -128,6 +134,8 @@ class AgentRunner:
         self._pump_scheduled = False
         self._timer_at: float | None = None
         self._pumping = False
+        self.stopped = False  # a runaway, stopped for the rest of the run
+        self._window = (float("-inf"), 0)  # (start, firings) of the current second
         self.engine.on_preempt(self._preempted)
         self._unrecord = runtime.recorder.attach(self.engine, agent.name)
 
@@ -141,14 +149,19 @@ class AgentRunner:
 
     def pump(self) -> None:
         self._pump_scheduled = False
-        if self._pumping:
+        if self._pumping or self.stopped:
             return
+        now = self.runtime.scheduler.now()
+        start, fired = self._window if now - self._window[0] < 1.0 else (now, 0)
         self._pumping = True
         try:
-            # No limit: an agent's rules that re-enable themselves are lint's C302.
-            self.engine.run(self, max_firings=None)
+            fired += len(self.engine.run(self, max_firings=RUNAWAY_FIRINGS - fired))
+        except Runaway as e:
+            self._stop(e)
+            return
         finally:
             self._pumping = False
+        self._window = (start, fired)
         due = self.engine.next_due()
         if due is not None and due != self._timer_at:
             self._timer_at = due
@@ -157,6 +170,18 @@ class AgentRunner:
     def _timer(self) -> None:
         self._timer_at = None
         self.pump()
+
+    def _stop(self, e: Runaway) -> None:
+        """Stop a runaway agent: journalled, matched no more; the others go on."""
+        self.stopped = True
+        self.engine.matcher.detach()
+        rules = ", ".join(e.rules)
+        message = (f"agent {self.agent.name!r} fired {RUNAWAY_FIRINGS} times within one second "
+                   f"({rules}): its rules re-enable themselves; it is stopped for the rest of "
+                   f"the run")
+        log.error(message)
+        self.runtime.note({"kind": "error", "agent": self.agent.name, "rule": rules,
+                           "phase": "runaway", "message": message})
 
     # ------------------------------------------------------------ actions --
 

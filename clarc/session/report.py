@@ -179,6 +179,10 @@ def _contingencies(results: Mapping[str, Any], tl: Timeline) -> str:
                        + (f"; speech was impossible and the session went on in silence "
                           f"({voice['degraded']})" if voice.get("degraded") else
                           "; each sentence was said on a retry"))
+    stopped = results.get("agents_stopped")
+    if isinstance(stopped, list) and stopped:
+        entries.append("Agents stopped, their rules re-enabling themselves: " + "; ".join(
+            f"{a.get('agent')} ({a.get('rules')})" for a in stopped if isinstance(a, Mapping)))
     failures = [e for e in tl.events if e.kind == "failure"]
     if failures:
         entries.append(f"Agent failures: {len(failures)} ("

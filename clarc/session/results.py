@@ -85,6 +85,10 @@ def collect(g: DSRGraph, records: list[Mapping[str, Any]], *, protocol: str, pat
             "agent_failures": len(failures),
         },
     }
+    stopped = [r for r in records if r.get("kind") == "error" and r.get("phase") == "runaway"]
+    if stopped:  # agents whose rules re-enabled themselves (see clarc.agents.runtime)
+        out["agents_stopped"] = [{"agent": r.get("agent"), "time": r.get("time"), "rules": r.get("rule")}
+                                 for r in stopped]
     if reason:
         out["reason"] = reason
     if scenario:

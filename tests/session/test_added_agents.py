@@ -102,3 +102,37 @@ def test_lint_says_an_unknown_agent_name_with_a_did_you_mean(tmp_path, capsys):
     assert f"{g}:1:8: C306 error: no agent 'speach' is declared (did you mean 'speech'?)" in out
     # Declared for the run, the same file is clean of C306 and its actions are checked.
     assert main(["lint", "--agent", str(g)]) == 0
+
+
+LOOPER = """\
+agent: looper
+rules:
+  - name: begin
+    match: {nodes: {robot: robot}}
+    after: ["robot {battery: 0.5}"]
+  - name: flip
+    match: {nodes: {robot: robot}}
+    before: ["robot {battery: 0.5}"]
+    after: ["robot {battery: 0.6}"]
+  - name: flop
+    match: {nodes: {robot: robot}}
+    before: ["robot {battery: 0.6}"]
+    after: ["robot {battery: 0.5}"]
+"""
+
+
+def test_an_added_agent_whose_rules_loop_is_stopped_and_the_session_goes_on(tmp_path):
+    grammar = tmp_path / "looper.yaml"
+    grammar.write_text(LOOPER)  # flip and flop re-enable each other, forever
+    out = tmp_path / "run"
+    assert main(["run", "--agent", str(grammar), "--out", str(out), "--db", "none", "--quiet"]) == 0
+    recs = records(out)
+    fired = [r for r in recs if r.get("kind") == "firing" and r["agent"] == "looper"]
+    assert 1000 <= len(fired) <= 3 * 1000  # stopped at its 1000th firing in one second
+    (stop,) = [r for r in recs if r.get("phase") == "runaway"]
+    assert stop["agent"] == "looper" and stop["rule"] == "flip, flop"
+    results = json.loads((out / "results.json").read_text())
+    assert results["status"] == "done" and results["answered"] == 10  # the session went on
+    assert results["agents_stopped"] == [{"agent": "looper", "time": 0.0, "rules": "flip, flop"}]
+    assert "Agents stopped, their rules re-enabling themselves: looper (flip, flop)" in \
+        (out / "report.html").read_text()
