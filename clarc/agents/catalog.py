@@ -113,12 +113,20 @@ CATALOG: dict[str, AgentCatalog] = {
 CATALOG = {name: AgentCatalog(name, {**GRAMMAR_ONLY, **c.actions}, c.events) for name, c in CATALOG.items()}
 
 
-def catalog_for(agent: str, module: str | None = None, declared: bool = False) -> AgentCatalog | None:
+ROLE_EVENTS = {"asr": CATALOG["speech"].events, "panel": CATALOG["panel"].events,
+               "tablet": CATALOG["tablet"].events}
+"""The events a device of each role reports to the agents that listen to it."""
+
+
+def catalog_for(agent: str, module: str | None = None, declared: bool = False,
+                needs: tuple[str, ...] = ()) -> AgentCatalog | None:
     """What lint checks an agent's calls against: CLARC's own agents' catalog; a
-    declared agent without a module has only the grammar-only actions and no
-    events; one with a module of its own is not checked (None)."""
+    declared agent without a module has only the grammar-only actions, and hears
+    the events of the devices it ``needs``; one with a module of its own is not
+    checked (None)."""
     if agent in CATALOG:
         return CATALOG[agent]
     if declared and module is None:
-        return AgentCatalog(agent, dict(GRAMMAR_ONLY), {})
+        events = {name: sig for role in needs for name, sig in ROLE_EVENTS.get(role, {}).items()}
+        return AgentCatalog(agent, dict(GRAMMAR_ONLY), events)
     return None

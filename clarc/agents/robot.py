@@ -46,7 +46,9 @@ def make_agent(r: ResolvedAgent, env: AgentEnv) -> Agent | None:
         if agent is None:
             return None
     else:
-        agent = Agent(r.decl.name, r.grammar, dict(r.handlers))
+        # It hears the events of the devices it needs (a touch, an answer).
+        agent = Agent(r.decl.name, r.grammar, dict(r.handlers), listens=r.decl.needs,
+                      devices={role: env.devices[role] for role in r.decl.needs})
     # The grammar-only actions, unless the agent's own handlers define them.
     agent.handlers = {**grammar_only_handlers(agent.name, env), **agent.handlers}
     return agent

@@ -136,3 +136,24 @@ def test_an_added_agent_whose_rules_loop_is_stopped_and_the_session_goes_on(tmp_
     assert results["agents_stopped"] == [{"agent": "looper", "time": 0.0, "rules": "flip, flop"}]
     assert "Agents stopped, their rules re-enabling themselves: looper (flip, flop)" in \
         (out / "report.html").read_text()
+
+
+def test_a_declared_agent_hears_the_devices_it_needs(tmp_path, monkeypatch):
+    (tmp_path / "grammars").mkdir()
+    (tmp_path / "grammars" / "touch_log.yaml").write_text("""\
+agent: touch_log
+rules:
+  - name: touched
+    on: touched(option=$option)
+    match: {nodes: {robot: robot}}
+    action: note(text='the patient touched the panel')
+""")
+    (tmp_path / "pyproject.toml").write_text(
+        '[tool.clarc.agents.touch_log]\ngrammar = "grammars/touch_log.yaml"\nneeds = ["panel"]\n')
+    monkeypatch.chdir(tmp_path)
+    assert main(["lint", "grammars/"]) == 0  # touched is an event of the panel it needs
+    out = tmp_path / "run"
+    assert main(["run", "--scenario", "touch_and_tablet", "--out", str(out), "--db", "none", "--quiet"]) == 0
+    panel_touches = [r for r in records(out) if r.get("kind") == "patient" and "on the panel" in str(r)]
+    notes = [r for r in records(out) if r.get("kind") == "note" and r["agent"] == "touch_log"]
+    assert panel_touches and len(notes) == len(panel_touches)

@@ -272,7 +272,8 @@ class _CatalogCheck(Check):
             return None
         name = gf.grammar.agent
         decl = (ctx.agents_for(gf.path) or {}).get(name)
-        return catalog_for(name, decl.module if decl else None, declared=decl is not None)
+        return catalog_for(name, decl.module if decl else None, declared=decl is not None,
+                           needs=decl.needs if decl else ())
 
 
 class UnknownAgent(Check):
