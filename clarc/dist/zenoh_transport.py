@@ -218,8 +218,8 @@ class ZenohTransport:
         pub = self._publishers.get(key)
         if pub is None:
             try:
-                pub = self._session.declare_publisher(
-                    key, congestion_control=zenoh.CongestionControl.BLOCK, express=True)
+                # not express: batching costs no latency on an idle link, and 4x throughput in bursts
+                pub = self._session.declare_publisher(key, congestion_control=zenoh.CongestionControl.BLOCK)
             except zenoh.ZError as e:
                 raise ValueError(f"bad key {key!r}: {_zenoh_message(e)}") from None
             with self._lock:

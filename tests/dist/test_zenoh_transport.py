@@ -172,6 +172,17 @@ def test_unsubscribe_stops_delivery_and_a_raising_callback_does_not_stop_the_oth
     assert inbox.snapshot() == [("clarc/s/cs/A", b"1")]
 
 
+def test_peers_that_connect_to_one_peer_reach_each_other(pair):
+    """Agents all connect to the session process; gossip lets them meet (Zenoh peers do not forward)."""
+    a, b = pair
+    with ZenohTransport(connect=[a.endpoint]) as c:
+        inbox = Inbox()
+        c.subscribe("clarc/s/cs/B", inbox)
+        until_subscribed(b, "clarc/s/cs/B", inbox)
+        b.publish("clarc/s/cs/B", b"from B")
+        assert wait_for(lambda: inbox.snapshot() == [("clarc/s/cs/B", b"from B")])
+
+
 # ------------------------------------------------------------- queries ---
 
 
