@@ -18,7 +18,14 @@ from __future__ import annotations
 import re
 from typing import Callable, Protocol
 
+from clarc.errors import ClarcError
+
 Unsubscribe = Callable[[], None]
+
+
+class TransportError(ClarcError):
+    """The network of a session could not be set up or used (a peer unreachable, Zenoh missing)."""
+
 
 _KEY = re.compile(r"^[A-Za-z0-9_.-]{1,64}$")
 """A session key or an agent name: one key-expression chunk, no wildcards."""

@@ -30,8 +30,7 @@ import socket
 import threading
 from typing import Any, Callable
 
-from clarc.dist.transport import Unsubscribe
-from clarc.errors import ClarcError
+from clarc.dist.transport import TransportError, Unsubscribe
 
 try:
     import zenoh
@@ -47,10 +46,6 @@ _ENDPOINT = re.compile(r"^(?P<proto>[a-z][a-z0-9-]*)/(?P<addr>[^?#]+)(?P<rest>[?
 _HOST_PORT = re.compile(r"^(?P<host>\[[0-9A-Fa-f:.]+\]|[^:\[\]]+):(?P<port>[0-9]{1,5})$")
 _IP_PROTOCOLS = {"tcp", "udp", "tls", "quic", "ws"}
 _ZENOH_LOCATION = re.compile(r" at /\S+\.rs:\d+\.?")
-
-
-class TransportError(ClarcError):
-    """The network of a session could not be set up or used (a peer unreachable, Zenoh missing)."""
 
 
 class EndpointError(TransportError, ValueError):
