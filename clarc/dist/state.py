@@ -133,15 +133,21 @@ class State:
 
     # ------------------------------------------------------------ writes --
 
-    def apply(self, op: Op, version: Version) -> Lost | None:
+    def apply(self, op: Op, version: Version,
+              overwritten: list[tuple[str, Version]] | None = None) -> Lost | None:
         """Apply one op at ``version``; what of it lost to a newer write, if anything.
 
         An equal version overwrites: it is the same change set's later op.
+        ``overwritten`` collects ``(element, version)`` of the older writes of other
+        change sets that this op replaces (for the conflict records).
         """
+        ow = overwritten
         if isinstance(op, InsertNode):
             reg = self.node(op.name)
             if version < reg.version:
                 return Lost(f"node {op.name!r}", reg.version, "insert")
+            if ow is not None and BOTTOM < reg.version < version:
+                ow.append((f"node {op.name!r}", reg.version))
             reg.version, reg.type = version, op.type
             _prune(reg.attrs, version)
             _set_attrs(reg.attrs, version, op.attrs)
@@ -151,6 +157,10 @@ class State:
                 return Lost(f"node {op.name!r}", reg.version, "update")
             newer = [k for k in (*op.attrs, *op.removed)
                      if k in reg.attrs and reg.attrs[k][0] > version]
+            if ow is not None:
+                ow.extend((f"node {op.name!r} attribute {k!r}", reg.attrs[k][0])
+                          for k in (*op.attrs, *op.removed)
+                          if k in reg.attrs and reg.attrs[k][0] < version)
             _set_attrs(reg.attrs, version, op.attrs, op.removed)
             if newer:
                 return Lost(f"node {op.name!r} attribute {newer[0]!r}",
@@ -159,6 +169,8 @@ class State:
             reg = self.node(op.name)
             if version < reg.version:
                 return Lost(f"node {op.name!r}", reg.version, "delete")
+            if ow is not None and BOTTOM < reg.version < version and reg.type is not None:
+                ow.append((f"node {op.name!r}", reg.version))
             reg.version, reg.type = version, None
             _prune(reg.attrs, version)
         elif isinstance(op, SetEdge):
@@ -168,6 +180,8 @@ class State:
                 ereg.set_version = version
             if version < ereg.version:
                 return Lost(f"edge {op.src} -{op.label}-> {op.dst}", ereg.version, "set")
+            if ow is not None and BOTTOM < ereg.version < version:
+                ow.append((f"edge {op.src} -{op.label}-> {op.dst}", ereg.version))
             ereg.version, ereg.alive, ereg.set_version = version, True, version
             _prune(ereg.attrs, version)
             _set_attrs(ereg.attrs, version, op.attrs)
@@ -176,12 +190,18 @@ class State:
             ereg = self.edge(key)
             if version < ereg.version:
                 return Lost(f"edge {op.src} -{op.label}-> {op.dst}", ereg.version, "update")
+            if ow is not None:
+                ow.extend((f"edge {op.src} -{op.label}-> {op.dst} attribute {k!r}", ereg.attrs[k][0])
+                          for k in (*op.attrs, *op.removed)
+                          if k in ereg.attrs and ereg.attrs[k][0] < version)
             _set_attrs(ereg.attrs, version, op.attrs, op.removed)
         elif isinstance(op, DeleteEdge):
             key = (op.src, op.dst, op.label)
             ereg = self.edge(key)
             if version < ereg.version:
                 return Lost(f"edge {op.src} -{op.label}-> {op.dst}", ereg.version, "delete")
+            if ow is not None and BOTTOM < ereg.version < version and ereg.alive:
+                ow.append((f"edge {op.src} -{op.label}-> {op.dst}", ereg.version))
             ereg.version, ereg.alive = version, False
             _prune(ereg.attrs, version)
         return None
