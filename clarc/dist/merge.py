@@ -16,22 +16,27 @@ DSR invariant. The rule, element by element:
 2. **Invalid elements are not shown.** A node the DSR would refuse (a bad
    name, a type the ontology does not know) is not shown, nor are its edges;
    an attribute the ontology refuses (unknown, or of the wrong type, say
-   after a concurrent change of a node's type) is dropped alone; an edge the
-   ontology refuses (label, endpoint types) is not shown. An RT edge whose
-   merged attributes are not one rigid transform keeps only the attributes
-   of its latest write (and is not shown if those are not one either).
+   after a concurrent change of a node's type) is dropped alone (the value
+   it replaced is not shown either: a register keeps the latest write
+   only); an edge the ontology refuses (label, endpoint types) or the DSR
+   would (a self-loop, a label that is not an identifier) is not shown. An
+   RT edge whose merged attributes are not one rigid transform keeps only
+   the attributes of its latest write (and is not shown if those are not
+   one either).
 3. **Deleted endpoints hide edges.** An edge is shown only while both its
    endpoints are shown and were inserted no later than the edge was set: an
    edge set concurrently with the deletion of one of its nodes is hidden,
    and does not come back when a node of that name is inserted again.
 4. **One RT parent: the latest.** Of all the RT edges ever set into a node
-   (deleted ones included), only the one set last (highest version; then
-   the higher source name) can be the node's RT parent; if it is deleted or
-   hidden, the node has no RT parent. So of two concurrent re-parentings the
-   later wins, and the loser does not come back when the winner goes.
+   (deleted ones included, those refused by rule 2 not), only the one set
+   last (highest version; then the higher source name) can be the node's RT
+   parent; if it is deleted or hidden by rule 3, the node has no RT parent.
+   So of two concurrent re-parentings the later wins, and the loser does
+   not come back when the winner goes.
 5. **Exclusive groups: the latest.** Between two nodes, of the labels of one
    exclusive group (``is | is_not | finish``), only the edge set last can be
-   shown, by the same comparison (then the higher label).
+   shown, by the same comparison (then the higher label; deleted edges
+   count, those refused by rule 2 do not).
 6. **RT cycles: the oldest edge goes.** RT parent edges left by rule 4 may
    close a cycle (two concurrent edits: ``a -RT-> b`` and ``b -RT-> a``). In
    each cycle the edge with the lowest version (then the lowest key) is not
@@ -231,13 +236,19 @@ class View:
 
     # --------------------------------------------------------------- RT --
 
+    def contends(self, key: EdgeKey) -> bool:
+        """Whether an edge counts in rules 4 and 5: deleted or hidden by rule 3 it does,
+        refused by rule 2 (what the DSR would refuse of it alone) it does not."""
+        why = self.candidate(key)[1]
+        return why is None or why.rule not in (INVALID, ONTOLOGY)
+
     def rt_top(self, child: str) -> EdgeKey | None:
         """Rule 4: the RT edge into ``child`` set last (deleted or not)."""
-        sources = self.state.rt_in.get(child)
-        if not sources:
+        keys = [(s, child, RT) for s in self.state.rt_in.get(child, ())]
+        keys = [k for k in keys if self.contends(k)]
+        if not keys:
             return None
-        src = max(sources, key=lambda s: (self.set_version((s, child, RT)), s))
-        return (src, child, RT)
+        return max(keys, key=lambda k: (self.set_version(k), k[0]))
 
     def candidate_parent(self, child: str) -> str | None:
         """The parent rules 1-4 leave ``child`` (before cycles are broken)."""
@@ -293,7 +304,8 @@ class View:
             for group in self.ontology.groups_of(label):
                 if not group.applies(s.type, d.type):
                     continue
-                rivals = [lab for lab in group.labels if lab in labels]
+                rivals = [lab for lab in group.labels
+                          if lab in labels and self.contends((src, dst, lab))]
                 top = max(rivals, key=lambda lab: (self.set_version((src, dst, lab)), lab))
                 if top != label:
                     return None, Hidden(EXCLUSIVE_GROUP, f"edge {edge_name((src, dst, top))}")

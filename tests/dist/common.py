@@ -40,14 +40,16 @@ class Cluster:
     """N replicas ``r0``... of session ``s`` on one network, each graph validated after
     every change set it commits."""
 
-    def __init__(self, n: int = 3, seed: int = 0, **faults: float) -> None:
+    def __init__(self, n: int = 3, seed: int = 0, history_limit: int = 10_000,
+                 **faults: float) -> None:
         self.net = Network(seed, **faults)
         self.graphs = [DSRGraph(agent=f"r{i}", ontology=ONTOLOGY) for i in range(n)]
         self.checked = 0
         for g in self.graphs:
             g.subscribe(lambda cs, g=g: self._check(g))
         scene(self.graphs[0])
-        self.replicas = [Replica("s", f"r{i}", g, self.net.peer(f"r{i}"))
+        self.replicas = [Replica("s", f"r{i}", g, self.net.peer(f"r{i}"),
+                                 history_limit=history_limit)
                          for i, g in enumerate(self.graphs)]
         for r in self.replicas:
             r.join()

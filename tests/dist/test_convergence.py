@@ -12,7 +12,7 @@ NODES = ("world", *THINGS)
 
 
 def edit(g, kind: str, a: int, b: int, v: int) -> None:
-    t, u = THINGS[a], NODES[b]
+    t, u = THINGS[a], NODES[b] if kind != "reparent" else NODES[1 + b % 4]
     with g.transaction(agent=f"{g.agent}{'x' if v % 2 else ''}"):
         if kind == "reparent":
             old = g.rt_parent(t)
@@ -42,24 +42,31 @@ def edit(g, kind: str, a: int, b: int, v: int) -> None:
                 g.delete_edge(old, t, "RT")
 
 
-KINDS = ("reparent", "status", "delete", "insert", "attr", "near", "unparent")
+KINDS = ("reparent", "reparent", "reparent", "status", "status", "delete", "insert", "attr",
+         "near", "unparent")
+edits = st.tuples(st.just("edit"), st.integers(0, 2), st.sampled_from(KINDS), st.integers(0, 3),
+                  st.integers(0, 4), st.integers(0, 5))
 actions = st.lists(st.one_of(
-    st.tuples(st.just("edit"), st.integers(0, 2), st.sampled_from(KINDS), st.integers(0, 3),
-              st.integers(0, 4), st.integers(0, 5)),
+    edits, edits, edits, edits,  # mostly edits, so that many are concurrent
     st.tuples(st.just("step"), st.integers(1, 3)),
-    st.tuples(st.just("partition"), st.integers(0, 2)),
+    st.tuples(st.just("partition"), st.integers(0, 3)),
     st.tuples(st.just("heal"),),
-), min_size=1, max_size=30)
+), min_size=10, max_size=40)
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(actions, st.integers(0, 2**16),
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(actions, st.integers(0, 2**16), st.sampled_from([2, 10_000]),
        st.fixed_dictionaries({"drop": st.sampled_from([0.0, 0.2]),
                               "duplicate": st.sampled_from([0.0, 0.2]),
                               "reorder": st.sampled_from([0.0, 0.3]),
                               "delay": st.sampled_from([0, 2])}))
-def test_replicas_converge_to_one_valid_graph(steps, seed, faults):
-    c = Cluster(3, seed, **faults)
+def test_replicas_converge_to_one_valid_graph(steps, seed, history_limit, faults):
+    """3 replicas, random edits by 6 agents (two per replica) -- re-parentings that
+    make two RT parents and RT cycles, exclusive labels, deleted nodes and edges to
+    them -- over a network that drops, duplicates, reorders, delays and partitions:
+    after healing, every replica shows the same graph, the one the rule derives
+    from the state, and every graph passed every invariant after every change set."""
+    c = Cluster(3, seed, history_limit, **faults)
     for action in steps:
         if action[0] == "edit":
             _, i, kind, a, b, v = action
@@ -71,8 +78,11 @@ def test_replicas_converge_to_one_valid_graph(steps, seed, faults):
             for _ in range(action[1]):
                 c.net.step()
         elif action[0] == "partition":
-            alone = f"r{action[1]}"
-            c.net.partition({alone}, {f"r{i}" for i in range(3)} - {alone})
+            if action[1] == 3:
+                c.net.partition({"r0"}, {"r1"}, {"r2"})
+            else:
+                alone = f"r{action[1]}"
+                c.net.partition({alone}, {f"r{i}" for i in range(3)} - {alone})
         else:
             c.net.heal()
     c.settle()
