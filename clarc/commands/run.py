@@ -45,6 +45,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--agent", action="append", metavar="FILE.yaml", default=[],
                    help="add a grammar-only agent for this run (its grammar's agent: is its name; "
                    "repeatable)")
+    p.add_argument("--share", metavar="KEY", help="publish the DSR as session KEY, for clarc dsr watch/snapshot")
+    p.add_argument("--listen", action="append", metavar="ENDPOINT", default=[],
+                   help="with --share: where observers connect (default tcp/127.0.0.1:<free port>, "
+                   "printed); e.g. tcp/0.0.0.0:7447 to be reachable from other machines")
     p.add_argument("--quiet", action="store_true", help="no live view, only the summary")
     p.add_argument("--json", action="store_true", help="print results.json instead of the summary")
 
@@ -80,7 +84,11 @@ def run(args: argparse.Namespace) -> int:
                            max_duration=args.max_minutes * 60.0, speed=args.speed,
                            progress=live.update if live else None,
                            resources=None if args.resume else res,
-                           agents=tuple(Path(f).resolve() for f in args.agent))
+                           agents=tuple(Path(f).resolve() for f in args.agent),
+                           share=args.share, listen=tuple(args.listen),
+                           announce=lambda text: print(text, file=sys.stderr, flush=True))
+    if args.listen and not args.share:
+        raise UsageError("--listen goes with --share KEY (the session key observers ask for)")
     if args.resume:
         config.db = db if args.db else None  # by default the journal says which store
     engine = SessionEngine(config)

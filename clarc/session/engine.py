@@ -32,6 +32,9 @@ from typing import Any, Callable
 from clarc.agents.actions import AgentEnv
 from clarc.agents.declared import ResolvedAgent, declared, resolve
 from clarc.agents.robot import build_robot
+from clarc.dist.share import share
+from clarc.dist.transport import check_chunk
+from clarc.dist.zenoh_transport import ZenohTransport
 from clarc.agents.scheduler import Scheduler
 from clarc.clock import Clock, RealClock, VirtualClock
 from clarc.dsr.graph import DSRGraph
@@ -73,6 +76,9 @@ class SessionConfig:
     progress: Callable[[dict[str, Any]], None] | None = None
     resources: Resources | None = None  # default: the package's data, a project's overrides first
     agents: tuple[Path, ...] = ()  # grammar-only agents added for this run (clarc run --agent)
+    share: str | None = None  # publish the DSR as this session key (clarc run --share KEY)
+    listen: tuple[str, ...] = ()  # where observers connect (default: tcp/127.0.0.1:<free port>)
+    announce: Callable[[str], None] | None = None  # told where the shared DSR can be reached
 
 
 @dataclass
@@ -102,6 +108,7 @@ class SessionEngine:
         self.origin = 0.0
         self.protocol_file = ""
         self._wall0 = 0.0  # when run() or resume() began (the session's wall time)
+        self.transport: ZenohTransport | None = None  # --share: the network observers use
         self.res = config.resources or load_resources()
 
     # -------------------------------------------------------------- build --
@@ -174,9 +181,12 @@ class SessionEngine:
             g = self._world(inst, clock)
             devices = self._devices(sched)
             self._open_store(inst)
+            self._open_network()
         except BaseException:
             if devices is not None:
                 devices.close()
+            if self.transport is not None:
+                self.transport.close()
             lock.close()
             raise
         journal = JournalWriter(self.out / "journal.jsonl")
@@ -194,6 +204,15 @@ class SessionEngine:
             **({"agents": [_absolute(str(a)) for a in self.config.agents]} if self.config.agents else {})})
         journal.attach(g)
         return self._go(g, inst, clock, sched, devices, journal, None, lock)
+
+    def _open_network(self) -> None:
+        """The transport observers reach the session's DSR through (``--share``)."""
+        if self.config.share is not None:
+            check_chunk(self.config.share, "session key")
+            self.transport = ZenohTransport(listen=list(self.config.listen) or None)
+            if self.config.announce is not None:
+                self.config.announce(f"sharing the DSR as session {self.config.share!r}: clarc dsr watch "
+                                     f"--session {self.config.share} --connect {self.transport.endpoint}")
 
     def _agents(self) -> list[ResolvedAgent]:
         """The declared agents (the package's, installed packages', the project's,
@@ -249,7 +268,10 @@ class SessionEngine:
         clock, sched = self._clock()
         try:
             devices = self._devices(sched)
+            self._open_network()
         except BaseException:
+            if self.transport is not None:
+                self.transport.close()
             if self.store is not None:
                 self.store.close()
             lock.close()
@@ -360,6 +382,9 @@ class SessionEngine:
                            notify=lambda graph, test: self._notify(graph, inst, sched),
                            call=lambda graph, reason: self._call(reason, sched))})
         runtime = build_robot(g, devices, sched, journal=journal, agents=self.agents, env=env)
+        replica = share(g, self.config.share, self.transport, dispatch=sched.post,
+                        on_problem=lambda m: log.warning("shared DSR: %s", m)) \
+            if self.transport is not None and self.config.share is not None else None
         if header is not None:
             runtime.note(header)
         pelea: Executive = env.provided["pelea"]
@@ -396,6 +421,10 @@ class SessionEngine:
                               "status": status.status if status else "timeout", "reason": reason})
         finally:
             runtime.close()
+            if replica is not None:
+                replica.close()
+            if self.transport is not None:
+                self.transport.close()
             journal.close()
             devices.close()
             if self.store is not None:

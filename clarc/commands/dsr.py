@@ -1,0 +1,80 @@
+"""Look at the DSR of a running session from another process.
+
+  clarc dsr watch --session KEY --connect tcp/127.0.0.1:7447     # every change set, as JSON Lines
+  clarc dsr snapshot --session KEY --connect ... -o dsr.yaml     # the live graph, as a snapshot
+
+The session shares its DSR with ``clarc run --share KEY --listen ENDPOINT``.
+A watcher joins whenever it likes: it gets the graph as it is (the first
+line is its whole content, as inserts), then every change set as the
+session commits it; it ends when the session's process does (or after
+``--seconds``, or on Ctrl-C).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+from clarc.commands.common import add_ontology_arguments
+from clarc.dsr.ontology import Ontology
+from clarc.resources import load_resources
+from clarc.dist.share import follow
+from clarc.dsr.changes import ChangeSet, InsertNode, SetEdge
+from clarc.dsr.snapshot import save_snapshot
+from clarc.errors import UsageError
+
+
+def add_arguments(p: argparse.ArgumentParser) -> None:
+    sub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--session", required=True, metavar="KEY", help="the session key (clarc run --share KEY)")
+    common.add_argument("--connect", action="append", metavar="ENDPOINT", default=[],
+                        help="where the session listens (e.g. tcp/127.0.0.1:7447); repeatable")
+    common.add_argument("--timeout", type=float, default=5.0, help="seconds to wait for the session (default 5)")
+    add_ontology_arguments(common)
+    watch = sub.add_parser("watch", parents=[common], help="print every change set as JSON Lines")
+    watch.add_argument("--seconds", type=float, default=None, help="stop after this long")
+    snap = sub.add_parser("snapshot", parents=[common], help="save the live graph as a snapshot")
+    snap.add_argument("-o", "--output", required=True, metavar="FILE", help=".yaml or .json")
+
+
+def run(args: argparse.Namespace) -> int:
+    if not args.connect:
+        raise UsageError("give --connect ENDPOINT: where the session listens (clarc run --share KEY --listen ...)")
+    # The session's own ontology unless told otherwise: the replica checks what it is sent.
+    ontology = None if args.no_ontology else Ontology.load(args.ontology or load_resources().ontology)
+    replica, transport, ended = follow(args.session, args.connect, ontology, timeout=args.timeout,
+                                       on_problem=lambda m: print(f"clarc dsr: {m}", file=sys.stderr))
+    try:
+        if args.action == "snapshot":
+            save_snapshot(replica.graph, args.output)
+            g = replica.graph
+            print(f"wrote {args.output} ({len(g.nodes)} nodes, {len(g.edges)} edges)", file=sys.stderr)
+            return 0
+        return _watch(replica, ended, args.seconds)
+    finally:
+        replica.close()
+        transport.close()
+
+
+def _watch(replica, ended, seconds) -> int:  # type: ignore[no-untyped-def]
+    g = replica.graph
+
+    def show(cs: ChangeSet) -> None:
+        sys.stdout.write(json.dumps(cs.to_dict(), ensure_ascii=False) + "\n")
+        sys.stdout.flush()
+    # What the graph holds now, then every change set from here on (the
+    # replica applies them on the transport's thread, one transaction each).
+    with replica._lock:  # noqa: SLF001 -- no change set lands between the two
+        show(ChangeSet(agent=g.agent, lamport=g.lamport, time=float(g.clock()), seq=g.seq,
+                       ops=tuple([InsertNode(n.name, n.type, dict(n.attrs)) for n in g.nodes.values()]
+                                 + [SetEdge(e.src, e.dst, e.label, dict(e.attrs)) for e in g.edges.values()])))
+        g.subscribe(show)
+    deadline = None if seconds is None else time.monotonic() + seconds
+    while not ended.is_set():
+        if deadline is not None and time.monotonic() >= deadline:
+            break
+        ended.wait(0.1)
+    return 0
