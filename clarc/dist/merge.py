@@ -122,40 +122,55 @@ class View:
         self.state = state
         self.ontology = ontology
         self._nodes: dict[str, ShownNode | Hidden | None] = {}
+        self._types: dict[str, str | Hidden | None] = {}
         self._cands: dict[EdgeKey, tuple[dict[str, Any] | None, Hidden | None]] = {}
         self._parent: dict[str, str | None] = {}
 
     # ------------------------------------------------------------ nodes --
 
     def node(self, name: str) -> ShownNode | None:
-        n = self._node(name)
-        return n if isinstance(n, ShownNode) else None
+        """The node as shown (rules 1-2), or ``None``."""
+        if name in self._nodes:
+            n = self._nodes[name]
+            return n if isinstance(n, ShownNode) else None
+        base = self._base(name)
+        out: ShownNode | Hidden | None = base
+        if isinstance(base, str):
+            out = self._checked_attrs(name, base, self.state.nodes[name].present_attrs())
+        self._nodes[name] = out
+        return out if isinstance(out, ShownNode) else None
 
     def node_hidden(self, name: str) -> Hidden | None:
-        n = self._node(name)
-        return n if isinstance(n, Hidden) else None
+        base = self._base(name)
+        return base if isinstance(base, Hidden) else None
 
-    def _node(self, name: str) -> ShownNode | Hidden | None:
-        if name in self._nodes:
-            return self._nodes[name]
+    def node_type(self, name: str) -> str | None:
+        """The type of the node if it is shown (cheaper than :meth:`node`)."""
+        base = self._base(name)
+        return base if isinstance(base, str) else None
+
+    def _base(self, name: str) -> str | Hidden | None:
+        """The node's type if it is shown, else why not (``None``: deleted or never there)."""
+        if name in self._types:
+            return self._types[name]
         reg = self.state.nodes.get(name)
-        out: ShownNode | Hidden | None
+        out: str | Hidden | None
         if reg is None or reg.type is None:
             out = None
         elif not NAME_RE.match(name) or not NAME_RE.match(reg.type):
             out = Hidden(INVALID, f"the DSR refuses node name {name!r} or type {reg.type!r}")
         else:
-            out = self._checked_node(name, reg.type, reg.present_attrs())
-        self._nodes[name] = out
+            out = reg.type
+            if self.ontology is not None:
+                try:
+                    self.ontology.check_node(name, reg.type, {})
+                except OntologyError as e:
+                    out = Hidden(ONTOLOGY, e.detail)
+        self._types[name] = out
         return out
 
-    def _checked_node(self, name: str, type_: str, raw: dict[str, Any]) -> ShownNode | Hidden:
+    def _checked_attrs(self, name: str, type_: str, raw: dict[str, Any]) -> ShownNode:
         ont = self.ontology
-        if ont is not None:
-            try:
-                ont.check_node(name, type_, {})
-            except OntologyError as e:
-                return Hidden(ONTOLOGY, e.detail)
         attrs: dict[str, Any] = {}
         dropped = []
         for k, v in raw.items():
@@ -192,7 +207,7 @@ class View:
             return None, Hidden(INVALID, "the DSR refuses self-loops and labels that are not identifiers")
         ends = []
         for name in (src, dst):
-            n = self.node(name)
+            n = self.node_type(name)
             nreg = self.state.nodes.get(name)
             if n is None or nreg is None:
                 why = "its deletion" if nreg is not None and nreg.version != BOTTOM else "its absence"
@@ -204,24 +219,30 @@ class View:
         ont = self.ontology
         if ont is not None:
             try:
-                ont.check_edge(src, ends[0].type, dst, ends[1].type, label, {})
+                ont.check_edge(src, ends[0], dst, ends[1], label, {})
             except OntologyError as e:
                 return None, Hidden(ONTOLOGY, e.detail)
-        raw = reg.present_attrs()
         if label == RT:
-            attrs = {k: v for k, v in raw.items() if k in RT_ATTRS}
+            # The transform's check is the dear part of walking up a chain: kept on the
+            # register until its attributes change.
+            stamp = (reg.version, tuple((k, a[0], a[1]) for k, a in reg.attrs.items()))
+            if reg.cache is not None and reg.cache[0] == stamp:
+                return reg.cache[1]
+            attrs = {k: v for k, v in reg.present_attrs().items() if k in RT_ATTRS}
+            result: tuple[dict[str, Any] | None, Hidden | None] = (attrs, None)
             if not _is_transform(attrs):
                 latest = max((a[0] for a in reg.attrs.values()), default=BOTTOM)
                 attrs = {k: v for k, v in attrs.items() if reg.attrs[k][0] == latest}
-                if not _is_transform(attrs):
-                    return None, Hidden(INVALID, "its attributes are not a rigid transform")
-            return attrs, None
+                result = (attrs, None) if _is_transform(attrs) else (
+                    None, Hidden(INVALID, "its attributes are not a rigid transform"))
+            reg.cache = (stamp, result)
+            return result
         out: dict[str, Any] = {}
-        for k, v in raw.items():
+        for k, v in reg.present_attrs().items():
             try:
                 v = values.normalise(v)
                 if ont is not None:
-                    ont.check_edge(src, ends[0].type, dst, ends[1].type, label, {k: v})
+                    ont.check_edge(src, ends[0], dst, ends[1], label, {k: v})
             except (TypeError, OntologyError):
                 continue
             out[k] = v
@@ -297,12 +318,12 @@ class View:
                                     + " <- ".join(cyc + [dst]))
             return attrs, None
         if self.ontology is not None:
-            s, d = self.node(src), self.node(dst)
+            s, d = self.node_type(src), self.node_type(dst)
             if s is None or d is None:  # not reached: candidate() checked them
                 return None, None
             labels = self.state.pairs.get((src, dst), {})
             for group in self.ontology.groups_of(label):
-                if not group.applies(s.type, d.type):
+                if not group.applies(s, d):
                     continue
                 rivals = [lab for lab in group.labels
                           if lab in labels and self.contends((src, dst, lab))]

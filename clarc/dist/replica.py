@@ -52,13 +52,13 @@ from typing import Any, Callable, Iterable
 
 from clarc.dist import transport as keys
 from clarc.dist import wire
-from clarc.dist.merge import (LWW, Conflict, Hidden, View, describe)
+from clarc.dist.merge import LWW, Conflict, Hidden, View, describe
 from clarc.dist.state import Lost, State, Version
 from clarc.dist.transport import Transport, Unsubscribe
-from clarc.dist.wire import (ChangeSetMsg, HistoryReply, HistoryRequest, SnapshotMsg, WireError)
+from clarc.dist.wire import ChangeSetMsg, HistoryReply, HistoryRequest, SnapshotMsg, WireError
 from clarc.dsr import values
 from clarc.dsr.changes import (ChangeSet, DeleteEdge, DeleteNode, EdgeKey, InsertNode, Op, SetEdge,
-                               UpdateEdge, UpdateNode, edge_name)
+                               UpdateNode, edge_name)
 from clarc.dsr.errors import DSRError
 from clarc.dsr.geometry import RT
 from clarc.dsr.graph import DSRGraph

@@ -64,6 +64,7 @@ class EdgeReg:
     alive: bool = False
     set_version: Version = BOTTOM
     attrs: dict[str, AttrReg] = field(default_factory=dict)
+    cache: Any = field(default=None, compare=False, repr=False)  # the rule's, see merge.View
 
     def present_attrs(self) -> dict[str, Any]:
         return {k: v for k, (_ver, present, v) in self.attrs.items() if present}

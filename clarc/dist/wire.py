@@ -40,7 +40,7 @@ import re
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
-from clarc.dist.state import AttrReg, EdgeReg, NodeReg, State, Version
+from clarc.dist.state import AttrReg, NodeReg, State, Version
 from clarc.dist.transport import check_chunk
 from clarc.dsr import limits, values
 from clarc.dsr.changes import Op, op_from_dict

@@ -15,7 +15,6 @@ from clarc.dist.wire import (ChangeSetMsg, HistoryReply, HistoryRequest, Snapsho
                              decode_changeset, decode_history_reply, decode_history_request,
                              decode_snapshot, encode_changeset, encode_history_reply,
                              encode_history_request, encode_snapshot)
-from clarc.dsr import limits
 from clarc.dsr.changes import (DeleteEdge, DeleteNode, InsertNode, SetEdge, UpdateEdge,
                                UpdateNode)
 from clarc.errors import ClarcError
