@@ -254,7 +254,8 @@ class ZenohTransport:
                     query.reply_err(f"{type(e).__name__}: {e}".encode())
                     return
                 if reply is not None:
-                    query.reply(key, bytes(reply))
+                    # A queryable on a wildcard (history/*) answers on the key asked for.
+                    query.reply(key if "*" not in key else str(query.key_expr), bytes(reply))
 
         try:
             queryable = self._session.declare_queryable(key, self._guard(f"queryable {key}", on_query))

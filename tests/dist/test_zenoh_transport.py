@@ -205,6 +205,13 @@ def test_a_queryable_answers_a_query(pair):
     assert b.query("clarc/s/nothing", timeout=0.3) == []
 
 
+def test_a_queryable_on_a_wildcard_answers_on_the_key_asked_for(pair):
+    a, b = pair  # every replica serves its whole history as clarc/KEY/history/*
+    a.serve("clarc/s/history/*", lambda key, request: key.encode() + b" from " + request)
+    assert wait_for(lambda: b.query("clarc/s/history/speech", b"3", timeout=0.5)
+                    == [b"clarc/s/history/speech from 3"])
+
+
 def test_every_queryable_replies_and_a_raising_handler_is_left_out(pair, caplog):
     a, b = pair
     a.serve("clarc/s/history/A", lambda key, request: b"from A")
