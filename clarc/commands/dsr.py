@@ -15,13 +15,16 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+import threading
 import time
 
 from clarc.commands.common import add_ontology_arguments
 from clarc.dsr.ontology import Ontology
 from clarc.resources import load_resources
+from clarc.dist.replica import Replica
 from clarc.dist.share import follow
-from clarc.dsr.changes import ChangeSet, InsertNode, SetEdge
+from clarc.dsr.changes import ChangeSet
+from clarc.dsr.journal import content_ops
 from clarc.dsr.snapshot import save_snapshot
 from clarc.errors import UsageError
 
@@ -49,8 +52,12 @@ def run(args: argparse.Namespace) -> int:
                                        on_problem=lambda m: print(f"clarc dsr: {m}", file=sys.stderr))
     try:
         if args.action == "snapshot":
-            save_snapshot(replica.graph, args.output)
             g = replica.graph
+            try:
+                with replica.lock:  # the transport's thread applies change sets
+                    save_snapshot(g, args.output)
+            except OSError as e:
+                raise UsageError(f"cannot write {args.output}: {e.strerror or e}") from e
             print(f"wrote {args.output} ({len(g.nodes)} nodes, {len(g.edges)} edges)", file=sys.stderr)
             return 0
         return _watch(replica, ended, args.seconds)
@@ -59,7 +66,7 @@ def run(args: argparse.Namespace) -> int:
         transport.close()
 
 
-def _watch(replica, ended, seconds) -> int:  # type: ignore[no-untyped-def]
+def _watch(replica: Replica, ended: threading.Event, seconds: float | None) -> int:
     g = replica.graph
 
     def show(cs: ChangeSet) -> None:
@@ -67,10 +74,9 @@ def _watch(replica, ended, seconds) -> int:  # type: ignore[no-untyped-def]
         sys.stdout.flush()
     # What the graph holds now, then every change set from here on (the
     # replica applies them on the transport's thread, one transaction each).
-    with replica._lock:  # noqa: SLF001 -- no change set lands between the two
+    with replica.lock:  # no change set lands between the two
         show(ChangeSet(agent=g.agent, lamport=g.lamport, time=float(g.clock()), seq=g.seq,
-                       ops=tuple([InsertNode(n.name, n.type, dict(n.attrs)) for n in g.nodes.values()]
-                                 + [SetEdge(e.src, e.dst, e.label, dict(e.attrs)) for e in g.edges.values()])))
+                       ops=tuple(content_ops(g))))
         g.subscribe(show)
     deadline = None if seconds is None else time.monotonic() + seconds
     while not ended.is_set():

@@ -135,6 +135,12 @@ class Replica:
     # ------------------------------------------------------------ public --
 
     @property
+    def lock(self) -> threading.RLock:
+        """Held while the replica changes the graph: hold it to read the graph
+        from another thread (a watcher printing, a snapshot being saved)."""
+        return self._lock
+
+    @property
     def streams(self) -> dict[str, int]:
         """Stream -> last sequence number applied (this replica's own included)."""
         return {s: n - 1 for s, n in self._next.items() if n > 1}
