@@ -36,7 +36,6 @@ from __future__ import annotations
 
 import json
 import math
-import re
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping
 
@@ -198,24 +197,6 @@ def _no_constant(name: str) -> Any:
     raise _Constant(name)  # NaN / Infinity are not JSON; clarc writes {"__float__": ...}
 
 
-_NESTING = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]')
-
-
-def _too_deep(text: str) -> bool:
-    if text.count("[") + text.count("{") <= limits.MAX_DEPTH:  # the common case: cheap
-        return False
-    depth = 0
-    for m in _NESTING.finditer(text):
-        token = m.group()
-        if token in "[{":
-            depth += 1
-            if depth > limits.MAX_DEPTH:
-                return True
-        elif token in "]}":
-            depth -= 1
-    return False
-
-
 class _Reader:
     """Field checks that fail with one WireError naming the message and the field."""
 
@@ -306,7 +287,7 @@ def _load(payload: bytes, kind: str, limit: int) -> tuple[dict[str, Any], _Reade
         text = bytes(payload).decode("utf-8")
     except UnicodeDecodeError as e:
         raise WireError(f"a {what} that is not UTF-8 (byte {e.start})") from e
-    if _too_deep(text):
+    if limits.too_deep(text) is not None:
         raise WireError(f"a {what} nesting values deeper than {limits.MAX_DEPTH} levels")
     try:
         d = json.loads(text, parse_int=_bounded_int, parse_constant=_no_constant)

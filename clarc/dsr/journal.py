@@ -17,7 +17,6 @@ from __future__ import annotations
 
 import json
 import os
-import re
 from pathlib import Path
 from typing import IO, Any, Callable, Iterable, Iterator
 
@@ -107,25 +106,6 @@ def _bounded_int(digits: str) -> int:
 
 
 # JSON strings (skipped whole) and brackets: enough to find where nesting goes too deep.
-_NESTING = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]')
-
-
-def _too_deep(line: str) -> int | None:
-    """The 0-based offset of the first bracket past ``MAX_DEPTH`` levels, if any."""
-    if line.count("[") + line.count("{") <= limits.MAX_DEPTH:  # the common case: cheap
-        return None
-    depth = 0
-    for m in _NESTING.finditer(line):
-        token = m.group()
-        if token in "[{":
-            depth += 1
-            if depth > limits.MAX_DEPTH:
-                return m.start()
-        elif token in "]}":
-            depth -= 1
-    return None
-
-
 def _parse(raw: bytes, file: str, lineno: int) -> dict[str, Any]:
     """One journal line as a record; every problem is a JournalError at line:col."""
     def fail(message: str, column: int, hint: str = "") -> JournalError:
@@ -135,7 +115,7 @@ def _parse(raw: bytes, file: str, lineno: int) -> dict[str, Any]:
         line = decode_utf8(raw, file, lineno)
     except YAMLSourceError as e:
         raise fail(e.message, e.column, "a journal is UTF-8 JSON Lines, as clarc writes it") from e
-    deep = _too_deep(line)
+    deep = limits.too_deep(line)
     if deep is not None:
         raise fail(f"the record nests values deeper than {limits.MAX_DEPTH} levels", deep + 1,
                    "clarc writes no such record: the journal was altered")

@@ -32,6 +32,8 @@ integer literals and the result of any arithmetic at most
 
 from __future__ import annotations
 
+import re
+
 MAX_FILE_BYTES = 1024 * 1024
 """A data file's size in bytes (1 MiB; the largest shipped file is 14 KB)."""
 
@@ -55,3 +57,23 @@ MAX_GUARD_TOKENS = 256
 
 INT_BOUND = 10 ** MAX_INT_DIGITS
 """Integers ``x`` with ``abs(x) < INT_BOUND`` have at most MAX_INT_DIGITS digits."""
+
+
+_NESTING = re.compile(r'"(?:[^"\\]|\\.)*"|[\[\]{}]')
+
+
+def too_deep(line: str) -> int | None:
+    """The 0-based offset of the first bracket of JSON text past ``MAX_DEPTH`` levels, if any
+    (checked before parsing: Python's json would recurse that deep)."""
+    if line.count("[") + line.count("{") <= MAX_DEPTH:  # the common case: cheap
+        return None
+    depth = 0
+    for m in _NESTING.finditer(line):
+        token = m.group()
+        if token in "[{":
+            depth += 1
+            if depth > MAX_DEPTH:
+                return m.start()
+        elif token in "]}":
+            depth -= 1
+    return None
