@@ -1,0 +1,226 @@
+"""The distributed DSR's costs, side by side in one run (a first part of issue 13's benchmark).
+
+1. Round trip of a 1 KB payload between two processes over loopback:
+   raw Zenoh pub/sub, and through :class:`~clarc.dist.zenoh_transport.ZenohTransport`
+   (p50/p99; one way is half of it).
+2. A change set from one replica to another across processes: a node's
+   attribute updated in process A's graph, published by its replica, applied
+   by process B's replica to B's graph, whose agent answers with an edit of
+   its own that comes back to A (p50/p99 of the round trip), against the
+   same edit and answer on one graph in one process.
+3. Joining late: a replica that joins a session whose graph has 5,000 and
+   50,000 nodes (the snapshot's transfer and merge), seconds.
+
+    .venv/bin/python tools/bench_dist.py [--rounds 2000] [--sizes 5000,50000]
+
+Not measured yet: agents in their own processes, whole distributed
+sessions (issue 13's items 4, 5 and 8 beyond this).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import statistics
+import subprocess
+import sys
+import threading
+import time
+from datetime import datetime, timezone
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from clarc.dist.replica import Replica  # noqa: E402
+from clarc.dist.zenoh_transport import ZenohTransport  # noqa: E402
+from clarc.dsr.graph import DSRGraph  # noqa: E402
+
+PAYLOAD = b"x" * 1024
+
+
+def pct(xs: list[float], q: float) -> float:
+    xs = sorted(xs)
+    return xs[min(len(xs) - 1, int(q * len(xs)))]
+
+
+# ---------------------------------------------------------------- children --
+
+def child_echo_raw(endpoint: str) -> None:
+    import zenoh
+    conf = zenoh.Config()
+    conf.insert_json5("mode", '"peer"')
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    conf.insert_json5("connect/endpoints", f'["{endpoint}"]')
+    s = zenoh.open(conf)
+    pub = s.declare_publisher("bench/back")
+    s.declare_subscriber("bench/there", lambda sample: pub.put(sample.payload.to_bytes()))
+    print("ready", flush=True)
+    sys.stdin.readline()
+
+
+def child_echo_transport(endpoint: str) -> None:
+    t = ZenohTransport(listen=[], connect=[endpoint])
+    t.subscribe("bench/there", lambda key, payload: t.publish("bench/back", payload))
+    print("ready", flush=True)
+    sys.stdin.readline()
+
+
+def child_replica(endpoint: str) -> None:
+    t = ZenohTransport(listen=[], connect=[endpoint])
+    g = DSRGraph(agent="b")
+    lock = threading.Lock()
+
+    def answer(cs) -> None:  # type: ignore[no-untyped-def]
+        if cs.agent == "a":  # the other process's edit: answer it from this one
+            n = g.get_node("probe")
+            if n is not None:
+                threading.Thread(target=reply, args=(n.attrs.get("i"),)).start()
+
+    def reply(i: object) -> None:
+        with lock:
+            g.update_node("echo", i=i)
+    g.subscribe(answer)
+    Replica("bench", "b", g, t).join()
+    print("ready", flush=True)
+    sys.stdin.readline()
+
+
+# ------------------------------------------------------------------ parent --
+
+def spawn(kind: str, endpoint: str) -> subprocess.Popen:
+    p = subprocess.Popen([sys.executable, __file__, "--child", kind, endpoint], stdin=subprocess.PIPE,
+                         stdout=subprocess.PIPE, text=True)
+    assert p.stdout is not None and p.stdout.readline().strip() == "ready"
+    return p
+
+
+def stop(child: subprocess.Popen) -> None:
+    child.kill()  # a Zenoh session's threads can outlive the child's main; it holds nothing to save
+    child.wait(timeout=10)
+
+
+def round_trips(send, wait, rounds: int) -> list[float]:  # type: ignore[no-untyped-def]
+    out = []
+    for i in range(rounds + 200):
+        t0 = time.perf_counter()
+        send(i)
+        wait(i)
+        if i >= 200:  # warm-up left out
+            out.append((time.perf_counter() - t0) * 1e3)
+    return out
+
+
+def bench_pubsub(kind: str, rounds: int) -> list[float]:
+    a = ZenohTransport()
+    got = threading.Event()
+    a.subscribe("bench/back", lambda key, payload: got.set())
+    child = spawn(kind, a.endpoint)
+    time.sleep(0.5)
+
+    def send(i: int) -> None:
+        got.clear()
+        a.publish("bench/there", PAYLOAD)
+
+    def wait(i: int) -> None:
+        if not got.wait(2.0):
+            raise RuntimeError("no echo within 2 s")
+    try:
+        return round_trips(send, wait, rounds)
+    finally:
+        stop(child)
+        a.close()
+
+
+def bench_replica(rounds: int) -> list[float]:
+    a = ZenohTransport()
+    g = DSRGraph(agent="a")
+    g.insert_node("probe", "probe", i=-1)
+    g.insert_node("echo", "echo", i=-1)
+    seen = threading.Condition()
+    last = [-1]
+
+    def on_change(cs) -> None:  # type: ignore[no-untyped-def]
+        if cs.agent == "b":
+            with seen:
+                last[0] = g.get_node("echo").attrs.get("i")
+                seen.notify_all()
+    g.subscribe(on_change)
+    replica = Replica("bench", "a", g, a).join()
+    child = spawn("replica", a.endpoint)
+    time.sleep(0.5)
+
+    def send(i: int) -> None:
+        with replica.lock:
+            g.update_node("probe", i=i)
+
+    def wait(i: int) -> None:
+        with seen:
+            if not seen.wait_for(lambda: last[0] == i, timeout=2.0):
+                raise RuntimeError("no answer within 2 s")
+    try:
+        return round_trips(send, wait, rounds)
+    finally:
+        stop(child)
+        replica.close()
+        a.close()
+
+
+def bench_local(rounds: int) -> list[float]:
+    g = DSRGraph(agent="a")
+    g.insert_node("probe", "probe", i=-1)
+    g.insert_node("echo", "echo", i=-1)
+    g.subscribe(lambda cs: g.update_node("echo", i=g.get_node("probe").attrs["i"]) if cs.agent == "a" and
+                any(getattr(op, "name", None) == "probe" for op in cs.ops) else None)
+    return round_trips(lambda i: g.update_node("probe", i=i), lambda i: None, rounds)
+
+
+def bench_join(size: int) -> float:
+    a = ZenohTransport()
+    g = DSRGraph(agent="a")
+    with g.transaction():
+        g.insert_node("world", "world")
+        for i in range(size - 1):
+            g.insert_node(f"n{i}", "thing", i=i, label=f"thing {i}")
+            g.insert_or_assign_edge("world", f"n{i}", "has")
+    ra = Replica("bench", "a", g, a, query_timeout=120.0).join()
+    b = ZenohTransport(listen=[], connect=[a.endpoint])
+    time.sleep(0.5)
+    gb = DSRGraph(agent="b")
+    t0 = time.perf_counter()
+    rb = Replica("bench", "b", gb, b, query_timeout=120.0).join()
+    seconds = time.perf_counter() - t0
+    assert len(gb.nodes) == size, (len(gb.nodes), size)
+    rb.close(), ra.close(), b.close(), a.close()
+    return seconds
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--rounds", type=int, default=2000)
+    ap.add_argument("--sizes", default="5000,50000")
+    ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.child:
+        {"raw": child_echo_raw, "transport": child_echo_transport, "replica": child_replica}[
+            args.child[0]](args.child[1])
+        return 0
+    print(f"# {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC, {platform.machine()}, {os.cpu_count()} CPUs, "
+          f"Python {platform.python_version()}, load average {os.getloadavg()[0]:.1f}")
+    print("| round trip, 2 processes over loopback | p50 | p99 |")
+    print("|---|---|---|")
+    for name, xs in (("raw Zenoh pub/sub, 1 KB", bench_pubsub("raw", args.rounds)),
+                     ("ZenohTransport pub/sub, 1 KB", bench_pubsub("transport", args.rounds)),
+                     ("a change set to another replica and its answer back", bench_replica(args.rounds)),
+                     ("the same edit and answer on one graph, one process", bench_local(args.rounds))):
+        print(f"| {name} | {statistics.median(xs):.3f} ms | {pct(xs, 0.99):.3f} ms |", flush=True)
+    print("\n| late join (snapshot transfer and merge) | seconds |")
+    print("|---|---|")
+    for size in map(int, args.sizes.split(",")):
+        print(f"| {size:,} nodes | {bench_join(size):.2f} s |", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
