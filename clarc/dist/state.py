@@ -213,22 +213,14 @@ class State:
             mine = self.node(name)
             if theirs.version > mine.version:
                 mine.version, mine.type = theirs.version, theirs.type
-            _prune(mine.attrs, mine.version)
-            for k, reg in theirs.attrs.items():
-                old = mine.attrs.get(k)
-                if reg[0] >= mine.version and (old is None or reg[0] > old[0]):
-                    mine.attrs[k] = reg
+            _join_attrs(mine.attrs, mine.version, theirs.attrs)
         for key, e in other.edges.items():
             m = self.edge(key)
             if e.set_version > m.set_version:
                 m.set_version = e.set_version
             if e.version > m.version:
                 m.version, m.alive = e.version, e.alive
-            _prune(m.attrs, m.version)
-            for k, reg in e.attrs.items():
-                old = m.attrs.get(k)
-                if reg[0] >= m.version and (old is None or reg[0] > old[0]):
-                    m.attrs[k] = reg
+            _join_attrs(m.attrs, m.version, e.attrs)
 
     def same_as(self, other: "State") -> bool:
         """The same registers (for tests: replicas that have seen the same writes)."""
@@ -241,3 +233,13 @@ class State:
                      for k, r in s.edges.items()}
             return nodes, edges
         return plain(self) == plain(other)
+
+
+def _join_attrs(mine: dict[str, AttrReg], version: Version, theirs: dict[str, AttrReg]) -> None:
+    """Join an element's attribute registers: drop those older than its
+    (insert, set or delete) ``version``, then keep per attribute the higher write."""
+    _prune(mine, version)
+    for k, reg in theirs.items():
+        old = mine.get(k)
+        if reg[0] >= version and (old is None or reg[0] > old[0]):
+            mine[k] = reg

@@ -1,14 +1,5 @@
-"""Snapshots: a whole DSR as a YAML (or JSON) document.
-
-::
-
-    dsr: 1
-    nodes:
-      world:  {type: world}
-      robot:  {type: robot, attrs: {battery: 0.8}}
-    edges:
-      - world -RT-> robot {translation: [0, 0, 0], rotation: [0, 0, 0]}
-      - robot -is_not-> speaking
+"""Snapshots: a whole DSR as a YAML (or JSON) document (the format is
+:mod:`clarc.dsr.snapshot_codec`'s docstring).
 
 The functions that give or take a :class:`DSRGraph`. The format itself,
 which knows no graph, is :mod:`clarc.dsr.snapshot_codec` (its writers and
