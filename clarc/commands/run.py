@@ -22,6 +22,7 @@ from datetime import datetime
 from pathlib import Path
 from typing import Any
 
+from clarc.dist.transport import check_chunk
 from clarc.errors import UsageError
 
 
@@ -73,6 +74,11 @@ def run(args: argparse.Namespace) -> int:
     scenario = load_scenario(args.scenario, res.folders("scenarios")) if args.scenario else None
     if args.resume and (args.scenario or args.protocol or args.agent):
         raise UsageError("--resume continues a session as it was started: give only --resume DIR")
+    if args.share is not None:
+        try:
+            check_chunk(args.share, "--share: the session key")
+        except ValueError as e:
+            raise UsageError(str(e)) from None
     for f in args.agent:
         if not Path(f).is_file():
             raise UsageError(f"--agent {f}: no such file (give the grammar of the agent to add)")

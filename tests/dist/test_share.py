@@ -92,3 +92,12 @@ def test_a_snapshot_of_a_running_session_and_refusals(tmp_path):
                                           "--timeout", "1"], capture_output=True, text=True, timeout=30)
     assert unreachable.returncode == 2 and "cannot reach" in unreachable.stderr
     assert "Traceback" not in unreachable.stderr
+
+
+def test_a_bad_session_key_is_refused_before_anything_starts(tmp_path, capsys):
+    from clarc.cli import main
+    out = tmp_path / "run"
+    assert main(["run", "--share", "bad key/*", "--out", str(out), "--db", "none", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "--share: the session key 'bad key/*' must be" in err and "internal error" not in err
+    assert not out.exists()
