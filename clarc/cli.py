@@ -30,6 +30,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "explain": ("clarc.commands.explain", "show rules' matches on a snapshot, and why not"),
     "lint": ("clarc.commands.lint", "check grammars, the ontology, snapshots and rule tests"),
     "test": ("clarc.commands.test", "run rule tests (*.test.yaml) against snapshots"),
+    "agent": ("clarc.commands.agent", "run one declared agent against a running session (clarc run --distributed)"),
     "dsr": ("clarc.commands.dsr", "watch or save the DSR of a running session (clarc run --share)"),
     "sessions": ("clarc.commands.sessions", "list, show, compare and review stored sessions (the CGAmed store)"),
 }

@@ -170,6 +170,19 @@ class VirtualClock:
             callback()
         self._t = max(self._t, float(t))  # a callback may have moved it further
 
+    def move(self, t: float) -> None:
+        """Move the reading to ``t`` without running anything: the callbacks due at ``t``
+        run at the next :meth:`set`. For a clock kept in step with another one (a
+        distributed session's): nothing may be due before ``t``.
+
+        Raises:
+            ValueError: ``t`` is in the past, or a callback is due before it.
+        """
+        due = self.next_due()
+        if t < self._t or (due is not None and due < t):
+            raise ValueError(f"cannot move a virtual clock from {self._t} to {t} (next callback due at {due})")
+        self._t = float(t)
+
     def __repr__(self) -> str:
         return f"VirtualClock(now={self._t}, waiting={len(self._due)})"
 

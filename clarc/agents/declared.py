@@ -56,7 +56,7 @@ ROBOT_PROFILE = Path(__file__).with_name("robot.yaml")
 
 ENTRY_POINTS = "clarc.agents"
 _NAME = re.compile(r"^[a-z][a-z0-9_]*$")
-_KEYS = ("name", "grammar", "module", "needs")
+_KEYS = ("name", "grammar", "module", "needs", "uses")
 
 
 class AgentDeclarationError(SourceError):
@@ -72,6 +72,8 @@ class AgentDecl:
         grammar: the grammar's file name (looked up in the grammar folders) or path.
         module: ``pkg.mod`` or ``pkg.mod:factory`` providing the handlers; None: grammar-only.
         needs: device roles; an agent whose devices are absent is left out of a run.
+        uses: device roles it uses when the run has them (the Speech agent's
+            recogniser); a process running the agent alone opens these too.
         where: the declaration's position, for messages.
         origin: ``package``, ``entry point``, ``project`` or ``--agent``.
     """
@@ -82,6 +84,7 @@ class AgentDecl:
     needs: tuple[str, ...] = ()
     where: Mark = field(default_factory=lambda: Mark("<declaration>", 0, 0))
     origin: str = "project"
+    uses: tuple[str, ...] = ()
 
     def fail(self, message: str, hint: str = "") -> AgentDeclarationError:
         return AgentDeclarationError(f"agent {self.name!r}: {message}", file=self.where.file,
@@ -130,7 +133,7 @@ def _from_mapping(item: Any, mark: Mark, file: str, origin: str, base: Path | No
     if unknown:
         raise bad(f"unknown key {unknown[0]!r} in an agent declaration{did_you_mean(str(unknown[0]), _KEYS)}",
                   mark_of(item, unknown[0], mark), hint="keys: " + ", ".join(_KEYS))
-    name, grammar, module, needs = (item.get(k) for k in _KEYS)
+    name, grammar, module, needs, uses = (item.get(k) for k in _KEYS)
     if not isinstance(name, str) or not _NAME.match(name):
         raise bad(f"an agent's name must be lower_case letters, digits and '_', not {name!r}",
                   mark_of(item, "name", mark))
@@ -140,13 +143,16 @@ def _from_mapping(item: Any, mark: Mark, file: str, origin: str, base: Path | No
     if module is not None and not (isinstance(module, str) and module):
         raise bad(f"agent {name!r}: 'module' must be a module name such as 'myrobot.handlers'",
                   mark_of(item, "module", mark))
-    if needs is None:
-        needs = []
-    if not isinstance(needs, list) or not all(isinstance(n, str) for n in needs):
-        raise bad(f"agent {name!r}: 'needs' must be a list of device roles, e.g. [camera]",
-                  mark_of(item, "needs", mark))
+    roles = {}
+    for key, given in (("needs", needs), ("uses", uses)):
+        if given is None:
+            given = []
+        if not isinstance(given, list) or not all(isinstance(n, str) for n in given):
+            raise bad(f"agent {name!r}: {key!r} must be a list of device roles, e.g. [camera]",
+                      mark_of(item, key, mark))
+        roles[key] = tuple(given)
     path = str(base / grammar) if base is not None else grammar
-    return AgentDecl(name, path, module, tuple(needs), mark, origin)
+    return AgentDecl(name, path, module, roles["needs"], mark, origin, uses=roles["uses"])
 
 
 def read_project(start: str | Path | None = None) -> list[AgentDecl]:

@@ -3,9 +3,10 @@
 # name: the agent (its grammar's `agent:`); grammar: looked up in the
 # grammar folders (the project's first, see [tool.clarc] grammars);
 # module: the factory that builds the agent and its handlers;
-# needs: the HAL roles it needs (left out of a run whose profile lacks one).
+# needs: the HAL roles it needs (left out of a run whose profile lacks one);
+# uses: the roles it uses when the run has them (opened by its own process).
 agents:
-  - {name: speech,     grammar: speech.yaml,     module: "clarc.agents.builtins:speech",     needs: [tts]}
+  - {name: speech,     grammar: speech.yaml,     module: "clarc.agents.builtins:speech",     needs: [tts], uses: [asr]}
   - {name: panel,      grammar: panel.yaml,      module: "clarc.agents.builtins:panel",      needs: [panel]}
   - {name: tablet,     grammar: tablet.yaml,     module: "clarc.agents.builtins:tablet",     needs: [tablet]}
   - {name: person,     grammar: person.yaml,     module: "clarc.agents.builtins:person",     needs: [camera, vision]}

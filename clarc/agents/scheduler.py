@@ -140,6 +140,14 @@ class Scheduler:
             heapq.heappop(self._heap)
         return self._heap[0][0] if self._heap else None
 
+    def due_by(self, t: float) -> bool:
+        """Whether anything would run by clock time ``t``: a callback due, one handed
+        over by a thread, or a worker thread still running (a lockstep clock asks)."""
+        if not self._posted.empty() or self._busy:
+            return True
+        nxt = self.next_time()
+        return nxt is not None and nxt <= t
+
     def step(self) -> bool:
         """Run the callbacks due next (advancing a virtual clock); False when idle."""
         if self._drain_posted():

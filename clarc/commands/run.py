@@ -50,6 +50,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--listen", action="append", metavar="ENDPOINT", default=[],
                    help="with --share: where observers connect (default tcp/127.0.0.1:<free port>, "
                    "printed); e.g. tcp/0.0.0.0:7447 to be reachable from other machines")
+    p.add_argument("--distributed", action="store_true",
+                   help="every agent in its own process (clarc agent NAME ...), the DSR replicated "
+                   "over Zenoh; with --share KEY, under that session key")
     p.add_argument("--quiet", action="store_true", help="no live view, only the summary")
     p.add_argument("--json", action="store_true", help="print results.json instead of the summary")
 
@@ -91,10 +94,10 @@ def run(args: argparse.Namespace) -> int:
                            progress=live.update if live else None,
                            resources=None if args.resume else res,
                            agents=tuple(Path(f).resolve() for f in args.agent),
-                           share=args.share, listen=tuple(args.listen),
+                           share=args.share, listen=tuple(args.listen), distributed=args.distributed,
                            announce=lambda text: print(text, file=sys.stderr, flush=True))
-    if args.listen and not args.share:
-        raise UsageError("--listen goes with --share KEY (the session key observers ask for)")
+    if args.listen and not (args.share or args.distributed):
+        raise UsageError("--listen goes with --share KEY or --distributed (where observers and agents connect)")
     if args.resume:
         config.db = db if args.db else None  # by default the journal says which store
     engine = SessionEngine(config)

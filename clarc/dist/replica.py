@@ -185,6 +185,24 @@ class Replica:
                     self._recover(stream, force=True)
             self._settle()
 
+    def catch_up(self, heads: dict[str, int]) -> bool:
+        """Fetch what this replica lacks of ``heads`` (stream -> its last sequence number,
+        as the streams' owners say); True when it has applied them all."""
+        with self._lock:
+            for stream, last in heads.items():
+                self._note_known(stream, last)
+            self._settle()
+            return self.has(heads)
+
+    def has(self, heads: dict[str, int]) -> bool:
+        """Whether every stream of ``heads`` is applied up to its sequence number."""
+        return all(self._next.get(s, 1) > n for s, n in heads.items() if s != self.agent)
+
+    @property
+    def head(self) -> int:
+        """The last sequence number this replica published."""
+        return self._next.get(self.agent, 1) - 1
+
     def close(self) -> None:
         """Leave the session: unsubscribe, stop serving, drop the liveliness token."""
         with self._lock:
@@ -433,7 +451,8 @@ class Replica:
     def _apply_remote(self, m: ChangeSetMsg) -> None:
         self.lamport = max(self.lamport, m.lamport)
         self._remember(m)
-        if self.allowed is not None and m.by not in self.allowed:
+        # A process's own sub-authors (``pelea.plan``) publish on its stream.
+        if self.allowed is not None and m.by not in self.allowed and m.by.split(".")[0] != m.agent:
             self._problem(f"change set #{m.seq} from agent {m.agent!r} refused: it was made by "
                           f"{m.by!r}, not an agent of session {self.session!r}")
             return

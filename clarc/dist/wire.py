@@ -59,7 +59,7 @@ MAX_REPLY_BYTES = 64 * limits.MAX_RECORD_BYTES
 MAX_AUTHOR_CHARS = 200
 
 KINDS = {"cs": "change set", "snapshot": "snapshot reply", "history?": "history request",
-         "history": "history reply"}
+         "history": "history reply", "ctl": "control message"}
 
 
 class WireError(ClarcError, ValueError):
@@ -274,6 +274,16 @@ def _op(r: _Reader, d: Any, i: int) -> Op:
         return op_from_dict(d)
     except (KeyError, TypeError, ValueError, AttributeError, IndexError, OverflowError) as e:
         raise r.fail(f"{where} ({kind}): {excerpt(str(e))[1:-1]}") from e
+
+
+def load(payload: bytes, kind: str, limit: int) -> tuple[dict[str, Any], "_Reader"]:
+    """The JSON object of a payload of ``kind`` (one of :data:`KINDS`), checked as every
+    message is (size, UTF-8, nesting, integers, wire version), and a field checker.
+
+    Raises:
+        WireError: as every decoder here.
+    """
+    return _load(payload, kind, limit)
 
 
 def _load(payload: bytes, kind: str, limit: int) -> tuple[dict[str, Any], _Reader]:

@@ -333,6 +333,32 @@ class Engine:
             firing.running_key = self._running_key(firing)
         return firing
 
+    def orphans(self) -> list[Firing]:
+        """Firings found running in the DSR that this engine never started.
+
+        The during-state of a rule with an action holds (its ``match`` with its
+        ``during``), left there by a predecessor: an agent's process that died
+        and was restarted. Each becomes a running firing of this engine, to be
+        ended by the caller (``fail()``: its action counts as failed, and its
+        ``on_fail`` is published). Rules whose ``during`` is empty are not
+        looked at: their running pattern is their match, which proves nothing.
+        """
+        out = []
+        for rid, rule in enumerate(self.rules):
+            if rule.action is None or rule.during is None or not rule.during.elements:
+                continue
+            for key, inst in list(self.matcher.running_matches(rid).items()):
+                act = Activation(rule, rid, inst, next(self._stamps), rid)
+                try:
+                    firing = Firing(self, act)
+                except FiringError as e:
+                    self._tell_error(e, "firing", act.bindings)
+                    continue
+                firing.running_key = key
+                self._running[id(firing)] = firing
+                out.append(firing)
+        return out
+
     def _running_key(self, firing: Firing) -> tuple[Any, ...] | None:
         running = self.matcher.running_matches(firing.activation.rule_id)
         for key, inst in running.items():

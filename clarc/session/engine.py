@@ -33,6 +33,8 @@ from clarc.agents.actions import AgentEnv
 from clarc.agents.declared import ResolvedAgent, declared, resolve
 from clarc.agents.robot import build_robot
 from clarc.dist.share import share
+from clarc.dist.stage import Stage
+from clarc.dist.supervisor import Supervisor
 from clarc.dist.transport import check_chunk
 from clarc.dist.zenoh_transport import ZenohTransport
 from clarc.agents.scheduler import Scheduler
@@ -41,7 +43,7 @@ from clarc.dsr.graph import DSRGraph
 from clarc.dsr.journal import JournalWriter, read_records
 from clarc.dsr.ontology import Ontology
 from clarc.errors import ClarcError, UsageError
-from clarc.pelea.executive import Executive, Progress
+from clarc.pelea.executive import Executive, PlanStatus, Progress
 from clarc.resources import Resources, load_resources
 from clarc.session import resume as resume_mod
 from clarc.session.patient import SimulatedPatient, answered_by
@@ -79,6 +81,7 @@ class SessionConfig:
     share: str | None = None  # publish the DSR as this session key (clarc run --share KEY)
     listen: tuple[str, ...] = ()  # where observers connect (default: tcp/127.0.0.1:<free port>)
     announce: Callable[[str], None] | None = None  # told where the shared DSR can be reached
+    distributed: bool = False  # every agent in its own process (clarc run --distributed)
 
 
 @dataclass
@@ -140,7 +143,9 @@ class SessionEngine:
         it cannot act on are refused now, before the session starts.
         """
         profile = hal_profile.load_profile(self.config.hal, self.res.folders("profiles"))
-        devices = hal_profile.open_devices(profile, clock=sched)
+        # Distributed, each agent's process opens its own devices: these, on a clock
+        # that never moves, only say what the session's patient can act on.
+        devices = hal_profile.open_devices(profile, clock=VirtualClock() if self.config.distributed else sched)
         try:
             if devices.has("asr", ScriptableRecognizer):
                 SimulatedPatient.check(self.scenario, devices)
@@ -206,7 +211,10 @@ class SessionEngine:
         return self._go(g, inst, clock, sched, devices, journal, None, lock)
 
     def _open_network(self) -> None:
-        """The transport observers reach the session's DSR through (``--share``)."""
+        """The transport observers (``--share``) and the agents (``--distributed``) reach the
+        session's DSR through."""
+        if self.config.distributed and self.config.share is None:
+            self.config.share = f"session-{os.getpid()}-{os.urandom(3).hex()}"
         if self.config.share is not None:
             check_chunk(self.config.share, "session key")
             self.transport = ZenohTransport(listen=list(self.config.listen) or None)
@@ -381,16 +389,25 @@ class SessionEngine:
                            store=lambda graph, test: self._store_results(graph, inst, sched),
                            notify=lambda graph, test: self._notify(graph, inst, sched),
                            call=lambda graph, reason: self._call(reason, sched))})
-        runtime = build_robot(g, devices, sched, journal=journal, agents=self.agents, env=env)
-        replica = share(g, self.config.share, self.transport, dispatch=sched.post,
-                        on_problem=lambda m: log.warning("shared DSR: %s", m)) \
-            if self.transport is not None and self.config.share is not None else None
+        runtime: Any
+        replica = None
+        pelea: Executive | None = None
+        acted_on: Any = devices
+        if self.config.distributed:
+            runtime = self._supervisor(g, inst, sched, journal, devices, on_end, video)
+            acted_on = Stage(devices, runtime.act, sched.now)
+            runtime.services["listen"] = acted_on.script_ops
+        else:
+            runtime = build_robot(g, devices, sched, journal=journal, agents=self.agents, env=env)
+            pelea = env.provided["pelea"]
+            replica = share(g, self.config.share, self.transport, dispatch=sched.post,
+                            on_problem=lambda m: log.warning("shared DSR: %s", m)) \
+                if self.transport is not None and self.config.share is not None else None
         if header is not None:
             runtime.note(header)
-        pelea: Executive = env.provided["pelea"]
         patient = None
         if devices.has("asr", ScriptableRecognizer):  # else a person answers the robot
-            patient = SimulatedPatient(self.scenario, g, sched, devices, seed=self.config.seed,
+            patient = SimulatedPatient(self.scenario, g, sched, acted_on, seed=self.config.seed,
                                        scores=lambda item: [o.score for o in inst.item(item).options],
                                        note=runtime.note)
             patient.attach(since=self.t0)
@@ -401,12 +418,17 @@ class SessionEngine:
             self._pace(sched, self.config.speed)
         aborted: BaseException | None = None
         try:
+            if isinstance(runtime, Supervisor):
+                runtime.start()
             runtime.run(until=self.t0 + self.config.max_duration)
         except BaseException as e:  # Ctrl-C, or a bug: the session stays resumable
             aborted = e
         try:
             status = ended[0] if ended else None
-            _journal_voice(devices, runtime)
+            if isinstance(runtime, Supervisor):
+                runtime.close()  # the agents' last records (the voice's incidents) come first
+            else:
+                _journal_voice(devices, runtime)
             if watch:
                 watch()
             if aborted is not None:
@@ -435,6 +457,33 @@ class SessionEngine:
         results = json.loads((self.out / "results.json").read_text())
         return SessionOutcome(results, self.out, self.session_id, time.perf_counter() - wall0, sched.callbacks,
                               devices.notes)
+
+    def _supervisor(self, g: DSRGraph, inst: Instance, sched: Scheduler, journal: JournalWriter,
+                    devices: hal_profile.Devices, on_end: Callable[[Progress], None],
+                    video: dict[str, Any]) -> Supervisor:
+        """The agents, each in its own process, around this process's replica of the DSR."""
+        assert self.transport is not None and self.config.share is not None
+        profile = set(devices)
+        names = [r.decl.name for r in self.agents if all(role in profile for role in r.decl.needs)]
+        roles = {r.decl.name: sorted(profile & (set(r.decl.needs) | set(r.decl.uses))) for r in self.agents}
+        start = self.res.project.parent if self.res.project else Path.cwd()
+        sup: Supervisor
+
+        def end(status: str, reason: str | None) -> None:
+            on_end(Progress(status=PlanStatus(status), reason=reason))
+            sup.end(status, reason)
+
+        config = {"start": str(start), "agents": [str(a) for a in self.config.agents],
+                  "hal": self.config.hal, "lang": self.lang, "out": str(self.out.resolve()),
+                  "options": {"perception_period": self.config.perception_period, **video},
+                  "patient": devices.has("asr", ScriptableRecognizer), "roles": roles}
+        sup = Supervisor(self.config.share, g, sched, self.transport, agents=names, config=config,
+                         services={"store": lambda test: self._store_results(g, inst, sched),
+                                   "notify": lambda test: self._notify(g, inst, sched),
+                                   "call": lambda reason: self._call(reason, sched),
+                                   "end": end},
+                         journal=journal, out=self.out, endpoint=self.transport.endpoint or "")
+        return sup
 
     def _times(self, sched: Scheduler) -> tuple[str, str, float]:
         duration = sched.now() - self.origin
@@ -540,7 +589,8 @@ class SessionEngine:
             sched.after(0.1, tick)
         sched.after(0.1, tick)
 
-    def _watch(self, g: DSRGraph, sched: Scheduler, inst: Instance, pelea: Executive) -> Callable[[], None]:
+    def _watch(self, g: DSRGraph, sched: Scheduler, inst: Instance,
+               pelea: Executive | None) -> Callable[[], None]:
         """Progress for a live view, at most ~10 times per wall second."""
         assert self.config.progress is not None
         show = self.config.progress
@@ -555,8 +605,7 @@ class SessionEngine:
                     "patient": ("with the robot" if g.get_edge("robot", "person", "is_with") else "out of view"),
                     "waiting": g.get_edge("person", "answer", "waiting") is not None,
                     "done": sum(a.get("status") in ("answered", "skipped") for a in items),
-                    "items": len(items), "plan": str(pelea.progress.step or ""),
-                    "replans": pelea.progress.replans, "status": pelea.progress.status}
+                    "items": len(items), **_plan_progress(g, pelea)}
 
         def changed(cs: Any) -> None:
             now = time.perf_counter()
@@ -569,6 +618,20 @@ class SessionEngine:
             unsubscribe()
             show(snapshot())
         return done
+
+
+def _plan_progress(g: DSRGraph, pelea: Executive | None) -> dict[str, Any]:
+    """PELEA's step, replans and status: from the executive in this process, else
+    (distributed) from the plan it keeps in the DSR."""
+    if pelea is not None:
+        return {"plan": str(pelea.progress.step or ""), "replans": pelea.progress.replans,
+                "status": pelea.progress.status}
+    plan = g.nodes.get("plan")
+    if plan is None:
+        return {"plan": "", "replans": 0, "status": PlanStatus.IDLE}
+    step = g.nodes.get(f"plan_step_{plan.attrs.get('step')}")
+    action = f"{step.attrs.get('action')}({', '.join(map(str, step.attrs.get('args') or []))})" if step else ""
+    return {"plan": action, "replans": plan.attrs.get("replans", 0), "status": plan.attrs.get("status", "")}
 
 
 def _journal_voice(devices: hal_profile.Devices, runtime: Any) -> None:

@@ -30,7 +30,7 @@ import re
 import threading
 from collections import deque
 from dataclasses import dataclass
-from typing import Any, Iterable, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 from hal.asr.base import ASR
 from hal.asr.grammar import Kind, QuestionGrammar, Recognition
@@ -79,6 +79,9 @@ class ScriptedASR(ASR):
         self._queue: deque[_Response] = deque()
         self._closed = threading.Event()
         self.heard = 0  # listens answered so far
+        # Called at the start of every listen, before the script is read: a
+        # patient simulated in another process hands its script over there.
+        self.before_listen: Callable[[], None] | None = None
         if responses:
             self.script(responses)
 
@@ -107,6 +110,8 @@ class ScriptedASR(ASR):
         self._closed.set()  # wakes a listen sleeping on a real clock
 
     def _listen(self, grammar: QuestionGrammar, timeout: float) -> Recognition:
+        if self.before_listen is not None:
+            self.before_listen()
         now = self.clock.now()
         if not self._queue:
             if self.exhausted == "error":
