@@ -24,7 +24,7 @@ Every message is a JSON object ``{"wire": 1, "kind": "ctl", "agent": A,
   ``notify``, ``call``, ``end``, ``listen``), asked once the session has
   applied the asker's stream up to ``head``.
 - ``act`` (ctl): the simulated patient acts on a device the agent owns
-  (``role``, ``op``, ``args``).
+  (``role``, ``op``, ``args``), at the session's ``time``.
 - ``stop`` (ctl) / ``bye`` (up): the session is over.
 
 Decoding is bounded and checked like the change sets' (:func:`decode`
@@ -44,7 +44,7 @@ from clarc.dsr.errors import excerpt
 TYPES = {
     "config": (), "hello": ("running",), "sync": ("n", "heads"), "ready": ("n", "work"),
     "turn": ("n", "time", "heads"), "done": ("n", "head"), "rec": ("record",),
-    "req": ("id", "service", "head"), "rep": ("id",), "act": ("role", "op"), "stop": (), "bye": (),
+    "req": ("id", "service", "head"), "rep": ("id",), "act": ("role", "op", "time"), "stop": (), "bye": (),
 }
 """Each message type and the fields it must have."""
 

@@ -247,7 +247,7 @@ class AgentNode:
 
     def _handle(self, msg: dict[str, Any]) -> None:
         t = msg["type"]
-        if self.virtual and t in ("sync", "turn"):
+        if self.virtual and t in ("sync", "turn", "act"):
             self._keep_time(float(msg["time"]))
         if t == "sync":
             self._catch_up(msg["heads"])

@@ -224,7 +224,7 @@ class Supervisor:
         """The simulated patient acts on ``role``: told to every agent that opened it."""
         for name in self.order:
             if role in self.config["roles"].get(name, ()):
-                self._send(name, "act", role=role, op=op, args=args)
+                self._send(name, "act", role=role, op=op, args=args, time=self.sched.now())
                 self.procs[name].work = True
 
     def _alive(self, key: str, alive: bool) -> None:
