@@ -13,9 +13,11 @@ ENDPOINT`` (:mod:`clarc.dist.node`). The :class:`Supervisor`:
   the patient's script before a listen), each once it has applied the
   asker's change sets up to the request;
 - moves virtual time in lockstep. A *barrier* (``sync``) waits until every
-  replica has applied every change set published; then the first process,
-  in a fixed order (the session, then the agents as declared), that has
-  something to do at the current time gets a *turn* and runs it; the
+  replica has applied every change set published; then one process that
+  has something to do at the current time gets a *turn* and runs it: the
+  session first (its patient acts), then the agents first come, first
+  served (the one that got something to do first; ties in the order they
+  are declared), as the callbacks of one process's scheduler run; the
   barrier again, and so on. Only when nobody has anything to do at that
   time does the clock move, to the earliest timer of all. One process runs
   at a time, in an order that does not depend on the network: a session
@@ -143,7 +145,7 @@ class Supervisor:
         self._unsubs.append(self.graph.subscribe(lambda cs: self._kick()))
         for p in self.procs.values():
             self._spawn(p)
-        self._wait(lambda: all(p.joined or p.absent for p in self.procs.values()), START_TIMEOUT,
+        self._wait(lambda: all(self._joined(p) for p in self.procs.values()), START_TIMEOUT,
                    "the agents' processes to join")
         for p in list(self.procs.values()):
             if p.absent:
@@ -165,6 +167,26 @@ class Supervisor:
                 logf.close()
         p.joined = p.absent = p.dead = False
         p.work = True
+
+    def _joined(self, p: _Proc) -> bool:
+        """Whether ``p`` has joined (or said it cannot run); AgentFailed if its process ended first."""
+        if p.joined or p.absent:
+            return True
+        code = p.popen.poll() if p.popen is not None else None
+        if code is not None:
+            raise AgentFailed(f"agent {p.name!r} ended (exit {code}) before joining the session: "
+                              f"{self._last_words(p)}")
+        return False
+
+    def _last_words(self, p: _Proc) -> str:
+        """The last line its process wrote (its log), to say why it stopped."""
+        if self.out is None:
+            return "(no log)"
+        try:
+            lines = (self.out / "agents" / f"{p.name}.log").read_text(errors="replace").strip().splitlines()
+        except OSError:
+            return "(no log)"
+        return lines[-1][:300] if lines else "(it wrote nothing)"
 
     def _serve_config(self, key: str, request: bytes) -> bytes:
         return control.encode("config", SESSION, time=self.sched.now(), **self.config)
@@ -326,6 +348,7 @@ class Supervisor:
             return
         now = self.sched.now()
         synced: dict[str, int] | None = None
+        waiting: list[str] = []  # the agents with something to do, in the order they got it
         while not self.ended:
             self._restart_dead()
             heads = self.heads()
@@ -342,8 +365,13 @@ class Supervisor:
                     except queue.Empty:
                         break
                 continue
-            who = next((a for a in self.order if self.procs[a].work and not self.procs[a].dead), None)
+            # First come, first served: an agent that had something to do first has its
+            # turn first (as the callbacks of one process's scheduler run in order).
+            waiting = [a for a in waiting if a in self.order]
+            waiting += [a for a in self.order if self.procs[a].work and a not in waiting]
+            who = next((a for a in waiting if self.procs[a].work and not self.procs[a].dead), None)
             if who is not None:
+                waiting.remove(who)
                 self._turn(who, now)
                 continue
             times = [t for t in (self.sched.next_time(), *(self.procs[a].next for a in self.order))
@@ -390,7 +418,7 @@ class Supervisor:
             log.warning("agent %s died (exit %s): starting it again", p.name, code)
             self._spawn(p)
             if self.virtual:
-                self._wait(lambda: p.joined or p.absent, START_TIMEOUT, f"agent {p.name!r} to rejoin")
+                self._wait(lambda: self._joined(p), START_TIMEOUT, f"agent {p.name!r} to rejoin")
 
     # -------------------------------------------------------------- end --
 

@@ -1,0 +1,111 @@
+"""Distributed sessions: ``clarc run --distributed`` (every agent a ``clarc agent``
+process, the DSR replicated over Zenoh on 127.0.0.1, virtual time in lockstep)
+gives the results of the same session in one process; an agent's process
+killed with SIGKILL mid-session is restarted and no answer is lost."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from clarc.cli import main
+from clarc.dsr.journal import read_records
+
+pytestmark = pytest.mark.slow
+CLARC = [sys.executable, "-m", "clarc"]
+TIMING = {"started", "ended"}  # the wall clock's: the rest must be equal
+
+
+def run(tmp_path: Path, name: str, *extra: str) -> dict:
+    out = tmp_path / name
+    proc = subprocess.run(CLARC + ["run", *extra, "--out", str(out), "--db", "none", "--json"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode in (0, 1), proc.stderr[-2000:]
+    return {k: v for k, v in json.loads(proc.stdout).items() if k not in TIMING}
+
+
+@pytest.mark.parametrize("scenario", ["cooperative", "touch_and_tablet", "leaves_then_returns",
+                                      "mmse_cooperative", "get_up_and_go_frail"])
+def test_a_distributed_session_ends_as_the_same_session_in_one_process(tmp_path: Path, scenario: str) -> None:
+    one = run(tmp_path, "one", "--scenario", scenario)
+    many = run(tmp_path, "many", "--scenario", scenario, "--distributed")
+    assert many == one
+    # Every agent was a process of its own, and said goodbye.
+    logs = sorted(p.stem for p in (tmp_path / "many" / "agents").glob("*.log"))
+    assert {"speech", "pelea", "panel", "person"} <= set(logs)
+
+
+def agent_pid(key_hint: Path, agent: str, timeout: float = 60.0) -> int:
+    """The pid of ``clarc agent AGENT`` started by the session writing into ``key_hint``."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        out = subprocess.run(["pgrep", "-f", f"clarc agent {agent} --session"], capture_output=True, text=True)
+        pids = [int(p) for p in out.stdout.split()]
+        if pids:
+            return pids[0]
+        time.sleep(0.05)
+    raise AssertionError(f"no process of agent {agent}")
+
+
+def answered_items(journal: Path) -> int:
+    try:
+        return sum(1 for _, r in read_records(journal) if r.get("kind") == "firing"
+                   and r.get("rule") == "record_answer" and r.get("phase") == "done")
+    except (OSError, ValueError):
+        return 0
+
+
+@pytest.mark.parametrize("agent,after", [("speech", 2), ("pelea", 4), ("speech", 7)])
+def test_an_agent_killed_mid_session_is_restarted_and_no_answer_is_lost(tmp_path: Path, agent: str,
+                                                                        after: int) -> None:
+    one = run(tmp_path, "one", "--scenario", "cooperative")
+    out = tmp_path / "many"
+    # Slowed down (virtual time at most 20x the wall clock) to kill it while it works.
+    proc = subprocess.Popen(CLARC + ["run", "--scenario", "cooperative", "--distributed", "--speed", "20",
+                                     "--out", str(out), "--db", "none", "--json"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        pid = agent_pid(out, agent)
+        deadline = time.monotonic() + 120
+        while answered_items(out / "journal.jsonl") < after and time.monotonic() < deadline:
+            time.sleep(0.02)
+        os.kill(pid, signal.SIGKILL)
+        stdout, stderr = proc.communicate(timeout=300)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, stderr[-3000:]
+    many = {k: v for k, v in json.loads(stdout).items() if k not in TIMING}
+    assert many["status"] == "done"
+    # Every answer is there, as the patient gave it (a cut try may be asked again).
+    assert {k: (v["status"], v["option"], v["score"]) for k, v in many["items"].items()} == \
+        {k: (v["status"], v["option"], v["score"]) for k, v in one["items"].items()}
+    assert many["total"] == one["total"]
+    restarts = [r for _, r in read_records(out / "journal.jsonl")
+                if r.get("kind") == "agent" and r.get("event") == "restart"]
+    assert [r["agent"] for r in restarts] == [agent]
+
+
+def test_an_agent_with_no_session_to_join_says_so(capsys: pytest.CaptureFixture[str]) -> None:
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    code = main(["agent", "speech", "--session", "nosuch", "--connect", f"tcp/127.0.0.1:{port}",
+                 "--timeout", "1"])
+    err = capsys.readouterr().err
+    assert code == 2
+    assert "cannot reach" in err and "Traceback" not in err
+
+
+def test_an_agent_name_or_key_that_cannot_be_a_key_is_a_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["agent", "sp/eech", "--session", "k", "--connect", "tcp/127.0.0.1:1"]) == 2
+    assert "must be 1-64 letters" in capsys.readouterr().err
+    assert main(["agent", "speech", "--session", "k"]) == 2
+    assert "--connect" in capsys.readouterr().err
