@@ -8,13 +8,17 @@
    by process B's replica to B's graph, whose agent answers with an edit of
    its own that comes back to A (p50/p99 of the round trip), against the
    same edit and answer on one graph in one process.
-3. Joining late: a replica that joins a session whose graph has 5,000 and
+3. Change sets per second: process A commits a burst of change sets (one
+   attribute update each) as fast as it can; the time until process B's
+   replica has applied the last one.
+4. Joining late: a replica that joins a session whose graph has 5,000 and
    50,000 nodes (the snapshot's transfer and merge), seconds.
+5. Whole sessions in virtual time: ``clarc run --scenario S`` against
+   ``clarc run --distributed --scenario S`` (nine processes), wall seconds,
+   and the lockstep's turns and barriers (from the journal).
 
-    .venv/bin/python tools/bench_dist.py [--rounds 2000] [--sizes 5000,50000]
-
-Not measured yet: agents in their own processes, whole distributed
-sessions (issue 13's items 4, 5 and 8 beyond this).
+    .venv/bin/python tools/bench_dist.py [--rounds 2000] [--burst 5000] [--sizes 5000,50000]
+                                         [--scenarios cooperative,leaves_then_returns]
 """
 
 from __future__ import annotations
@@ -25,6 +29,7 @@ import platform
 import statistics
 import subprocess
 import sys
+import tempfile
 import threading
 import time
 from datetime import datetime, timezone
@@ -36,6 +41,7 @@ sys.path.insert(0, str(ROOT))
 from clarc.dist.replica import Replica  # noqa: E402
 from clarc.dist.zenoh_transport import ZenohTransport  # noqa: E402
 from clarc.dsr.graph import DSRGraph  # noqa: E402
+from clarc.dsr.journal import read_records  # noqa: E402
 
 PAYLOAD = b"x" * 1024
 
@@ -87,12 +93,32 @@ def child_replica(endpoint: str) -> None:
     sys.stdin.readline()
 
 
+def child_count(endpoint: str) -> None:
+    """Applies A's burst; says "got" when the last change set of it is applied."""
+    t = ZenohTransport(listen=[], connect=[endpoint])
+    g = DSRGraph(agent="b")
+    total = int(sys.stdin.readline())
+
+    def seen(cs) -> None:  # type: ignore[no-untyped-def]
+        n = g.get_node("probe")
+        if cs.agent == "a" and n is not None and n.attrs.get("i") == total - 1:
+            print("got", flush=True)
+    g.subscribe(seen)
+    Replica("bench", "b", g, t).join()
+    print("ready", flush=True)
+    sys.stdin.readline()
+
+
 # ------------------------------------------------------------------ parent --
 
-def spawn(kind: str, endpoint: str) -> subprocess.Popen:
+def spawn(kind: str, endpoint: str, first: str | None = None) -> subprocess.Popen:
     p = subprocess.Popen([sys.executable, __file__, "--child", kind, endpoint], stdin=subprocess.PIPE,
                          stdout=subprocess.PIPE, text=True)
-    assert p.stdout is not None and p.stdout.readline().strip() == "ready"
+    assert p.stdin is not None and p.stdout is not None
+    if first is not None:
+        p.stdin.write(first + "\n")
+        p.stdin.flush()
+    assert p.stdout.readline().strip() == "ready"
     return p
 
 
@@ -176,6 +202,40 @@ def bench_local(rounds: int) -> list[float]:
     return round_trips(lambda i: g.update_node("probe", i=i), lambda i: None, rounds)
 
 
+def bench_burst(n: int) -> float:
+    """Change sets per second, A's commit of the first to B's applying the last."""
+    a = ZenohTransport()
+    g = DSRGraph(agent="a")
+    g.insert_node("probe", "probe", i=-1)
+    replica = Replica("bench", "a", g, a).join()
+    child = spawn("count", a.endpoint, first=str(n))
+    time.sleep(0.5)
+    try:
+        t0 = time.perf_counter()
+        for i in range(n):
+            with replica.lock:
+                g.update_node("probe", i=i)
+        assert child.stdout is not None and child.stdout.readline().strip() == "got"
+        return n / (time.perf_counter() - t0)
+    finally:
+        stop(child)
+        replica.close()
+        a.close()
+
+
+def bench_session(scenario: str, distributed: bool, out: Path) -> tuple[float, dict[str, int]]:
+    argv = [sys.executable, "-m", "clarc", "run", "--scenario", scenario, "--out", str(out), "--db", "none",
+            "--quiet", *(["--distributed"] if distributed else [])]
+    t0 = time.perf_counter()
+    subprocess.run(argv, check=True, cwd=ROOT, stdout=subprocess.DEVNULL)
+    wall = time.perf_counter() - t0
+    stats: dict[str, int] = {}
+    for _, rec in read_records(out / "journal.jsonl"):
+        if rec.get("kind") == "agent" and rec.get("event") == "lockstep":
+            stats = {k: rec[k] for k in ("turns", "barriers", "restarts")}
+    return wall, stats
+
+
 def bench_join(size: int) -> float:
     a = ZenohTransport()
     g = DSRGraph(agent="a")
@@ -199,11 +259,14 @@ def bench_join(size: int) -> float:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--rounds", type=int, default=2000)
+    ap.add_argument("--burst", type=int, default=5000)
     ap.add_argument("--sizes", default="5000,50000")
+    ap.add_argument("--scenarios", default="cooperative,leaves_then_returns")
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
-        {"raw": child_echo_raw, "transport": child_echo_transport, "replica": child_replica}[
+        {"raw": child_echo_raw, "transport": child_echo_transport, "replica": child_replica,
+         "count": child_count}[
             args.child[0]](args.child[1])
         return 0
     print(f"# {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC, {platform.machine()}, {os.cpu_count()} CPUs, "
@@ -215,10 +278,20 @@ def main(argv: list[str] | None = None) -> int:
                      ("a change set to another replica and its answer back", bench_replica(args.rounds)),
                      ("the same edit and answer on one graph, one process", bench_local(args.rounds))):
         print(f"| {name} | {statistics.median(xs):.3f} ms | {pct(xs, 0.99):.3f} ms |", flush=True)
+    print(f"\n{bench_burst(args.burst):,.0f} change sets per second, one process to another "
+          f"(a burst of {args.burst:,})", flush=True)
     print("\n| late join (snapshot transfer and merge) | seconds |")
     print("|---|---|")
     for size in map(int, args.sizes.split(",")):
         print(f"| {size:,} nodes | {bench_join(size):.2f} s |", flush=True)
+    print("\n| session, virtual time | one process | distributed | ratio | turns | barriers |")
+    print("|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for scenario in args.scenarios.split(","):
+            one, _ = bench_session(scenario, False, Path(tmp) / f"{scenario}-one")
+            many, stats = bench_session(scenario, True, Path(tmp) / f"{scenario}-many")
+            print(f"| {scenario} | {one:.1f} s | {many:.1f} s | {many / one:.1f}x | {stats.get('turns', '?')} | "
+                  f"{stats.get('barriers', '?')} |", flush=True)
     return 0
 
 

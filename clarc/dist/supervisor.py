@@ -434,6 +434,8 @@ class Supervisor:
             return
         self._closed = True
         self.ended = True
+        if self.virtual:
+            self.note({"kind": "agent", "event": "lockstep", **self.stats})
         live = [a for a in self.order if self.procs[a].popen is not None and self.procs[a].popen.poll() is None]
         for a in live:
             self.procs[a].last = None
