@@ -53,6 +53,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--distributed", action="store_true",
                    help="every agent in its own process (clarc agent NAME ...), the DSR replicated "
                    "over Zenoh; with --share KEY, under that session key")
+    p.add_argument("--remote", action="append", metavar="AGENT", default=[],
+                   help="with --distributed: do not start AGENT's process, wait for it to join "
+                   "(clarc agent AGENT ... on this or another machine); repeatable")
     p.add_argument("--quiet", action="store_true", help="no live view, only the summary")
     p.add_argument("--json", action="store_true", help="print results.json instead of the summary")
 
@@ -94,7 +97,8 @@ def run(args: argparse.Namespace) -> int:
                            progress=live.update if live else None,
                            resources=None if args.resume else res,
                            agents=tuple(Path(f).resolve() for f in args.agent),
-                           share=args.share, listen=tuple(args.listen), distributed=args.distributed,
+                           share=args.share, listen=tuple(args.listen),
+                           distributed=args.distributed or bool(args.remote), remote=tuple(args.remote),
                            announce=lambda text: print(text, file=sys.stderr, flush=True))
     if args.listen and not (args.share or args.distributed):
         raise UsageError("--listen goes with --share KEY or --distributed (where observers and agents connect)")

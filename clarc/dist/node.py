@@ -158,6 +158,8 @@ class AgentNode:
         """Join the session; False when the agent cannot run in it (the session is told why)."""
         cfg = self._config()
         self.virtual = bool(cfg["virtual"])
+        if not Path(cfg["start"]).is_dir():  # another machine: the project is where the agent runs
+            cfg["start"] = str(Path.cwd())
         res = load_resources(cfg["start"])
         decls = [d for d in declared(cfg["start"], extra=cfg.get("agents", [])) if d.name == self.name]
         if not decls:
@@ -301,8 +303,9 @@ class AgentNode:
                     pass  # journalled by the recorder
 
     def _next_ctl(self) -> dict[str, Any]:
+        # Change sets wait in the inbox until the next barrier or turn says what time it
+        # is: applied at a stale time, a matcher's ``for:`` would count from the past.
         while True:
-            self._drain()
             try:
                 return self.ctl.get(timeout=0.05)
             except queue.Empty:

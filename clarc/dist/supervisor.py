@@ -59,6 +59,12 @@ REPLY_TIMEOUT = 120.0
 MAX_RESTARTS = 5
 """Restarts of one agent before the session goes on without it."""
 
+REMOTE_TIMEOUT = 300.0
+"""Seconds the session waits for an agent started by hand (``--remote``) to join or rejoin."""
+
+RECORDS = frozenset({"firing", "error", "plan", "note", "voice"})
+"""The kinds of journal record an agent may send (the session writes the others)."""
+
 Service = Callable[..., Any]
 
 
@@ -67,8 +73,9 @@ class AgentFailed(ClarcError):
 
 
 class _Proc:
-    def __init__(self, name: str) -> None:
+    def __init__(self, name: str, remote: bool = False) -> None:
         self.name = name
+        self.remote = remote  # started by hand (elsewhere): waited for, never started here
         self.popen: subprocess.Popen[bytes] | None = None
         self.alive = False
         self.joined = False  # said hello, running
@@ -97,13 +104,15 @@ class Supervisor:
     def __init__(self, key: str, graph: DSRGraph, sched: Scheduler, transport: Transport, *,
                  agents: list[str], config: dict[str, Any], services: dict[str, Service],
                  journal: Any, out: Path | None, endpoint: str,
-                 command: list[str] | None = None) -> None:
+                 command: list[str] | None = None, remote: tuple[str, ...] = (),
+                 announce: Callable[[str], None] | None = None) -> None:
         self.key = keys.check_chunk(key, "session key")
         self.graph = graph
         self.sched = sched
         self.transport = transport
         self.virtual = sched.virtual
-        self.procs = {a: _Proc(a) for a in agents}
+        self.procs = {a: _Proc(a, remote=a in remote) for a in agents}
+        self.announce = announce or (lambda text: log.warning("%s", text))
         self.order = list(agents)
         self.config = {**config, "virtual": self.virtual, "allowed": [SESSION, *agents]}
         self.services = services
@@ -145,14 +154,22 @@ class Supervisor:
         self._unsubs.append(self.graph.subscribe(lambda cs: self._kick()))
         for p in self.procs.values():
             self._spawn(p)
-        self._wait(lambda: all(self._joined(p) for p in self.procs.values()), START_TIMEOUT,
-                   "the agents' processes to join")
+        remote = any(p.remote for p in self.procs.values())
+        self._wait(lambda: all(self._joined(p) for p in self.procs.values()),
+                   REMOTE_TIMEOUT if remote else START_TIMEOUT, "the agents' processes to join")
         for p in list(self.procs.values()):
             if p.absent:
                 self.order.remove(p.name)
 
     def _spawn(self, p: _Proc) -> None:
         argv = [*self.command, p.name, "--session", self.key, "--connect", self.endpoint]
+        if p.remote:
+            p.popen = None
+            p.joined = p.absent = p.dead = False
+            p.work = True
+            self.announce(f"waiting for agent {p.name!r}: start it with: clarc agent {p.name} --session "
+                          f"{self.key} --connect {self.endpoint}")
+            return
         logf = None
         if self.out is not None:
             (self.out / "agents").mkdir(exist_ok=True, mode=0o700)
@@ -205,7 +222,11 @@ class Supervisor:
             return
         t = msg["type"]
         if t == "rec":
-            self.journal.write_record(msg["record"])
+            if msg["record"]["kind"] in RECORDS:
+                self.journal.write_record(msg["record"])
+            else:
+                log.warning("agent %s: a %r record refused (agents send: %s)", p.name,
+                            msg["record"]["kind"], ", ".join(sorted(RECORDS)))
         elif t == "hello":
             p.joined, p.absent = bool(msg["running"]), not msg["running"]
             if p.absent:
@@ -310,8 +331,15 @@ class Supervisor:
         def answered(a: str) -> bool:
             last = self.procs[a].last or {}
             return self.procs[a].dead or (last.get("type") == reply and last.get("n") == n)
-        self._wait(lambda: all(answered(a) for a in names), REPLY_TIMEOUT,
-                   f"{', '.join(names)} to answer {type_!r}")
+        try:
+            self._wait(lambda: all(answered(a) for a in names), REPLY_TIMEOUT,
+                       f"{', '.join(names)} to answer {type_!r}")
+        except AgentFailed:
+            for a in names:  # hung: ended and started again, as if it had died
+                if not answered(a):
+                    log.warning("agent %s did not answer %r in %g s: it is restarted", a, type_,
+                                REPLY_TIMEOUT)
+                    self.procs[a].dead = True
 
     def _barrier(self, now: float) -> None:
         """Every replica applies every change set published; each agent says what it has to do."""
@@ -418,7 +446,8 @@ class Supervisor:
             log.warning("agent %s died (exit %s): starting it again", p.name, code)
             self._spawn(p)
             if self.virtual:
-                self._wait(lambda: self._joined(p), START_TIMEOUT, f"agent {p.name!r} to rejoin")
+                self._wait(lambda: self._joined(p), REMOTE_TIMEOUT if p.remote else START_TIMEOUT,
+                           f"agent {p.name!r} to rejoin")
 
     # -------------------------------------------------------------- end --
 
@@ -436,7 +465,8 @@ class Supervisor:
         self.ended = True
         if self.virtual:
             self.note({"kind": "agent", "event": "lockstep", **self.stats})
-        live = [a for a in self.order if self.procs[a].popen is not None and self.procs[a].popen.poll() is None]
+        live = [a for a in self.order if self.procs[a].joined and not self.procs[a].dead
+                and (self.procs[a].popen is None or self.procs[a].popen.poll() is None)]
         for a in live:
             self.procs[a].last = None
             self._send(a, "stop")

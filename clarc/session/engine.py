@@ -82,6 +82,7 @@ class SessionConfig:
     listen: tuple[str, ...] = ()  # where observers connect (default: tcp/127.0.0.1:<free port>)
     announce: Callable[[str], None] | None = None  # told where the shared DSR can be reached
     distributed: bool = False  # every agent in its own process (clarc run --distributed)
+    remote: tuple[str, ...] = ()  # distributed: agents started by hand, maybe elsewhere (--remote)
 
 
 @dataclass
@@ -465,6 +466,10 @@ class SessionEngine:
         assert self.transport is not None and self.config.share is not None
         profile = set(devices)
         names = [r.decl.name for r in self.agents if all(role in profile for role in r.decl.needs)]
+        unknown = sorted(set(self.config.remote) - set(names))
+        if unknown:
+            raise UsageError(f"--remote {unknown[0]}: not an agent of this session (its agents: "
+                             f"{', '.join(names)})")
         roles = {r.decl.name: sorted(profile & (set(r.decl.needs) | set(r.decl.uses))) for r in self.agents}
         start = self.res.project.parent if self.res.project else Path.cwd()
         sup: Supervisor
@@ -482,7 +487,8 @@ class SessionEngine:
                                    "notify": lambda test: self._notify(g, inst, sched),
                                    "call": lambda reason: self._call(reason, sched),
                                    "end": end},
-                         journal=journal, out=self.out, endpoint=self.transport.endpoint or "")
+                         journal=journal, out=self.out, endpoint=self.transport.endpoint or "",
+                         remote=self.config.remote, announce=self.config.announce)
         return sup
 
     def _times(self, sched: Scheduler) -> tuple[str, str, float]:
