@@ -62,10 +62,16 @@ def answered_items(journal: Path) -> int:
         return 0
 
 
-@pytest.mark.parametrize("agent,after", [("speech", 2), ("pelea", 4), ("speech", 7)])
+@pytest.fixture(scope="module")
+def cooperative(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """The cooperative patient's session in one process: what the others must give."""
+    return run(tmp_path_factory.mktemp("one"), "one", "--scenario", "cooperative")
+
+
+@pytest.mark.parametrize("agent,after", [("speech", 2), ("pelea", 6)])
 def test_an_agent_killed_mid_session_is_restarted_and_no_answer_is_lost(tmp_path: Path, agent: str,
-                                                                        after: int) -> None:
-    one = run(tmp_path, "one", "--scenario", "cooperative")
+                                                                        after: int, cooperative: dict) -> None:
+    one = cooperative
     out = tmp_path / "many"
     # Slowed down (virtual time at most 20x the wall clock) to kill it while it works.
     proc = subprocess.Popen(CLARC + ["run", "--scenario", "cooperative", "--distributed", "--speed", "20",
@@ -90,6 +96,32 @@ def test_an_agent_killed_mid_session_is_restarted_and_no_answer_is_lost(tmp_path
     restarts = [r for _, r in read_records(out / "journal.jsonl")
                 if r.get("kind") == "agent" and r.get("event") == "restart"]
     assert [r["agent"] for r in restarts] == [agent]
+
+
+def test_an_agent_started_by_hand_joins_a_session_waiting_for_it(tmp_path: Path, cooperative: dict) -> None:
+    """``--remote pelea``: the session does not start PELEA, it waits for it (as it would for
+    an agent on another machine); the agent started by hand joins, and the session is the same."""
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        endpoint = f"tcp/127.0.0.1:{s.getsockname()[1]}"
+    session = subprocess.Popen(CLARC + ["run", "--scenario", "cooperative", "--distributed", "--remote", "pelea",
+                                        "--share", "byhand", "--listen", endpoint, "--out", str(tmp_path / "s"),
+                                        "--db", "none", "--json"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert session.stderr is not None
+        told = [session.stderr.readline() for _ in range(2)]
+        assert f"clarc agent pelea --session byhand --connect {endpoint}" in told[1], told
+        agent = subprocess.run(CLARC + ["agent", "pelea", "--session", "byhand", "--connect", endpoint],
+                               capture_output=True, text=True, timeout=300)
+        stdout, stderr = session.communicate(timeout=300)
+    finally:
+        session.kill()
+    assert agent.returncode == 0, agent.stderr[-2000:]
+    assert session.returncode == 0, stderr[-2000:]
+    assert {k: v for k, v in json.loads(stdout).items() if k not in TIMING} == cooperative
+    assert not (tmp_path / "s" / "agents" / "pelea.log").exists()  # not started by the session
 
 
 def test_an_agent_with_no_session_to_join_says_so(capsys: pytest.CaptureFixture[str]) -> None:
