@@ -1,13 +1,14 @@
 """The distributed DSR's costs, side by side in one run (a first part of issue 13's benchmark).
 
-1. Round trip of a 1 KB payload between two processes over loopback:
-   raw Zenoh pub/sub, and through :class:`~clarc.dist.zenoh_transport.ZenohTransport`
-   (p50/p99; one way is half of it).
-2. A change set from one replica to another across processes: a node's
-   attribute updated in process A's graph, published by its replica, applied
-   by process B's replica to B's graph, whose agent answers with an edit of
-   its own that comes back to A (p50/p99 of the round trip), against the
-   same edit and answer on one graph in one process.
+1. One way, a 1 KB payload from one process to another over loopback (raw
+   Zenoh pub/sub, and :class:`~clarc.dist.zenoh_transport.ZenohTransport`),
+   and a change set from one process's graph to another's (committed in A,
+   published by A's replica, applied by B's replica to B's graph): the
+   sender's wall clock in the message, the receiver's at delivery (one
+   machine, one clock), a message every 2 ms (p50/p99).
+2. Round trips: the same payload echoed back; a change set to another
+   process whose agent answers with an edit of its own that comes back,
+   against the same edit and answer on one graph in one process.
 3. Change sets per second: process A commits a burst of change sets (one
    attribute update each) as fast as it can; the time until process B's
    replica has applied the last one.
@@ -24,6 +25,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import platform
 import statistics
@@ -109,6 +111,44 @@ def child_count(endpoint: str) -> None:
     sys.stdin.readline()
 
 
+def child_oneway(kind: str, endpoint: str) -> None:
+    """Receives ``n`` messages (or change sets) stamped with the sender's wall clock;
+    prints the one-way latencies (ms) as JSON. Same machine: one wall clock."""
+    n = int(sys.stdin.readline())
+    got: list[float] = []
+    done = threading.Event()
+
+    def seen(t: float) -> None:
+        got.append((time.time() - t) * 1e3)
+        if len(got) == n:
+            done.set()
+    if kind == "raw-oneway":
+        import zenoh
+        conf = zenoh.Config()
+        conf.insert_json5("mode", '"peer"')
+        conf.insert_json5("scouting/multicast/enabled", "false")
+        conf.insert_json5("connect/endpoints", f'["{endpoint}"]')
+        s = zenoh.open(conf)
+        s.declare_subscriber("bench/there", lambda sample: seen(float(sample.payload.to_bytes()[:20])))
+    elif kind == "transport-oneway":
+        t = ZenohTransport(listen=[], connect=[endpoint])
+        t.subscribe("bench/there", lambda key, payload: seen(float(payload[:20])))
+    else:
+        t = ZenohTransport(listen=[], connect=[endpoint])
+        g = DSRGraph(agent="b")
+
+        def applied(cs) -> None:  # type: ignore[no-untyped-def]
+            n = g.get_node("probe")
+            if cs.agent == "a" and n is not None and n.attrs.get("i", -1) >= 0:
+                seen(n.attrs["t"])
+        g.subscribe(applied)
+        Replica("bench", "b", g, t).join()
+    print("ready", flush=True)
+    done.wait(120)
+    print(json.dumps(got[200:]), flush=True)  # the warm-up left out
+    sys.stdin.readline()
+
+
 # ------------------------------------------------------------------ parent --
 
 def spawn(kind: str, endpoint: str, first: str | None = None) -> subprocess.Popen:
@@ -156,6 +196,33 @@ def bench_pubsub(kind: str, rounds: int) -> list[float]:
         return round_trips(send, wait, rounds)
     finally:
         stop(child)
+        a.close()
+
+
+def bench_oneway(kind: str, rounds: int) -> list[float]:
+    """One way, sender's commit to receiver's delivery (its graph applied, for a replica),
+    a message every 2 ms (latency, not a burst's queueing)."""
+    a = ZenohTransport()
+    n = rounds + 200
+    g = DSRGraph(agent="a")
+    g.insert_node("probe", "probe", i=-1, t=0.0)
+    replica = Replica("bench", "a", g, a).join() if kind == "replica" else None
+    child = spawn(f"{kind}-oneway", a.endpoint, first=str(n))
+    time.sleep(0.5)
+    try:
+        for i in range(n):
+            if replica is not None:
+                with replica.lock:
+                    g.update_node("probe", i=i, t=time.time())
+            else:
+                a.publish("bench/there", f"{time.time():<20.6f}".encode() + PAYLOAD[20:])
+            time.sleep(0.002)
+        assert child.stdout is not None
+        return json.loads(child.stdout.readline())
+    finally:
+        stop(child)
+        if replica is not None:
+            replica.close()
         a.close()
 
 
@@ -265,13 +332,22 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
-        {"raw": child_echo_raw, "transport": child_echo_transport, "replica": child_replica,
-         "count": child_count}[
-            args.child[0]](args.child[1])
+        kind = args.child[0]
+        if kind.endswith("-oneway"):
+            child_oneway(kind, args.child[1])
+        else:
+            {"raw": child_echo_raw, "transport": child_echo_transport, "replica": child_replica,
+             "count": child_count}[kind](args.child[1])
         return 0
     print(f"# {datetime.now(timezone.utc):%Y-%m-%d %H:%M} UTC, {platform.machine()}, {os.cpu_count()} CPUs, "
           f"Python {platform.python_version()}, load average {os.getloadavg()[0]:.1f}")
-    print("| round trip, 2 processes over loopback | p50 | p99 |")
+    print("| one way, 2 processes over loopback | p50 | p99 |")
+    print("|---|---|---|")
+    for name, xs in (("raw Zenoh pub/sub, 1 KB", bench_oneway("raw", args.rounds)),
+                     ("ZenohTransport pub/sub, 1 KB", bench_oneway("transport", args.rounds)),
+                     ("a change set, one replica's commit to another's graph", bench_oneway("replica", args.rounds))):
+        print(f"| {name} | {statistics.median(xs):.3f} ms | {pct(xs, 0.99):.3f} ms |", flush=True)
+    print("\n| round trip, 2 processes over loopback | p50 | p99 |")
     print("|---|---|---|")
     for name, xs in (("raw Zenoh pub/sub, 1 KB", bench_pubsub("raw", args.rounds)),
                      ("ZenohTransport pub/sub, 1 KB", bench_pubsub("transport", args.rounds)),

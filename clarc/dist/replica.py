@@ -128,6 +128,12 @@ class Replica:
         self._joined = False
         self._pending: list[ChangeSetMsg] = []  # received before join() finished
         self._deferred = False  # while joining: the state only; the graph is shown at the end
+        # The graph shows the state as it is, nothing hidden or dropped by the conflict
+        # rule: what the fast paths rely on (False from the first change set that was
+        # not in step, or a merged graph the DSR refused, until a snapshot shows all).
+        self._clean = True
+        self._own_key = "/" + self.agent
+        self._publish_key = keys.changesets(self.session, self.agent)
 
     def __repr__(self) -> str:
         return f"<Replica {self.session}/{self.agent} lamport={self.lamport}>"
@@ -256,6 +262,8 @@ class Replica:
     # ------------------------------------------------------- receiving --
 
     def _on_payload(self, key: str, payload: bytes) -> None:
+        if key.endswith(self._own_key):
+            return  # our own publication, back from the network: not even decoded
         self.dispatch(lambda: self._receive(payload))
 
     def _receive(self, payload: bytes) -> None:
@@ -437,14 +445,18 @@ class Replica:
         m = ChangeSetMsg(self.session, self.agent, seq, self.lamport, float(cs.time), cs.ops,
                          seen, author)
         self._remember(m)
-        if integrate:
+        # Out first, then into this replica's state: what the message says is fixed
+        # already, and the others need not wait for our bookkeeping.
+        self.stats["published"] += 1
+        self.transport.publish(self._publish_key, wire.encode_changeset(m))
+        if integrate and (self._deferred or not self._clean):
             self._integrate(m)
         else:
+            # The graph showed this state and took the change: no change set of
+            # another is concurrent with one made here (its seen vector has them
+            # all), so the state's view is the graph as it is now.
             for op in m.ops:
                 self.state.apply(op, m.version)
-        self.stats["published"] += 1
-        self.transport.publish(keys.changesets(self.session, self.agent),
-                               wire.encode_changeset(m))
 
     # ---------------------------------------------------------- merge --
 
@@ -457,7 +469,40 @@ class Replica:
                           f"{m.by!r}, not an agent of session {self.session!r}")
             return
         self.stats["applied"] += 1
+        if not self._deferred and self._clean:
+            if self._in_step(m):
+                if self._apply_direct(m):
+                    return
+            self._clean = False  # concurrent, or refused as it is: the merge decides from now on
         self._integrate(m)
+
+    def _in_step(self, m: ChangeSetMsg) -> bool:
+        """Whether ``m``'s sender had applied exactly the change sets this replica has: no
+        change set is concurrent with ``m``, either way (a lockstep session's are all so)."""
+        nxt = self._next
+        if any(m.seen.get(s, 0) != n - 1 for s, n in nxt.items() if s != m.agent):
+            return False
+        return all(nxt.get(s, 1) - 1 == n for s, n in m.seen.items() if s != m.agent)
+
+    def _apply_direct(self, m: ChangeSetMsg) -> bool:
+        """A change set in step: this graph is the sender's before it, so its ops apply here
+        as they did there (one transaction), and no conflict can arise; the state takes
+        their versions. False (nothing changed) when the graph refuses them -- another
+        ontology than the sender's: the merge decides then."""
+        g = self.graph
+        seq = g.seq + 1
+        self._own.add(seq)
+        try:
+            g.apply(m.ops, agent=m.by)
+        except DSRError:
+            return False
+        finally:
+            if g.seq < seq:
+                self._own.discard(seq)
+        self.stats["direct"] += 1
+        for op in m.ops:
+            self.state.apply(op, m.version)
+        return True
 
     def _integrate(self, m: ChangeSetMsg) -> None:
         """Apply a change set's ops to the state, then show what they may change."""
@@ -513,7 +558,23 @@ class Replica:
     def _show_all(self, author: str) -> None:
         nodes = dict.fromkeys([*self.state.nodes, *self.graph.nodes])
         edges = dict.fromkeys([*self.state.edges, *self.graph.edges])
+        self._clean = True
         self._show(View(self.state, self.graph.ontology), nodes, edges, author, set())
+        self._clean = self._clean and self._shows_all()
+
+    def _shows_all(self) -> bool:
+        """Whether the graph shows every element of the state, with every attribute."""
+        g = self.graph
+        for name, reg in self.state.nodes.items():
+            n = g.nodes.get(name)
+            if reg.type is not None and (n is None or n.type != reg.type
+                                         or len(n.attrs) != len(reg.present_attrs())):
+                return False
+        for key, ereg in self.state.edges.items():
+            e = g.edges.get(key)
+            if ereg.alive and (e is None or len(e.attrs) != len(ereg.present_attrs())):
+                return False
+        return True
 
     def _show(self, view: View, nodes: Iterable[str], edges: Iterable[EdgeKey], author: str,
               written: set[Any]) -> None:
@@ -568,6 +629,7 @@ class Replica:
         try:
             g.apply(ops, agent=author)
         except DSRError as e:
+            self._clean = False
             self._problem(f"the merged graph was refused by the DSR (a bug of the conflict "
                           f"rule; the replica shows the state before): {e}")
         finally:
