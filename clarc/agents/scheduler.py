@@ -121,6 +121,11 @@ class Scheduler:
         callback()
         self._drain_posted()
 
+    def run_posted(self) -> bool:
+        """Run, now, what other threads handed over with :meth:`post` (from the thread
+        that runs the callbacks, outside :meth:`run`); whether there was any."""
+        return self._drain_posted()
+
     def _drain_posted(self) -> bool:
         ran = False
         while True:

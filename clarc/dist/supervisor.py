@@ -282,8 +282,10 @@ class Supervisor:
     # ------------------------------------------------------------ waiting --
 
     def _step(self, timeout: float) -> None:
+        if not self.virtual and not self.sched.run_posted():  # on the wall clock, posted there
+            time.sleep(timeout)
         try:
-            fn = self.inbox.get(timeout=timeout)
+            fn = self.inbox.get(timeout=timeout if self.virtual else 0)
         except queue.Empty:
             fn = None
         if fn is not None:
