@@ -141,3 +141,53 @@ def test_an_agent_name_or_key_that_cannot_be_a_key_is_a_usage_error(capsys: pyte
     assert "must be 1-64 letters" in capsys.readouterr().err
     assert main(["agent", "speech", "--session", "k"]) == 2
     assert "--connect" in capsys.readouterr().err
+
+
+def test_a_late_watcher_of_a_distributed_session_ends_with_the_journals_graph_and_peers_cannot_inject(
+        tmp_path: Path, cooperative: dict) -> None:
+    import socket
+
+    from clarc.dist import control
+    from clarc.dist import transport as keys
+    from clarc.dist.zenoh_transport import ZenohTransport
+    from clarc.dsr.changes import ChangeSet
+    from clarc.dsr.graph import DSRGraph
+    from clarc.dsr.journal import replay
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        endpoint = f"tcp/127.0.0.1:{s.getsockname()[1]}"
+    out = tmp_path / "s"
+    session = subprocess.Popen(CLARC + ["run", "--scenario", "cooperative", "--distributed", "--speed", "15",
+                                        "--share", "dlate", "--listen", endpoint, "--out", str(out),
+                                        "--db", "none", "--json"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        agent_pid(out, "pelea")
+        deadline = time.monotonic() + 120
+        while answered_items(out / "journal.jsonl") < 2 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        watch = subprocess.Popen(CLARC + ["dsr", "watch", "--session", "dlate", "--connect", endpoint,
+                                          "--seconds", "120"], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                 text=True)
+        with ZenohTransport(listen=[], connect=[endpoint]) as evil:
+            time.sleep(0.5)
+            evil.publish(control.up_key("dlate", "speech"), b"\xff not a message")
+            evil.publish(control.up_key("dlate", "speech"), control.encode(
+                "rec", "speech", record={"kind": "session", "event": "end", "status": "finished"}))
+            evil.publish(control.up_key("dlate", "intruder"), control.encode("hello", "intruder", running=True))
+            evil.publish(keys.changesets("dlate", "intruder"), b"{\"wire\": 1}")
+            time.sleep(0.3)
+        stdout, stderr = session.communicate(timeout=300)
+        wout, werr = watch.communicate(timeout=60)
+    finally:
+        session.kill()
+    assert session.returncode == 0, stderr[-2000:]
+    assert {k: v for k, v in json.loads(stdout).items() if k not in TIMING} == cooperative
+    g = DSRGraph()
+    lines = wout.splitlines()
+    for line in lines:
+        g.apply(ChangeSet.from_dict(json.loads(line)).ops)
+    assert len(lines) > 10 and g.to_snapshot() == replay(out / "journal.jsonl").to_snapshot()
+    records = [r for _, r in read_records(out / "journal.jsonl")]
+    assert sum(r.get("kind") == "session" and r.get("event") == "end" for r in records) == 1
+    assert "intruder" not in {r.get("agent") for r in records}
