@@ -26,9 +26,8 @@ import contextlib
 import time
 from pathlib import Path
 from types import MappingProxyType
-from typing import Any, Callable, Iterable, Iterator, Mapping
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Iterator, Mapping
 
-import networkx as nx
 import numpy as np
 
 from clarc.dsr import invariants, snapshot_codec, values
@@ -38,6 +37,9 @@ from clarc.dsr.errors import ClarcError, DSRError, InvariantError, NotFoundError
 from clarc.dsr.geometry import RT
 from clarc.dsr.kinematics import Kinematics
 from clarc.dsr.ontology import Ontology
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 Subscriber = Callable[[ChangeSet], None]
 
@@ -286,8 +288,11 @@ class DSRGraph:
 
     # ------------------------------------------------------ conversion ---
 
-    def to_networkx(self) -> nx.MultiDiGraph:
+    def to_networkx(self) -> "nx.MultiDiGraph":
         """A networkx copy: node attrs plus ``type``; edges keyed by label."""
+        # Imported here, not above: networkx takes a quarter of a second to import, and
+        # every process of a distributed session (and every CLI call) would pay it.
+        import networkx as nx
         out = nx.MultiDiGraph()
         for n in self._nodes.values():
             out.add_node(n.name, type=n.type, **dict(n.attrs))
