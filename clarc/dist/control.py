@@ -28,7 +28,7 @@ Every message is a JSON object ``{"wire": 1, "kind": "ctl", "agent": A,
 - ``stop`` (ctl) / ``bye`` (up): the session is over.
 
 Decoding is bounded and checked like the change sets' (:func:`decode`
-raises :class:`~clarc.dist.wire.WireError` only).
+raises :class:`clarc.dist.wire.WireError` only).
 """
 
 from __future__ import annotations
@@ -38,7 +38,6 @@ from typing import Any
 
 from clarc.dist import wire
 from clarc.dist.transport import check_chunk
-from clarc.dist.wire import WireError
 from clarc.dsr.errors import excerpt
 
 TYPES = {

@@ -40,6 +40,8 @@ from clarc.clock import VirtualClock, WallClock
 from clarc.dist import control
 from clarc.dist import transport as keys
 from clarc.dist.replica import Replica
+from clarc.dist.share import SESSION_AGENT as SESSION
+from clarc.dist.share import session_alive
 from clarc.dist.transport import Transport, TransportError
 from clarc.dist.wire import WireError
 from clarc.dist.zenoh_transport import ZenohTransport
@@ -52,9 +54,6 @@ from hal import profile as hal_profile
 from hal.capabilities import Playable, Pressable, ScriptableRecognizer, Staged, VoiceIncidents
 
 log = logging.getLogger("clarc.dist")
-
-SESSION = "session"
-"""The session process's stream and liveliness token."""
 
 ACTS: dict[str, type] = {"press": Pressable, "set_scene": Staged, "play": Playable}
 """What the simulated patient may do to a device, and the capability it needs."""
@@ -114,11 +113,16 @@ class AgentNode:
             raise ActionFailed(str(rep["error"]))
         return rep.get("result")
 
-    def _on_ctl(self, key: str, payload: bytes) -> None:
+    def _decode(self, payload: bytes, what: str) -> dict[str, Any] | None:
         try:
-            msg = control.decode(payload)
+            return control.decode(payload)
         except WireError as e:
-            log.warning("agent %s: control message refused: %s", self.name, e)
+            log.warning("agent %s: %s refused: %s", self.name, what, e)
+            return None
+
+    def _on_ctl(self, key: str, payload: bytes) -> None:
+        msg = self._decode(payload, "control message")
+        if msg is None:
             return
         if msg["type"] == "rep":
             waiting = self._replies.get(msg["id"])
@@ -134,22 +138,12 @@ class AgentNode:
     # ------------------------------------------------------------- start --
 
     def _config(self) -> dict[str, Any]:
-        seen = threading.Event()
-        stop = self.transport.watch_alive(keys.alive(self.session, SESSION),
-                                          lambda _k, alive: alive and seen.set())
-        try:
-            if not seen.wait(self.wait):
-                raise TransportError(f"no session {self.session!r} runs there (waited {self.wait:g} s); "
-                                     "start one with: clarc run --distributed")
-        finally:
-            stop()
+        if not session_alive(self.transport, self.session, self.wait):
+            raise TransportError(f"no session {self.session!r} runs there (waited {self.wait:g} s); "
+                                 "start one with: clarc run --distributed")
         for payload in self.transport.query(control.config_key(self.session), b"", self.wait):
-            try:
-                msg = control.decode(payload)
-            except WireError as e:
-                log.warning("agent %s: config refused: %s", self.name, e)
-                continue
-            if msg["type"] == "config":
+            msg = self._decode(payload, "configuration")
+            if msg is not None and msg["type"] == "config":
                 return msg
         raise TransportError(f"session {self.session!r} gave no configuration: is it run with "
                              "--distributed?")

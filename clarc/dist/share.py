@@ -52,7 +52,7 @@ def follow(key: str, connect: list[str], ontology: Ontology | None = None, *,
     keys.check_chunk(key, "session key")
     transport = ZenohTransport(listen=[], connect=connect)
     try:
-        if not _session_alive(transport, key, timeout):
+        if not session_alive(transport, key, timeout):
             raise TransportError(f"no session {key!r} runs at {', '.join(connect)} (waited {timeout:g} s); "
                                  "start one with: clarc run --share KEY --listen ENDPOINT")
         graph = DSRGraph(ontology=ontology, agent=f"watch_{os.getpid()}")
@@ -66,7 +66,8 @@ def follow(key: str, connect: list[str], ontology: Ontology | None = None, *,
     return replica, transport, ended
 
 
-def _session_alive(transport: Transport, key: str, timeout: float) -> bool:
+def session_alive(transport: Transport, key: str, timeout: float) -> bool:
+    """Whether session ``key``'s process is seen alive within ``timeout`` seconds."""
     seen = threading.Event()
     stop = transport.watch_alive(keys.alive(key, SESSION_AGENT), lambda _k, alive: alive and seen.set())
     try:
