@@ -132,6 +132,7 @@ class AgentRunner:
                              agent=agent.name)
         self.running: dict[int, ActionContext] = {}
         self._pump_scheduled = False
+        self._pump_cancel: Callable[[], None] | None = None
         self._timer_at: float | None = None
         self._pumping = False
         self.stopped = False  # a runaway, stopped for the rest of the run
@@ -145,7 +146,19 @@ class AgentRunner:
         """Look at the agenda soon (after the current change set is told to everyone)."""
         if not self._pump_scheduled:
             self._pump_scheduled = True
-            self.runtime.scheduler.soon(self.pump)
+            self._pump_cancel = self.runtime.scheduler.soon(self.pump)
+
+    def drop_idle_pump(self) -> None:
+        """Cancel the pending look at the agenda if it would fire nothing now (arming the
+        ``for:`` timer it would have armed). A lockstep clock asks, so that an agent with
+        nothing to do does not take a turn for nothing."""
+        now = self.runtime.scheduler.now()
+        if not self._pump_scheduled or self._pumping or self.engine.agenda.any_ready(now):
+            return
+        if self._pump_cancel is not None:
+            self._pump_cancel()
+        self._pump_scheduled = False
+        self._arm_timer()
 
     def pump(self) -> None:
         self._pump_scheduled = False
@@ -162,6 +175,9 @@ class AgentRunner:
         finally:
             self._pumping = False
         self._window = (start, fired)
+        self._arm_timer()
+
+    def _arm_timer(self) -> None:
         due = self.engine.next_due()
         if due is not None and due != self._timer_at:
             self._timer_at = due

@@ -281,7 +281,9 @@ class AgentNode:
                 clock.set(t)
 
     def _work(self, now: float) -> bool:
-        assert self.sched is not None
+        assert self.sched is not None and self.runtime is not None
+        for runner in self.runtime.runners.values():
+            runner.drop_idle_pump()  # a turn for a look at an empty agenda is a round trip for nothing
         return self._orphans or self.sched.due_by(now)
 
     def _fail_orphans(self) -> None:

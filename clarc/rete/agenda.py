@@ -117,6 +117,11 @@ class Agenda:
             heapq.heappop(self._waiting)
         return self._waiting[0][0] if self._waiting else None
 
+    def any_ready(self, now: float | None = None) -> bool:
+        """Whether :meth:`pop` would give an activation at ``now``."""
+        self._promote(now)
+        return any(not a.withdrawn for _, _, a in self._ready)
+
     def ready(self, now: float | None = None) -> list[Activation]:
         """The ready activations in firing order (without taking them)."""
         self._promote(now)
