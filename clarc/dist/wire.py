@@ -120,7 +120,7 @@ class HistoryReply:
 
 def _dumps(obj: Any) -> bytes:
     # ASCII: a string with a lone surrogate (which no UTF-8 can carry) still encodes.
-    return json.dumps(obj, separators=(",", ":"), allow_nan=False).encode("ascii")
+    return _ENCODER.encode(obj).encode("ascii")
 
 
 def _cs_dict(m: ChangeSetMsg) -> dict[str, Any]:
@@ -195,6 +195,12 @@ def _bounded_int(digits: str) -> int:
 
 def _no_constant(name: str) -> Any:
     raise _Constant(name)  # NaN / Infinity are not JSON; clarc writes {"__float__": ...}
+
+
+# One encoder and one decoder for every message (json.dumps/loads with options
+# build a new one per call: a few microseconds on every change set).
+_ENCODER = json.JSONEncoder(separators=(",", ":"), allow_nan=False)
+_DECODER = json.JSONDecoder(parse_int=_bounded_int, parse_constant=_no_constant)
 
 
 class _Reader:
@@ -300,7 +306,7 @@ def _load(payload: bytes, kind: str, limit: int) -> tuple[dict[str, Any], _Reade
     if limits.too_deep(text) is not None:
         raise WireError(f"a {what} nesting values deeper than {limits.MAX_DEPTH} levels")
     try:
-        d = json.loads(text, parse_int=_bounded_int, parse_constant=_no_constant)
+        d = _DECODER.decode(text)
     except json.JSONDecodeError as e:
         raise WireError(f"a {what} that is not JSON ({e.msg} at byte {e.pos}): "
                         "truncated or corrupted on the way") from e
