@@ -42,14 +42,18 @@ def test_a_distributed_session_ends_as_the_same_session_in_one_process(tmp_path:
     assert {"speech", "pelea", "panel", "person"} <= set(logs)
 
 
-def agent_pid(key_hint: Path, agent: str, timeout: float = 60.0) -> int:
-    """The pid of ``clarc agent AGENT`` started by the session writing into ``key_hint``."""
+def agent_pid(agent: str, timeout: float = 60.0) -> int:
+    """The pid of the running ``clarc agent AGENT`` (one session runs at a time here)."""
+    wanted = ["clarc", "agent", agent, "--session"]
     deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        out = subprocess.run(["pgrep", "-f", f"clarc agent {agent} --session"], capture_output=True, text=True)
-        pids = [int(p) for p in out.stdout.split()]
-        if pids:
-            return pids[0]
+    while time.monotonic() < deadline:  # what ps shows, read from /proc (no procps needed)
+        for proc in Path("/proc").iterdir():
+            try:
+                argv = (proc / "cmdline").read_bytes().decode(errors="replace").split("\0")
+            except OSError:
+                continue
+            if any(argv[i:i + 4] == wanted for i in range(len(argv))):
+                return int(proc.name)
         time.sleep(0.05)
     raise AssertionError(f"no process of agent {agent}")
 
@@ -78,7 +82,7 @@ def test_an_agent_killed_mid_session_is_restarted_and_no_answer_is_lost(tmp_path
                                      "--out", str(out), "--db", "none", "--json"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        pid = agent_pid(out, agent)
+        pid = agent_pid(agent)
         deadline = time.monotonic() + 120
         while answered_items(out / "journal.jsonl") < after and time.monotonic() < deadline:
             time.sleep(0.02)
@@ -162,7 +166,7 @@ def test_a_late_watcher_of_a_distributed_session_ends_with_the_journals_graph_an
                                         "--db", "none", "--json"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
-        agent_pid(out, "pelea")
+        agent_pid("pelea")
         deadline = time.monotonic() + 120
         while answered_items(out / "journal.jsonl") < 2 and time.monotonic() < deadline:
             time.sleep(0.05)
