@@ -82,7 +82,10 @@ def test_ctrl_c_leaves_a_session_that_resumes(tmp_path):
     out, db = tmp_path / "run", tmp_path / "cga.db"
     proc = subprocess.Popen([sys.executable, "-m", "clarc.cli", "run", "--scenario", "cooperative",
                              "--out", str(out), "--db", str(db), "--quiet", "--speed", "40"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            # Ctrl-C as at a terminal, even when the tests run in the background
+                            # (where a shell starts them with SIGINT ignored, and so Python would)
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     journal = out / "journal.jsonl"
     deadline = time.monotonic() + 120
     while time.monotonic() < deadline and proc.poll() is None:
