@@ -15,8 +15,9 @@
 4. Joining late: a replica that joins a session whose graph has 5,000 and
    50,000 nodes (the snapshot's transfer and merge), seconds.
 5. Whole sessions in virtual time: ``clarc run --scenario S`` against
-   ``clarc run --distributed --scenario S`` (nine processes), wall seconds,
-   and the lockstep's turns and barriers (from the journal).
+   ``clarc run --distributed --scenario S`` (nine processes), wall seconds
+   (the median of ``--repeat`` runs of each, alternated), and the lockstep's
+   turns and barriers (from the journal).
 
     .venv/bin/python tools/bench_dist.py [--rounds 2000] [--burst 5000] [--sizes 5000,50000]
                                          [--scenarios cooperative,leaves_then_returns]
@@ -329,6 +330,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--burst", type=int, default=5000)
     ap.add_argument("--sizes", default="5000,50000")
     ap.add_argument("--scenarios", default="cooperative,leaves_then_returns")
+    ap.add_argument("--repeat", type=int, default=3, help="runs of each session (the median is shown)")
     ap.add_argument("--child", nargs=2, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.child:
@@ -364,8 +366,12 @@ def main(argv: list[str] | None = None) -> int:
     print("|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for scenario in args.scenarios.split(","):
-            one, _ = bench_session(scenario, False, Path(tmp) / f"{scenario}-one")
-            many, stats = bench_session(scenario, True, Path(tmp) / f"{scenario}-many")
+            ones, manys = [], []
+            for k in range(args.repeat):  # alternated, so that the machine's noise hits both
+                ones.append(bench_session(scenario, False, Path(tmp) / f"{scenario}-one-{k}")[0])
+                wall, stats = bench_session(scenario, True, Path(tmp) / f"{scenario}-many-{k}")
+                manys.append(wall)
+            one, many = statistics.median(ones), statistics.median(manys)
             print(f"| {scenario} | {one:.1f} s | {many:.1f} s | {many / one:.1f}x | {stats.get('turns', '?')} | "
                   f"{stats.get('barriers', '?')} |", flush=True)
     return 0
