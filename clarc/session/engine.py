@@ -150,6 +150,8 @@ class SessionEngine:
         try:
             if devices.has("asr", ScriptableRecognizer):
                 SimulatedPatient.check(self.scenario, devices)
+            if self.config.distributed:
+                self._process_agents(devices)  # a bad --remote is refused now
         except BaseException:
             devices.close()
             raise
@@ -465,11 +467,7 @@ class SessionEngine:
         """The agents, each in its own process, around this process's replica of the DSR."""
         assert self.transport is not None and self.config.share is not None
         profile = set(devices)
-        names = [r.decl.name for r in self.agents if all(role in profile for role in r.decl.needs)]
-        unknown = sorted(set(self.config.remote) - set(names))
-        if unknown:
-            raise UsageError(f"--remote {unknown[0]}: not an agent of this session (its agents: "
-                             f"{', '.join(names)})")
+        names = self._process_agents(devices)
         roles = {r.decl.name: sorted(profile & (set(r.decl.needs) | set(r.decl.uses))) for r in self.agents}
         start = self.res.project.parent if self.res.project else Path.cwd()
         sup: Supervisor
@@ -490,6 +488,19 @@ class SessionEngine:
                          journal=journal, out=self.out, endpoint=self.transport.endpoint or "",
                          remote=self.config.remote, announce=self.config.announce)
         return sup
+
+    def _process_agents(self, devices: hal_profile.Devices) -> list[str]:
+        """The agents that get a process of their own (their devices are in the profile).
+
+        Raises:
+            UsageError: ``--remote`` names none of them.
+        """
+        names = [r.decl.name for r in self.agents if all(role in devices for role in r.decl.needs)]
+        unknown = sorted(set(self.config.remote) - set(names))
+        if unknown:
+            raise UsageError(f"--remote {unknown[0]}: not an agent of this session (its agents: "
+                             f"{', '.join(names)})")
+        return names
 
     def _times(self, sched: Scheduler) -> tuple[str, str, float]:
         duration = sched.now() - self.origin

@@ -195,3 +195,12 @@ def test_a_late_watcher_of_a_distributed_session_ends_with_the_journals_graph_an
     records = [r for _, r in read_records(out / "journal.jsonl")]
     assert sum(r.get("kind") == "session" and r.get("event") == "end" for r in records) == 1
     assert "intruder" not in {r.get("agent") for r in records}
+
+
+def test_a_remote_agent_that_is_not_one_is_refused_before_the_session_starts(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "run"
+    assert main(["run", "--remote", "nosuch", "--out", str(out), "--db", "none", "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert "--remote nosuch: not an agent of this session" in err and "pelea" in err
+    assert not (out / "journal.jsonl").exists()
