@@ -54,4 +54,13 @@ cd "$work/absence_watch"
 "$clarc" run --scenario leaves_then_returns --out "$work/aw" --db "$work/aw.db" --quiet
 grep -q '"agent": "absence_watch", "rule": "patient_out_of_view", "phase": "done"' "$work/aw/journal.jsonl" || {
   say "the project's agent did not fire in the session"; exit 1; }
-say "ok: the installed wheel runs a session, lints and tests, and runs a project's own agent"
+say "the same project distributed: every agent, the project's too, a clarc agent process"
+"$clarc" run --distributed --scenario leaves_then_returns --out "$work/awd" --db "$work/awd.db" --quiet
+test -f "$work/awd/agents/absence_watch.log" || { say "the project's agent had no process of its own"; exit 1; }
+"$work/venv/bin/python" - "$work/aw/results.json" "$work/awd/results.json" <<'EOF'
+import json, sys
+one, many = ({k: v for k, v in json.load(open(p)).items() if k not in ("started", "ended")} for p in sys.argv[1:])
+assert one == many, [k for k in one if one[k] != many.get(k)]
+print("distributed: the same results as in one process")
+EOF
+say "ok: the installed wheel runs a session, lints and tests, runs a project's own agent, distributed too"
