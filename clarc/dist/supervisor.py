@@ -186,10 +186,17 @@ class Supervisor:
         p.work = True
 
     def _joined(self, p: _Proc) -> bool:
-        """Whether ``p`` has joined (or said it cannot run); AgentFailed if its process ended first."""
+        """Whether ``p`` has joined (or said it cannot run). A process killed by a signal
+        before it joined is started again; AgentFailed if one ended by itself (an error)."""
         if p.joined or p.absent:
             return True
         code = p.popen.poll() if p.popen is not None else None
+        if code is not None and code < 0 and p.restarts < MAX_RESTARTS:
+            p.restarts += 1
+            self.stats["restarts"] += 1
+            log.warning("agent %s was killed (signal %d) before it joined: starting it again", p.name, -code)
+            self._spawn(p)
+            return False
         if code is not None:
             raise AgentFailed(f"agent {p.name!r} ended (exit {code}) before joining the session: "
                               f"{self._last_words(p)}")

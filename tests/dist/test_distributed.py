@@ -204,3 +204,51 @@ def test_a_remote_agent_that_is_not_one_is_refused_before_the_session_starts(
     err = capsys.readouterr().err
     assert "--remote nosuch: not an agent of this session" in err and "pelea" in err
     assert not (out / "journal.jsonl").exists()
+
+
+def agent_processes() -> int:
+    n = 0
+    for proc in Path("/proc").iterdir():
+        try:
+            argv = (proc / "cmdline").read_bytes().decode(errors="replace").split("\0")
+        except OSError:
+            continue
+        n += any(argv[i:i + 2] == ["clarc", "agent"] for i in range(len(argv)))
+    return n
+
+
+def test_a_killed_session_leaves_no_agent_behind_and_resumes_distributed(tmp_path: Path, cooperative: dict) -> None:
+    out, db = tmp_path / "s", tmp_path / "cga.db"
+    session = subprocess.Popen(CLARC + ["run", "--scenario", "cooperative", "--distributed", "--speed", "20",
+                                        "--out", str(out), "--db", str(db), "--quiet"],
+                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while answered_items(out / "journal.jsonl") < 3 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert agent_processes() >= 8
+    session.send_signal(signal.SIGKILL)
+    session.wait(timeout=30)
+    deadline = time.monotonic() + 30  # each agent sees the session's liveliness go, and ends
+    while agent_processes() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert agent_processes() == 0
+    resumed = subprocess.run(CLARC + ["run", "--resume", str(out), "--distributed", "--json"],
+                             capture_output=True, text=True, timeout=300)
+    assert resumed.returncode == 0, resumed.stderr[-2000:]
+    results = json.loads(resumed.stdout)
+    assert results["status"] == "done"
+    assert {k: (v["status"], v["option"]) for k, v in results["items"].items()} == \
+        {k: (v["status"], v["option"]) for k, v in cooperative["items"].items()}
+
+
+def test_an_agent_killed_before_it_joined_is_started_again(tmp_path: Path, cooperative: dict) -> None:
+    session = subprocess.Popen(CLARC + ["run", "--scenario", "cooperative", "--distributed",
+                                        "--out", str(tmp_path / "s"), "--db", "none", "--json"],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        os.kill(agent_pid("speech", timeout=60), signal.SIGKILL)  # while it imports
+        stdout, stderr = session.communicate(timeout=300)
+    finally:
+        session.kill()
+    assert session.returncode == 0, stderr[-2000:]
+    assert {k: v for k, v in json.loads(stdout).items() if k not in TIMING} == cooperative
