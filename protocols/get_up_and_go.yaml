@@ -44,8 +44,23 @@ phrases:
 phases: [sitting, standing_up, walking_out, turning, walking_back, sitting_down]
 
 # In seconds; a band holds min <= t < max, the last one is open-ended.
+# The cut-offs are the published ones, each band citing its source:
+# - under 10 s: normal limits for healthy older adults, and 20 s or more:
+#   dependent in mobility, 30 s or more: dependent in most activities
+#   (Podsiadlo & Richardson 1991);
+# - 13.5 s or more: at risk of falls; in community-dwelling older adults the
+#   test identified fallers with 87 % sensitivity and specificity at this
+#   cut-off (Shumway-Cook, Brauer & Woollacott 2000). The CDC's STEADI
+#   toolkit uses 12 s or more as "at risk of falling": a stricter screen,
+#   not used for the bands here.
 bands:
-  - {min: 0, max: 10, label: {en: normal mobility, es: movilidad normal, fr: mobilité normale}}
-  - {min: 10, max: 20, label: {en: "good mobility, independent", es: "buena movilidad, independiente", fr: "bonne mobilité, autonome"}}
-  - {min: 20, max: 30, label: {en: mobility problems, es: problemas de movilidad, fr: problèmes de mobilité}}
-  - {min: 30, label: {en: "impaired mobility, risk of falls", es: "movilidad alterada, riesgo de caídas", fr: "mobilité altérée, risque de chute"}}
+  - {min: 0, max: 10, label: {en: normal mobility, es: movilidad normal, fr: mobilité normale},
+     source: "Podsiadlo D, Richardson S. J Am Geriatr Soc. 1991;39:142-148 (under 10 s: normal limits)."}
+  - {min: 10, max: 13.5, label: {en: "independent, slower than normal", es: "independiente, más lento de lo normal", fr: "autonome, plus lent que la normale"},
+     source: "Podsiadlo D, Richardson S. J Am Geriatr Soc. 1991;39:142-148 (under 20 s: independent in transfers); Shumway-Cook A, Brauer S, Woollacott M. Phys Ther. 2000;80:896-903 (falls from 13.5 s)."}
+  - {min: 13.5, max: 20, label: {en: "risk of falls", es: "riesgo de caídas", fr: "risque de chute"},
+     source: "Shumway-Cook A, Brauer S, Woollacott M. Predicting the probability for falls in community-dwelling older adults using the Timed Up & Go Test. Phys Ther. 2000;80:896-903 (13.5 s or more)."}
+  - {min: 20, max: 30, label: {en: "mobility problems, risk of falls", es: "problemas de movilidad, riesgo de caídas", fr: "problèmes de mobilité, risque de chute"},
+     source: "Podsiadlo D, Richardson S. J Am Geriatr Soc. 1991;39:142-148 (20 s or more: dependent in mobility); Shumway-Cook A et al. Phys Ther. 2000;80:896-903."}
+  - {min: 30, label: {en: "impaired mobility, risk of falls", es: "movilidad alterada, riesgo de caídas", fr: "mobilité altérée, risque de chute"},
+     source: "Podsiadlo D, Richardson S. J Am Geriatr Soc. 1991;39:142-148 (30 s or more: dependent); Shumway-Cook A et al. Phys Ther. 2000;80:896-903."}

@@ -8,4 +8,4 @@ expect:
   status: done
   total: 14.0
   walk_s: 14.0
-  band: "good mobility, independent"
+  band: "risk of falls"  # 13.5 s or more (Shumway-Cook 2000)

@@ -533,7 +533,10 @@ class SessionEngine:
                                 f"answer; the total counts only the answered ones")
         elif status == "done" and res["total"] is not None:
             try:
-                res["band"] = inst.interpret(res["total"])
+                band = inst.band(res["total"])
+                res["band"] = band.label
+                if band.source:
+                    res["band_source"] = band.source
             except ValueError:
                 res["band_note"] = f"the total {res['total']} is outside the protocol's bands"
         return res

@@ -119,10 +119,15 @@ def _items_table(results: Mapping[str, Any], tl: Timeline, texts: Mapping[str, s
     return "<table>\n" + "\n".join(rows) + "\n</table>"
 
 
+def _source(results: Mapping[str, Any]) -> str:
+    """Where the band's cut-offs come from, under the total."""
+    return f'<br><small>Cut-offs: {_e(results["band_source"])}</small>' if results.get("band_source") else ""
+
+
 def _total(results: Mapping[str, Any], band: Any) -> str:
     if results.get("walk_s") is not None:  # a timed test: its result is a time
         text = f'<p class="total">Time <strong>{_e(results["walk_s"])} s</strong>'
-        return text + (f' — <span class="band">{_e(band)}</span>' if band else "") + "</p>"
+        return text + (f' — <span class="band">{_e(band)}</span>' if band else "") + _source(results) + "</p>"
     counts = (f"{_e(results.get('answered'))} answered, {_e(results.get('skipped'))} skipped"
               if "answered" in results else "")
     text = (f'<p class="total">Total <strong>{_e(results.get("total"))} / '
@@ -131,7 +136,7 @@ def _total(results: Mapping[str, Any], band: Any) -> str:
         text += f' — <span class="band">{_e(band)}</span>'
     elif results.get("band_note"):
         text += f' — <em>{_e(results["band_note"])}</em>'
-    return _status(results) + text + (f"<br><small>{counts}</small>" if counts else "") + "</p>"
+    return _status(results) + text + _source(results) + (f"<br><small>{counts}</small>" if counts else "") + "</p>"
 
 
 def _status(results: Mapping[str, Any]) -> str:

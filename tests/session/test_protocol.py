@@ -12,6 +12,7 @@ import clarc.session.protocol as protocol_package
 from clarc.session.protocol import (Instance, Item, ProtocolError, answers, list_protocols,
                                     load_protocol)
 
+PROTOCOLS = Path(__file__).resolve().parents[2] / "protocols"
 WHEN = datetime(2025, 3, 14, 10, 30)  # a Friday in spring
 LANGS = ("en", "es", "fr")
 BARTHEL = {"feeding": [0, 5, 10], "bathing": [0, 5], "grooming": [0, 5], "dressing": [0, 5, 10],
@@ -166,11 +167,32 @@ def test_barthel_bands(total, label):
 
 
 @pytest.mark.parametrize("seconds, label", [(0, "normal mobility"), (9.9, "normal mobility"),
-                                            (10, "good mobility, independent"), (19.99, "good mobility, independent"),
-                                            (20, "mobility problems"), (30, "impaired mobility, risk of falls"),
+                                            (10, "independent, slower than normal"),
+                                            (13.49, "independent, slower than normal"),
+                                            (13.5, "risk of falls"), (19.99, "risk of falls"),
+                                            (20, "mobility problems, risk of falls"),
+                                            (30, "impaired mobility, risk of falls"),
                                             (95.5, "impaired mobility, risk of falls")])
-def test_get_up_and_go_bands(seconds, label):
+def test_get_up_and_go_bands_have_the_published_cut_offs(seconds, label):
+    """Risk of falls from 13.5 s (Shumway-Cook 2000); 10, 20 and 30 s (Podsiadlo 1991)."""
     assert session("get_up_and_go").interpret(seconds) == label
+
+
+def test_every_get_up_and_go_band_cites_its_source():
+    for band in session("get_up_and_go").bands:
+        assert "Podsiadlo" in band.source or "Shumway-Cook" in band.source, band
+    assert "Shumway-Cook" in session("get_up_and_go").band(13.5).source
+
+
+def test_a_band_source_that_is_not_text_is_refused_at_its_line(tmp_path):
+    text = (PROTOCOLS / "get_up_and_go.yaml").read_text().replace(
+        'source: "Podsiadlo D, Richardson S. J Am Geriatr Soc. 1991;39:142-148 (under 10 s: normal limits)."',
+        "source: [1991]", 1)
+    bad = tmp_path / "gug.yaml"
+    bad.write_text(text)
+    with pytest.raises(ProtocolError) as e:
+        load_protocol(str(bad))
+    assert "'source' must be text" in str(e.value) and e.value.line is not None
 
 
 def test_bands_in_the_session_language_and_out_of_range():

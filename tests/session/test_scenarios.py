@@ -156,4 +156,13 @@ def test_a_timed_test_is_listed_with_its_time(tmp_path, capsys):
     listed = capsys.readouterr().out
     assert "get_up_and_go" in listed and f"{outcome.results['walk_s']} s" in listed
     assert main(["sessions", "show", str(outcome.session_id), "--db", str(tmp_path / "cga.db")]) == 0
-    assert "walk: 14.0 s (good mobility, independent)" in capsys.readouterr().out
+    assert "walk: 14.0 s (risk of falls)" in capsys.readouterr().out
+
+
+def test_the_timed_walk_says_where_its_cut_offs_come_from(tmp_path):
+    """14 s: a risk of falls by the published cut-off (13.5 s, Shumway-Cook 2000),
+    named in results.json and in the report."""
+    outcome = run(load_scenario(SCENARIOS / "get_up_and_go.yaml"), tmp_path)
+    assert outcome.results["band"] == "risk of falls"
+    assert "Shumway-Cook" in outcome.results["band_source"]
+    assert "Cut-offs: Shumway-Cook" in (outcome.out / "report.html").read_text()

@@ -92,6 +92,7 @@ class Band:
     high: float | None
     label: str
     closed: bool
+    source: str = ""  # the publication the band (its cut-offs) comes from
 
     def contains(self, total: float) -> bool:
         if total < self.low:
@@ -136,9 +137,17 @@ class Instance:
         Raises:
             ValueError: no band holds ``total``.
         """
+        return self.band(total).label
+
+    def band(self, total: float) -> Band:
+        """The band ``total`` falls in (its label and its source).
+
+        Raises:
+            ValueError: no band holds ``total``.
+        """
         for band in self.bands:
             if band.contains(total):
-                return band.label
+                return band
         raise ValueError(f"{total} is outside the bands of protocol {self.id!r}")
 
 
@@ -175,6 +184,7 @@ class BandSpec:
     low: float
     high: float | None
     label: Text
+    source: str = ""
 
 
 @dataclass(frozen=True)
@@ -213,7 +223,8 @@ class Protocol:
                       for order, spec in enumerate(self.items, 1))
         phrases = {key: _fill(text[lang], values, _KEPT if key == "notify" else frozenset())
                    for key, text in self.phrases.items() if key not in _PER_ITEM}
-        bands = tuple(Band(b.low, b.high, b.label[lang], self.kind == "questionnaire") for b in self.bands)
+        bands = tuple(Band(b.low, b.high, b.label[lang], self.kind == "questionnaire", b.source)
+                      for b in self.bands)
         return Instance(self.id, self.name[lang], self.kind, lang, patient_name, items, phrases,
                         bands, self.phases)
 

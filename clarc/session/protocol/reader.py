@@ -336,7 +336,7 @@ class _Reader:
         for i, raw in enumerate(seq):
             what, last = f"band {i + 1}", i == len(seq) - 1
             b = self.mapping(raw, seq.mark_of(i), what)
-            self.keys(b, what, ("min", "max", "label"), ("min", "label"))
+            self.keys(b, what, ("min", "max", "label", "source"), ("min", "label"))
             low = self.number(b, "min", what, integer=closed)
             high = self.number(b, "max", what, integer=closed) if b.get("max") is not None else None
             if high is None and (closed or not last):
@@ -351,7 +351,11 @@ class _Reader:
                 problem = ("the first band must start at 0" if prev is None else
                            f"band {i} ends at {prev}: the bands " + ("overlap" if low < expected else "leave a gap"))
                 raise self.fail(f"{what} starts at {low}, but {problem}", b.mark_of("min"), rule)
-            out.append(BandSpec(low, high, self.text(b, "label", f"{what} label")))
+            source = b.get("source", "")
+            if not isinstance(source, str):
+                raise self.fail(f"{what}: 'source' must be text, the publication of its cut-offs",
+                                b.mark_of("source"), 'source: "Shumway-Cook A et al. Phys Ther. 2000;80:896-903."')
+            out.append(BandSpec(low, high, self.text(b, "label", f"{what} label"), source))
         if closed and out[-1].high != max_total:
             raise self.fail(f"the last band ends at {out[-1].high}, but the maximum total is {max_total}",
                             seq[-1].mark_of("max"), "the bands must cover every total from 0 to the maximum")
