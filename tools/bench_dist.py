@@ -37,6 +37,7 @@ import threading
 import time
 from datetime import datetime, timezone
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -56,13 +57,18 @@ def pct(xs: list[float], q: float) -> float:
 
 # ---------------------------------------------------------------- children --
 
-def child_echo_raw(endpoint: str) -> None:
+def raw_session(endpoint: str) -> Any:
+    """A bare Zenoh peer connected to ``endpoint`` (the baseline: no clarc in between)."""
     import zenoh
     conf = zenoh.Config()
     conf.insert_json5("mode", '"peer"')
     conf.insert_json5("scouting/multicast/enabled", "false")
     conf.insert_json5("connect/endpoints", f'["{endpoint}"]')
-    s = zenoh.open(conf)
+    return zenoh.open(conf)
+
+
+def child_echo_raw(endpoint: str) -> None:
+    s = raw_session(endpoint)
     pub = s.declare_publisher("bench/back")
     s.declare_subscriber("bench/there", lambda sample: pub.put(sample.payload.to_bytes()))
     print("ready", flush=True)
@@ -124,12 +130,7 @@ def child_oneway(kind: str, endpoint: str) -> None:
         if len(got) == n:
             done.set()
     if kind == "raw-oneway":
-        import zenoh
-        conf = zenoh.Config()
-        conf.insert_json5("mode", '"peer"')
-        conf.insert_json5("scouting/multicast/enabled", "false")
-        conf.insert_json5("connect/endpoints", f'["{endpoint}"]')
-        s = zenoh.open(conf)
+        s = raw_session(endpoint)
         s.declare_subscriber("bench/there", lambda sample: seen(float(sample.payload.to_bytes()[:20])))
     elif kind == "transport-oneway":
         t = ZenohTransport(listen=[], connect=[endpoint])

@@ -309,12 +309,7 @@ class AgentNode:
                     raise SessionGone(f"the process of session {self.session!r} is gone") from None
 
     def _drain(self) -> None:
-        while True:
-            try:
-                fn = self.inbox.get_nowait()
-            except queue.Empty:
-                return
-            fn()
+        drain(self.inbox)
 
     def _catch_up(self, heads: dict[str, int]) -> None:
         """Apply every change set of ``heads`` (received, or fetched from the history)."""
@@ -381,6 +376,16 @@ class AgentNode:
             self.replica.close()
         if self.devices is not None:
             self.devices.close()
+
+
+def drain(inbox: "queue.SimpleQueue[Callable[[], None]]") -> None:
+    """Run every callable ``inbox`` holds now (change sets to apply, messages), without waiting."""
+    while True:
+        try:
+            fn = inbox.get_nowait()
+        except queue.Empty:
+            return
+        fn()
 
 
 class _Up:

@@ -41,7 +41,7 @@ from typing import Any, Callable
 from clarc.agents.scheduler import Scheduler
 from clarc.dist import control
 from clarc.dist import transport as keys
-from clarc.dist.node import SESSION
+from clarc.dist.node import SESSION, drain
 from clarc.dist.replica import Replica
 from clarc.dist.transport import Transport
 from clarc.dist.wire import WireError
@@ -297,16 +297,15 @@ class Supervisor:
             fn = None
         if fn is not None:
             fn()
-        while True:
-            try:
-                self.inbox.get_nowait()()
-            except queue.Empty:
-                break
+        self._drain()
         self._serve_deferred()
         for p in self.procs.values():
             if p.popen is not None and p.popen.poll() is not None and (p.joined or not p.absent) \
                     and not self.ended:
                 p.dead = True
+
+    def _drain(self) -> None:
+        drain(self.inbox)
 
     def _wait(self, cond: Callable[[], bool], timeout: float, what: str) -> None:
         deadline = time.monotonic() + timeout
@@ -396,11 +395,7 @@ class Supervisor:
                     continue
             if self.sched.due_by(now):
                 self.sched.run(until=now)
-                while True:  # what the patient's acts or a device posted
-                    try:
-                        self.inbox.get_nowait()()
-                    except queue.Empty:
-                        break
+                self._drain()  # what the patient's acts or a device posted
                 continue
             # First come, first served: an agent that had something to do first has its
             # turn first (as the callbacks of one process's scheduler run in order).
@@ -493,11 +488,7 @@ class Supervisor:
             except subprocess.TimeoutExpired:
                 p.popen.kill()
                 p.popen.wait(5)
-        while True:
-            try:
-                self.inbox.get_nowait()()
-            except queue.Empty:
-                break
+        self._drain()
         for u in reversed(self._unsubs):
             u()
         if self.replica is not None:
