@@ -6,8 +6,8 @@
 The session shares its DSR with ``clarc run --share KEY --listen ENDPOINT``.
 A watcher joins whenever it likes: it gets the graph as it is (the first
 line is its whole content, as inserts), then every change set as the
-session commits it; it ends when the session's process does (or after
-``--seconds``, or on Ctrl-C).
+session commits it; it ends when the session's process does and its last
+change sets are in (or after ``--seconds``, or on Ctrl-C).
 """
 
 from __future__ import annotations
@@ -27,6 +27,9 @@ from clarc.dsr.changes import ChangeSet
 from clarc.dsr.journal import content_ops
 from clarc.dsr.snapshot import save_snapshot
 from clarc.errors import UsageError
+
+END_DRAIN_QUIET = 0.5  # seconds without a change set after the session ended: all is in
+END_DRAIN_MAX = 5.0
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -69,9 +72,12 @@ def run(args: argparse.Namespace) -> int:
 def _watch(replica: Replica, ended: threading.Event, seconds: float | None) -> int:
     g = replica.graph
 
+    shown = [0]
+
     def show(cs: ChangeSet) -> None:
         sys.stdout.write(json.dumps(cs.to_dict(), ensure_ascii=False) + "\n")
         sys.stdout.flush()
+        shown[0] += 1
     # What the graph holds now, then every change set from here on (the
     # replica applies them on the transport's thread, one transaction each).
     with replica.lock:  # no change set lands between the two
@@ -81,6 +87,15 @@ def _watch(replica: Replica, ended: threading.Event, seconds: float | None) -> i
     deadline = None if seconds is None else time.monotonic() + seconds
     while not ended.is_set():
         if deadline is not None and time.monotonic() >= deadline:
-            break
+            return 0
         ended.wait(0.1)
+    # The session's process is gone, but its last change sets (its agents',
+    # when it ran them as processes) may still be on the way or queued here:
+    # the news of its end travels on another path. Print on until they stop.
+    stop = time.monotonic() + END_DRAIN_MAX
+    while time.monotonic() < stop and (deadline is None or time.monotonic() < deadline):
+        before = shown[0]
+        time.sleep(END_DRAIN_QUIET)
+        if shown[0] == before:
+            break
     return 0
