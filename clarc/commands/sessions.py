@@ -108,11 +108,11 @@ def _show(store: Store, args: argparse.Namespace) -> int:
         print(f"walk: {s['walk_s']} s" + (f" ({s['band']})" if s.get("band") else ""))
         return 0
     items = s["items"]
-    _table(["#", "item", "status", "option", "by", "tries", "robot", "reviewed", "final"],
-           [[i, name, it["status"], it["option"], it["by"], it["tries"], it["score"],
+    _table(["#", "item", "status", "option", "by", "who", "tries", "robot", "reviewed", "final"],
+           [[i, name, it["status"], it["option"], it["by"], it.get("who"), it["tries"], it["score"],
              it["reviewed_score"], it["final_score"]]
             for i, (name, it) in enumerate(items.items(), start=1)],
-           numeric={0, 3, 5, 6, 7, 8})
+           numeric={0, 3, 6, 7, 8, 9})
     reviewed = sum(1 for it in items.values() if it["reviews"])
     print(f"total {_of(s['total'], s['max_total'])} (robot), {_of(s['final_total'], s['max_total'])}"
           f" final; {s['answered']} answered, {s['skipped']} skipped, {reviewed} reviewed")

@@ -49,7 +49,7 @@ from clarc.session import resume as resume_mod
 from clarc.session.patient import SimulatedPatient, answered_by
 from clarc.session.protocol import Instance, UnknownProtocolError, load_protocol
 from clarc.session.report import render_report
-from clarc.session.results import collect
+from clarc.session.results import collect, item_results
 from clarc.session.scenario import Scenario, default_scenario
 from clarc.session.store import Store
 from clarc.session.transcript import transcript
@@ -58,6 +58,10 @@ from hal import profile as hal_profile  # the module, not its names: tests spy o
 from hal.capabilities import ScriptableRecognizer, VoiceIncidents
 
 log = logging.getLogger("clarc.session")
+# The clinician's message for a test with items unanswered, when its protocol has no
+# notify_incomplete phrase (a str.format template).
+NOTIFY_INCOMPLETE = ("{patient} has finished the {protocol}, incomplete: {answered} of {items} items "
+                     "answered; {total} points from the answered items; not interpreted.")
 PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
 
 
@@ -439,6 +443,15 @@ class SessionEngine:
                     f"stopped by an error: {aborted!r}"
                 runtime.note({"kind": "session", "event": "abort", "reason": why})
                 self._report(g, inst, sched, None, patient, why, resumable=True)
+            elif status is not None and status.status == "failed" and not _present(g):
+                # The patient did not come back: the clinician is called, and the
+                # test waits for them (it can be resumed once the patient is back).
+                why = f"{self.scenario.patient.get('name') or 'the patient'} did not come back " \
+                      f"in front of the robot"
+                self._call(f"{why}; the test is interrupted and can be resumed", sched)
+                runtime.note({"kind": "call", "agent": "session", "reason": why})
+                runtime.note({"kind": "session", "event": "abort", "reason": why})
+                self._report(g, inst, sched, None, patient, why, resumable=True)
             else:
                 reason = status.reason if status else "session time limit reached"
                 self._report(g, inst, sched, status, patient, reason)  # outputs, then the end
@@ -516,7 +529,7 @@ class SessionEngine:
         res = collect(g, records, protocol=inst.id, patient=self.scenario.patient.get("id", ""),
                       lang=self.lang, max_total=inst.max_total, started=started, ended=ended,
                       duration_s=duration, status=status, reason=reason, scenario=self.scenario.name,
-                      who=who)
+                      who=who if who is not None else answered_by(records))  # the journal says who
         if voice:  # the voice failed during the session: say so beside the results
             degraded = [r for r in voice if r.get("event") == "degraded"]
             res["voice"] = {"incidents": len(voice),
@@ -550,8 +563,14 @@ class SessionEngine:
     def _notify(self, g: DSRGraph, inst: Instance, sched: Scheduler, total: Any = None) -> str:
         if total is None:
             total = g.get_node("test").attrs.get("total")
-        message = inst.phrases.get("notify", "").replace("{total}", str(total)) \
-            .replace("{max_total}", str(inst.max_total))
+        items = item_results(g)
+        answered = sum(r["status"] == "answered" for r in items.values())
+        # A total of the answered items alone is no result: the clinician reads that first.
+        template = inst.phrases.get("notify", "") if answered == len(items) else \
+            inst.phrases.get("notify_incomplete", NOTIFY_INCOMPLETE)
+        values = {"total": total, "max_total": inst.max_total, "answered": answered, "items": len(items),
+                  "patient": inst.patient, "protocol": inst.name}
+        message = template.format(**values)  # the protocol's reader allows only these fields
         if self.store is not None and self.session_id is not None:
             self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"), message,
                               self._times(sched)[1])
@@ -580,7 +599,9 @@ class SessionEngine:
         answered = sum(i["status"] == "answered" for i in res["items"].values())
         self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"),
                           f"The {inst.name} session of {self.scenario.patient.get('name', '')} was "
-                          f"interrupted ({reason}); {answered} of {len(inst.items)} items answered.",
+                          f"interrupted ({reason}); {answered} of {len(inst.items)} items answered"
+                          + (f", {res['total']} points from the answered items; not interpreted."
+                             if inst.items else "."),
                           self._times(sched)[1])
 
     def _write_outputs(self, res: dict[str, Any], records: list[dict[str, Any]], inst: Instance) -> None:
@@ -675,14 +696,18 @@ def _notified(records: list[dict[str, Any]]) -> bool:
                for r in records)
 
 
+def _present(g: DSRGraph) -> bool:
+    """The patient is with the robot (PELEA's ``present`` fluent)."""
+    return g.get_edge("robot", "person", "is_with") is not None
+
+
 def _storable(res: dict[str, Any]) -> dict[str, Any]:
     """The store keeps answered and skipped items; items never asked are not results.
     A timed test has no items: its time stays in the stored results.json."""
     out = dict(res)
     if res.get("walk_s") is not None or res.get("max_total") is None:
         out.pop("total", None)
-    out["items"] = {k: {kk: vv for kk, vv in v.items() if kk != "who"}
-                    for k, v in res["items"].items() if v["status"] in ("answered", "skipped")}
+    out["items"] = {k: v for k, v in res["items"].items() if v["status"] in ("answered", "skipped")}
     return out
 
 

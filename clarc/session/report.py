@@ -49,6 +49,7 @@ def render_report(results: Mapping[str, Any], records: Sequence[Mapping[str, Any
     band = band if band is not None else results.get("band")
     body = [
         _header(results, tl, title),
+        _status(results),  # an incomplete session says so before anything else
         "<h2>Items</h2>", _items_table(results, tl, item_texts or {}),
         _total(results, band),
         "<h2>Contingencies</h2>", _contingencies(results, tl),
@@ -71,6 +72,9 @@ def write_report(path: str | Path, results: Mapping[str, Any], records: Sequence
 
 
 # --------------------------------------------------------------- sections --
+
+WHO = {"patient": "the patient", "relative": "a relative"}
+
 
 def _e(value: Any) -> str:
     """Escaped text of a value; an absent value is a dash."""
@@ -106,7 +110,7 @@ def _items_table(results: Mapping[str, Any], tl: Timeline, texts: Mapping[str, s
     for span in tl.items:  # asked, but missing from results (a session cut short)
         items.setdefault(span.item, {"status": span.outcome})
     head = ("<tr><th>#</th><th>Item</th><th>Question</th><th>Status</th><th>Option</th>"
-            "<th>Score</th><th>By</th><th>Tries</th></tr>")
+            "<th>Score</th><th>By</th><th>Who</th><th>Tries</th></tr>")
     rows = [head]
     for n, (item, r) in enumerate(items.items(), 1):
         status = str(r.get("status") or "")
@@ -114,7 +118,7 @@ def _items_table(results: Mapping[str, Any], tl: Timeline, texts: Mapping[str, s
             f'<tr class="{_e(status)}"><td class="num">{n}</td><td>{_e(item)}</td>'
             f"<td>{_e(texts.get(item))}</td><td>{_e(status)}</td>"
             f'<td class="num">{_e(r.get("option"))}</td><td class="num">{_e(r.get("score"))}</td>'
-            f'<td>{_e(r.get("by"))}{" (a relative)" if r.get("who") == "relative" else ""}</td>'
+            f'<td>{_e(r.get("by"))}</td><td>{_e(WHO.get(str(r.get("who")), r.get("who")))}</td>'
             f'<td class="num">{_e(r.get("tries"))}</td></tr>')
     return "<table>\n" + "\n".join(rows) + "\n</table>"
 
@@ -136,15 +140,20 @@ def _total(results: Mapping[str, Any], band: Any) -> str:
         text += f' — <span class="band">{_e(band)}</span>'
     elif results.get("band_note"):
         text += f' — <em>{_e(results["band_note"])}</em>'
-    return _status(results) + text + _source(results) + (f"<br><small>{counts}</small>" if counts else "") + "</p>"
+    return text + _source(results) + (f"<br><small>{counts}</small>" if counts else "") + "</p>"
 
 
 def _status(results: Mapping[str, Any]) -> str:
-    """A session that did not finish says so first, and why."""
+    """A session that did not finish, or whose items are not all answered, says so first."""
+    items = results.get("items") if isinstance(results.get("items"), Mapping) else {}
+    answered = sum(1 for r in items.values() if isinstance(r, Mapping) and r.get("status") == "answered")
+    partial = (f"{answered} of {len(items)} items answered; {_e(results.get('total'))} points from "
+               f"the answered items; not interpreted") if answered < len(items) else ""
     if results.get("status", "done") == "done":
-        return ""
+        return f'<p class="interrupted"><strong>Incomplete: {partial}</strong></p>\n' if partial else ""
     return (f'<p class="interrupted"><strong>Incomplete session: {_e(results.get("status"))}</strong>'
-            f' — {_e(results.get("reason") or "no reason recorded")}</p>\n')
+            f' — {_e(results.get("reason") or "no reason recorded")}'
+            f'{f"<br>{partial}" if partial else ""}</p>\n')
 
 
 def _at(times: list[float]) -> str:

@@ -41,9 +41,14 @@ CALLS = {("pelea", "call"), (None, "call_clinician")}
 
 
 def clinician_calls(records: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]]:
-    """Each time the clinician was called: when, by which agent and rule, and why."""
+    """Each time the clinician was called: when, by which agent and rule, and why
+    (the session's own calls, ``{"kind": "call"}`` records, have no rule)."""
     out = []
     for r in records:
+        if r.get("kind") == "call":
+            out.append({"time": r.get("time"), "agent": r.get("agent") or "session", "rule": None,
+                        "reason": str(r.get("reason") or "")})
+            continue
         action = r.get("action") if r.get("kind") == "firing" and r.get("phase") == "done" else None
         if not isinstance(action, Mapping):
             continue
@@ -59,9 +64,10 @@ def collect(g: DSRGraph, records: list[Mapping[str, Any]], *, protocol: str, pat
             status: str = "done", reason: str | None = None, scenario: str | None = None,
             who: Mapping[str, str] | None = None) -> dict[str, Any]:
     items = item_results(g)
-    for item, by in (who or {}).items():
-        if by != "patient" and item in items and items[item]["status"] == ItemStatus.ANSWERED:
-            items[item]["who"] = by  # a relative answered for the patient
+    for item, r in items.items():  # who answered: the patient, or a relative for them (after "by")
+        if r["status"] == ItemStatus.ANSWERED:
+            tries = r.pop("tries")
+            r.update(who=(who or {}).get(item, "patient"), tries=tries)
     total = sum(i["score"] or 0 for i in items.values() if i["status"] == ItemStatus.ANSWERED)
     plans = [r for r in records if r.get("kind") == "plan"]
     failures = [r for r in records if r.get("kind") == "firing" and r.get("phase") == "failed"]

@@ -35,7 +35,7 @@ from typing import Any, TypeGuard
 from clarc.errors import ClarcError
 from clarc.session.states import RESOLVED, ItemStatus, SessionStatus
 
-SCHEMA_VERSION = 1
+SCHEMA_VERSION = 2  # 2: item_results.who
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS patients   (id TEXT PRIMARY KEY, name TEXT);
@@ -66,6 +66,7 @@ CREATE TABLE IF NOT EXISTS item_results (
     score INTEGER CHECK (score IS NULL OR score >= 0),
     "by" TEXT,
     tries INTEGER NOT NULL DEFAULT 0,
+    who TEXT CHECK (who IS NULL OR who IN ('patient', 'relative')),
     PRIMARY KEY (session, item)
 );
 CREATE TABLE IF NOT EXISTS reviews (
@@ -109,6 +110,7 @@ def known_scores(protocol: str, item: str) -> Collection[int] | None:
 
 
 ITEM_STATUSES = RESOLVED  # the outcomes an item is stored with
+WHO = ("patient", "relative")  # who answered an item
 
 
 class StoreError(ClarcError):
@@ -194,6 +196,13 @@ class Store:
                         db.execute(stmt)
                     db.execute(f"PRAGMA user_version = {SCHEMA_VERSION}")
                     version = SCHEMA_VERSION
+        if version == 1:  # who answered each item: a column of its own since version 2
+            with self._tx() as db:
+                if db.execute("PRAGMA user_version").fetchone()[0] == 1:
+                    db.execute("ALTER TABLE item_results ADD COLUMN who TEXT "
+                               "CHECK (who IS NULL OR who IN ('patient', 'relative'))")
+                    db.execute("PRAGMA user_version = 2")
+            version = 2
         if version > SCHEMA_VERSION:
             raise StoreError(f"{self.path}: schema version {version} is newer than this clarc "
                              f"knows ({SCHEMA_VERSION}): upgrade clarc")
@@ -367,9 +376,12 @@ class Store:
             raise InvalidResultsError(f"{where}: a skipped item has no score (got {score!r})")
         if not _is_int(tries) or tries < 0:
             raise InvalidResultsError(f"{where}: tries must be an integer >= 0, not {tries!r}")
+        who = r.get("who")
+        if who not in (None, *WHO):
+            raise InvalidResultsError(f"{where}: who must be {' or '.join(WHO)}, not {who!r}")
         self._db.execute('INSERT INTO item_results(session, item, ord, status, option, score, "by", '
-                         "tries) VALUES (?, ?, ?, ?, ?, ?, ?, ?)",
-                         (session_id, item, ord_, status, option, score, r.get("by"), tries))
+                         "tries, who) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
+                         (session_id, item, ord_, status, option, score, r.get("by"), tries, who))
         return score if status == ItemStatus.ANSWERED else None
 
     def _check_score(self, protocol: str, item: str, score: object, where: str) -> None:
@@ -449,7 +461,7 @@ class Store:
                                   "WHERE session = ? ORDER BY id", (session_id,)):
             reviews.setdefault(r["item"], []).append({k: r[k] for k in r.keys() if k != "item"})
         items: dict[str, Any] = {}
-        for r in self._db.execute('SELECT item, status, option, score, "by", tries FROM '
+        for r in self._db.execute('SELECT item, status, option, score, "by", who, tries FROM '
                                   "item_results WHERE session = ? ORDER BY ord", (session_id,)):
             its = reviews.get(r["item"], [])
             reviewed = its[-1]["score"] if its else None

@@ -23,7 +23,7 @@ from clarc.session.store import Store
 # DESIGN.md's Barthel items, in the protocol's order.
 BARTHEL = ["feeding", "bathing", "grooming", "dressing", "bowels", "bladder", "toilet_use",
            "transfers", "mobility", "stairs"]
-ITEM_KEYS = ["status", "option", "score", "by", "tries"]
+ITEM_KEYS = ["status", "option", "score", "by", "who", "tries"]
 
 
 class Run:
@@ -37,6 +37,7 @@ class Run:
         self.journal = [json.loads(line) for line in (outcome.out / "journal.jsonl").read_text().splitlines()
                         if line.strip()]
         self.db = tmp / "cga.db"
+        self.out = outcome.out
         self.session_id = outcome.session_id
 
     def plan_events(self) -> list[str]:
@@ -66,8 +67,8 @@ def test_items_are_in_the_protocols_order(name: str, request: pytest.FixtureRequ
     # In the file as written, too (a reader of the JSON text sees this order).
     positions = [run.text.index(f'"{item}": {{') for item in BARTHEL]
     assert positions == sorted(positions)
-    for item in run.results["items"].values():
-        assert list(item)[:len(ITEM_KEYS)] == ITEM_KEYS
+    for item in run.results["items"].values():  # who answered is there for an answered item
+        assert list(item)[:len(ITEM_KEYS)] == [k for k in ITEM_KEYS if k != "who" or item["status"] == "answered"]
 
 
 def test_replans_are_the_journals_replans(difficult: Run, cooperative: Run) -> None:
@@ -107,7 +108,7 @@ def test_the_store_holds_what_results_json_says(difficult: Run) -> None:
     # Every item with a result, in the protocol's order, with the same values.
     assert list(stored["items"]) == [k for k in BARTHEL if res["items"][k]["status"] in ("answered", "skipped")]
     for k, item in stored["items"].items():
-        assert {key: item[key] for key in ITEM_KEYS} == {key: res["items"][k][key] for key in ITEM_KEYS}, k
+        assert {key: item[key] for key in ITEM_KEYS} == {key: res["items"][k].get(key) for key in ITEM_KEYS}, k
         assert item["final_score"] == res["items"][k]["score"]
     for key in ("protocol", "patient", "lang", "total", "max_total", "answered", "skipped", "clinician_called",
                 "patient_lost", "status", "contingencies"):
@@ -115,13 +116,37 @@ def test_the_store_holds_what_results_json_says(difficult: Run) -> None:
     assert stored["final_total"] == res["total"]
 
 
-def test_the_store_of_an_interrupted_session_keeps_what_was_answered(long_absence: Run) -> None:
+def test_a_patient_who_does_not_come_back_has_the_clinician_called_and_the_session_resumable(
+        long_absence: Run, tmp_path: Path) -> None:
     res = long_absence.results
+    why = "Luis did not come back in front of the robot"
+    assert res["status"] == "interrupted" and res["reason"] == why
+    assert [c["reason"] for c in res["clinician_calls"]] == [why] and res["clinician_called"]
     with Store(long_absence.db) as db:
         stored = db.session(long_absence.session_id or 0)
-    assert stored["status"] == "interrupted" and stored["total"] == res["total"] == 15
-    assert {k: {key: v[key] for key in ITEM_KEYS} for k, v in stored["items"].items()} == \
-        {k: {key: v[key] for key in ITEM_KEYS} for k, v in res["items"].items() if v["status"] == "answered"}
+        messages = [n["message"] for n in db.notifications()]
+    # Interrupted and not closed: no results yet, so it can go on once the patient is back.
+    assert stored["status"] == "interrupted" and not stored["has_results"]
+    assert messages == [f"CLARC asks for you in Room 1: {why}; the test is interrupted and can be resumed.",
+                        f"The Barthel index session of Luis was interrupted ({why}); 2 of 10 items "
+                        "answered, 15 points from the answered items; not interpreted."]
+    report = (long_absence.out / "report.html").read_text()
+    assert report.index("Incomplete session") < report.index("<h2>Items</h2>")
+    assert "2 of 10 items answered; 15 points from the answered items; not interpreted" in report
+    assert why in report.split("<h2>Contingencies</h2>")[1]
+    assert '"event": "abort"' in (long_absence.out / "journal.jsonl").read_text()  # resumable
+
+
+def test_a_finished_session_with_items_unanswered_says_so_first(difficult: Run) -> None:
+    res = difficult.results
+    n = sum(i["status"] == "answered" for i in res["items"].values())
+    assert res["status"] == "done" and n < 10 and res["band"] is None
+    with Store(difficult.db) as db:
+        finished = [m["message"] for m in db.notifications() if "finished" in m["message"]]
+    assert finished == [f"Francisco has finished the Barthel index, incomplete: {n} of 10 items answered; "
+                        f"{res['total']} points from the answered items; not interpreted."]
+    report = (difficult.out / "report.html").read_text()
+    assert report.index(f"Incomplete: {n} of 10 items answered") < report.index("<h2>Items</h2>")
 
 
 def test_contingencies_are_what_the_patient_did(difficult: Run, cooperative: Run) -> None:
@@ -137,7 +162,17 @@ def test_contingencies_are_what_the_patient_did(difficult: Run, cooperative: Run
     assert res["contingencies"]["silences"] > 0 and res["contingencies"]["help_requests"] > 0
 
 
-def test_who_answered_is_noted_only_for_a_relatives_answers(difficult: Run, cooperative: Run) -> None:
+def test_who_answered_each_item_is_in_the_results_the_store_and_the_report(difficult: Run,
+                                                                          cooperative: Run) -> None:
     # The daughter answers stairs (relative_answers at 11m); the patient answered the rest.
-    assert {k: v["who"] for k, v in difficult.results["items"].items() if "who" in v} == {"stairs": "relative"}
-    assert [k for k, v in cooperative.results["items"].items() if "who" in v] == []
+    answered = {k: v for k, v in difficult.results["items"].items() if v["status"] == "answered"}
+    assert {k: v["who"] for k, v in answered.items() if v["who"] != "patient"} == {"stairs": "relative"}
+    assert {v["who"] for v in cooperative.results["items"].values()} == {"patient"}
+    with Store(difficult.db) as db:
+        stored = db.session(difficult.session_id or 0)["items"]
+        column = dict(db._db.execute("SELECT item, who FROM item_results WHERE session = ?",
+                                     (difficult.session_id,)).fetchall())
+    assert {k: stored[k]["who"] for k in answered} == {k: v["who"] for k, v in answered.items()} == \
+        {k: column[k] for k in answered}
+    row = next(line for line in (difficult.out / "report.html").read_text().splitlines() if ">stairs<" in line)
+    assert "<td>a relative</td>" in row

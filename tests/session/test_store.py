@@ -135,6 +135,26 @@ def test_reopening_the_file_keeps_everything(tmp_path: Path):
         assert con.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION
 
 
+def test_a_store_of_schema_1_gains_who_answered_and_keeps_its_sessions(tmp_path: Path):
+    path = tmp_path / "clarc.db"
+    with Store(path) as db:
+        sid = db.save_results(None, barthel())
+    with sqlite3.connect(path) as con:  # the store as version 1 wrote it
+        con.execute("ALTER TABLE item_results DROP COLUMN who")
+        con.execute("PRAGMA user_version = 1")
+    with Store(path) as db:
+        assert db.session(sid)["items"]["feeding"]["who"] is None  # not recorded then
+        results = barthel()
+        results["items"]["feeding"]["who"] = "relative"
+        new = db.save_results(None, results)
+        assert db.session(new)["items"]["feeding"]["who"] == "relative"
+        results["items"]["feeding"]["who"] = "the neighbour"
+        with pytest.raises(InvalidResultsError, match="who must be patient or relative"):
+            db.save_results(None, results)
+    with sqlite3.connect(path) as con:
+        assert con.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 2
+
+
 def test_files_that_are_not_this_store_are_refused(tmp_path: Path):
     junk = tmp_path / "junk.db"
     junk.write_bytes(b"not sqlite at all, " * 10)
@@ -234,7 +254,7 @@ def cli_db(tmp_path: Path) -> str:
         db.save_results(None, barthel())
         db.save_results(None, barthel(total=80, **{"items": {
             **barthel()["items"], "stairs": {"status": "answered", "option": 1, "score": 0,
-                                             "by": "touch", "tries": 1}}}))
+                                             "by": "touch", "who": "relative", "tries": 1}}}))
     return str(path)
 
 
@@ -251,7 +271,7 @@ def test_cli_list_show_compare(cli_db: str, capsys):
     assert "session 2: barthel (en), patient P001 (Carlos), done" in out
     assert "total 80/100 (robot), 80/100 final; 9 answered, 1 skipped, 0 reviewed" in out
     [stairs] = [ln for ln in out.splitlines() if " stairs " in ln]
-    assert stairs.split() == ["10", "stairs", "answered", "1", "touch", "1", "0", "0"]
+    assert stairs.split() == ["10", "stairs", "answered", "1", "touch", "relative", "1", "0", "0"]
 
     assert main(["sessions", "compare", "1", "2", "--db", cli_db]) == 0
     out = capsys.readouterr().out.splitlines()

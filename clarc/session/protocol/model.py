@@ -20,7 +20,9 @@ from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark
 from clarc.session.protocol.answers import CHECKS, candidates
 
-_KEPT = frozenset({"total", "max_total"})  # left in `notify` for the engine to fill
+# Left in these phrases for the engine to fill.
+_KEPT = {"notify": frozenset({"total", "max_total"}),
+         "notify_incomplete": frozenset({"total", "max_total", "answered", "items"})}
 _PER_ITEM = frozenset({"options", "describe"})  # filled into each Item, not Instance.phrases
 _FORMATTER = string.Formatter()
 
@@ -105,7 +107,8 @@ class Instance:
     """A protocol in one language for one session.
 
     ``phrases`` are filled with the patient's name and the protocol's name;
-    ``notify`` keeps ``{total}`` and ``{max_total}`` for ``str.format``. The
+    ``notify`` keeps ``{total}`` and ``{max_total}`` for ``str.format``
+    (``notify_incomplete``, when the protocol has it, ``{answered}`` and ``{items}`` too). The
     ``options`` and ``describe`` phrases are not there: each item holds them
     filled (``Item.repeat``, ``Item.describe``).
     A timed protocol has no items (``max_total`` 0) and lists its ``phases``.
@@ -221,7 +224,7 @@ class Protocol:
         values = {"patient": patient_name, "protocol": self.name[lang]}
         items = tuple(self._item(spec, order, lang, values, when, place)
                       for order, spec in enumerate(self.items, 1))
-        phrases = {key: _fill(text[lang], values, _KEPT if key == "notify" else frozenset())
+        phrases = {key: _fill(text[lang], values, _KEPT.get(key, frozenset()))
                    for key, text in self.phrases.items() if key not in _PER_ITEM}
         bands = tuple(Band(b.low, b.high, b.label[lang], self.kind == "questionnaire", b.source)
                       for b in self.bands)

@@ -30,14 +30,18 @@ PHRASE_USES: dict[str, str] = {
     "options": "reads an item's options", "describe": "explains an item when asked for help",
     "call_back": "calls the patient back in front of the robot", "goodbye": "ends the session",
     "notify": "tells the clinician the result", "instructions": "explains a timed test",
-    "start": "starts the timer"}
+    "start": "starts the timer",
+    "notify_incomplete": "tells the clinician the result of a test with items unanswered"}
 _COMMON = ("greeting", "intro", "call_back", "goodbye", "notify")
 PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": _COMMON + ("options", "describe"),
                                        "timed": _COMMON + ("instructions", "start")}
+#: Phrases a protocol may leave out (the engine has an English default).
+OPTIONAL_PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": ("notify_incomplete",), "timed": ()}
 _SESSION = frozenset({"patient", "protocol"})
 _FIELDS: dict[str, frozenset[str]] = {
     **{p: _SESSION for p in PHRASE_USES},
     "notify": _SESSION | {"total", "max_total"},
+    "notify_incomplete": _SESSION | {"total", "max_total", "answered", "items"},
     "options": frozenset({"options", "patient"}),
     "describe": frozenset({"question", "options", "patient"})}
 _ITEM_FIELDS = frozenset({"patient"})
@@ -241,16 +245,17 @@ class _Reader:
     def phrases(self, top: PosDict, kind: str) -> dict[str, Text]:
         d = self.mapping(top["phrases"], top.mark_of("phrases"), "'phrases'")
         names = PHRASES[kind]
+        allowed = names + OPTIONAL_PHRASES[kind]
         for key in d:
-            if key not in names:
+            if key not in allowed:
                 raise self.fail(f"unknown phrase {key!r} for a {kind} protocol", d.key_mark(key),
-                                suggest(str(key), names, "its phrases are"))
+                                suggest(str(key), allowed, "its phrases are"))
         for key in names:
             if key not in d:
                 raise self.fail(f"phrase {key!r} is missing", d.mark,
                                 f"add '{key}:' (what the robot says when it {PHRASE_USES[key]}) "
                                 f"in {', '.join(self.languages)}")
-        return {key: self.text(d, key, f"phrase {key!r}", _FIELDS[key]) for key in names}
+        return {key: self.text(d, key, f"phrase {key!r}", _FIELDS[key]) for key in allowed if key in d}
 
     def answer_lists(self, top: PosDict) -> dict[str, dict[str, tuple[str, ...]]]:
         d = self.mapping(top["answers"], top.mark_of("answers"), "'answers'")
