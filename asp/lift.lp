@@ -13,6 +13,7 @@ ordered(I)       :- attr(I,"order",_).
 status(I,S)      :- item(I,_), attr(I,"status",S).
 done0(I)         :- status(I,"answered").
 done0(I)         :- status(I,"skipped").
+done0(I)         :- status(I,"pending_review").  % the clinician scores it, not the robot
 skipped0(I)      :- status(I,"skipped").
 tries0(I,N)      :- item(I,_), not done0(I), attr(I,"tries",N), N <= 2.
 tries0(I,2)      :- item(I,_), not done0(I), attr(I,"tries",N), N > 2.

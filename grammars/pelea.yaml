@@ -111,8 +111,8 @@ rules:
       nodes: {test: test, part: test_part, item: item}
       edges: ["test -is_in-> part", "test -has-> item"]
     after:
-      - "test -is_in-> part {text: $item.prompt, kind: 'question', item: $item.id, options: $item.options}"
-      - "part {spoken: '', failed: '', kind: 'question', item: $item.id}"
+      - "test -is_in-> part {text: $item.prompt, kind: 'question', item: $item.id, options: $item.options, hears: $item.hears}"
+      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open}"
       - "test -current-> item"
       - "item {tries: 1, status: 'asking'}"
 
@@ -125,8 +125,8 @@ rules:
               help: {type: status, name: help}}
       edges: ["test -is_in-> part", "test -current-> item", "person -none-> answer"]
     after:
-      - "test -is_in-> part {text: $item.repeat, kind: 'question', item: $item.id, options: $item.options}"
-      - "part {spoken: '', failed: '', kind: 'question', item: $item.id}"
+      - "test -is_in-> part {text: $item.repeat, kind: 'question', item: $item.id, options: $item.options, hears: $item.hears}"
+      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open}"
       - "item {tries: 2}"
       - "!person -none-> answer"
       - "!person -wants-> help"
@@ -139,8 +139,8 @@ rules:
               answer: {type: status, name: answer}, help: {type: status, name: help}}
       edges: ["test -is_in-> part", "test -current-> item", "person -wants-> help"]
     after:
-      - "test -is_in-> part {text: $item.describe, kind: 'question', item: $item.id, options: $item.options}"
-      - "part {spoken: '', failed: '', kind: 'question', item: $item.id}"
+      - "test -is_in-> part {text: $item.describe, kind: 'question', item: $item.id, options: $item.options, hears: $item.hears}"
+      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open}"
       - "item {helped: true}"   # once per item: a second request waits for the answer
       - "!person -wants-> help"
       - "!person -waiting-> answer"
@@ -153,8 +153,8 @@ rules:
               answer: {type: status, name: answer}}
       edges: ["test -is_in-> part", "test -current-> item"]
     after:
-      - "test -is_in-> part {text: $item.prompt, kind: 'question', item: $item.id, options: $item.options}"
-      - "part {spoken: '', failed: '', kind: 'question', item: $item.id}"
+      - "test -is_in-> part {text: $item.prompt, kind: 'question', item: $item.id, options: $item.options, hears: $item.hears}"
+      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open}"
       - "!person -waiting-> answer"
 
   - name: record_answer
@@ -166,7 +166,7 @@ rules:
               help: {type: status, name: help}}
       edges: ["test -is_in-> part", "test -current-> item", "item -has-> option",
               "person -got-> answer {value: $value, by: $by}"]
-      where: "$option.index == $value"
+      where: "$option.index == $value and $item.open != true"
     after:
       - "item {status: 'answered', option: $value, score: $option.score, by: $by}"
       - "test -is_in-> part {text: '', kind: 'idle', item: '', options: []}"
@@ -181,11 +181,30 @@ rules:
     match:
       nodes: {test: test, item: item, person: person, answer: {type: status, name: answer}}
       edges: ["test -current-> item", "person -got-> answer {value: $value}"]
+      where: "$item.open != true"
       not:
         - nodes: {opt: option}
           edges: ["item -has-> opt"]
           where: "$opt.index == $value"
     after: ["!person -got-> answer", "person -none-> answer"]  # noqa: C401 (a silence, said by Speech or PELEA)
+
+  - name: record_open_answer
+    description: "an open question: score the words the patient said, and keep them"
+    on: plan(action='record_answer', item=$item)
+    match:
+      nodes: {test: test, part: test_part, item: {type: item, attrs: {open: true}}, person: person,
+              answer: {type: status, name: answer},
+              help: {type: status, name: help}}
+      edges: ["test -is_in-> part", "test -current-> item",
+              "person -got-> answer {value: $value, by: $by}"]
+    action: score(item=$item, heard=$value) -> $score
+    after:
+      - "item {status: 'answered', option: null, score: $score, by: $by, heard: $value}"
+      - "test -is_in-> part {text: '', kind: 'idle', item: '', options: []}"
+      - "part {kind: 'idle', item: '', open: false}"
+      - "!test -current-> item"
+      - "!person -got-> answer"
+      - "!person -wants-> help"
 
   - name: skip_item
     description: two silences; the item stays without a score

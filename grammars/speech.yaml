@@ -48,8 +48,18 @@ rules:
       nodes: {person: person, answer: {type: status, name: answer}, test: test,
               part: {type: test_part, attrs: {kind: question}}}
       edges: ["test -is_in-> part {options: $options}"]
+      where: "$part.open != true"
     before: ["person -waiting-> answer"]
     action: listen(options=$options)     # its answer comes back as an event
+
+  - name: listen_open
+    description: an open question (nothing read out to choose from); the recogniser hears the words said
+    match:
+      nodes: {person: person, answer: {type: status, name: answer}, test: test,
+              part: {type: test_part, attrs: {kind: question, open: true}}}
+      edges: ["test -is_in-> part {hears: $hears}"]
+    before: ["person -waiting-> answer"]
+    action: listen(hears=$hears)         # its answer: the phrases heard, in order
 
   - name: got_answer
     description: the recogniser heard one of the options
@@ -79,3 +89,4 @@ rules:
       nodes: {person: person, answer: {type: status, name: answer}, help: {type: status, name: help}}
     before: ["person -waiting-> answer"]
     after: ["person -waiting-> answer", "person -wants-> help {what: $what}"]
+

@@ -1,12 +1,22 @@
-# A short cognitive screening in the style of the Mini-Mental State
-# Examination: orientation, registration, attention, recall and language.
-# The wording is CLARC's own (it is not the MMSE's text), and so are the 0-20
-# scale and its bands: a screening aid for the clinician, not a diagnosis.
+# A cognitive screening with the structure and scoring of the Mini-Mental
+# State Examination (Folstein MF, Folstein SE, McHugh PR. "Mini-mental state":
+# a practical method for grading the cognitive state of patients for the
+# clinician. J Psychiatr Res. 1975;12(3):189-198): 30 points, orientation to
+# time (5) and place (5), registration (3), attention (5: serial sevens),
+# recall (3), naming (2), repetition (1), a three-stage command (3), reading
+# and obeying (1), writing a sentence (1) and copying a drawing (1).
+# The wording is CLARC's own in every language (the MMSE's text is
+# copyrighted: PAR Inc.); so are the words to remember, the objects and the
+# sentence. It is a screening aid for the clinician, not a diagnosis.
 #
-# Items with `check:` are open questions: their options are built for each
-# session from its date and place (the right answer scores 1, the others 0;
-# see clarc.session.protocol for their order). The other items' options are
-# in ascending score: option 1 scores lowest.
+# Items with `open:` are asked without cues: the question alone, no options
+# read out or shown; the patient says the answer and the words recognised are
+# scored (clarc.session.protocol.open says how; "I don't know" and a wrong
+# answer score 0; after a silence the question is asked once more, alone).
+# Items with `review:` are not administered by the robot yet (the three-stage
+# command, reading, writing and copying need observation it cannot score): they
+# wait for the clinician, who scores them with `clarc sessions review`, and the
+# total is not interpreted until then.
 protocol: mmse
 name:
   en: cognitive screening
@@ -14,7 +24,7 @@ name:
   fr: dépistage cognitif
 kind: questionnaire
 languages: [en, es, fr]
-reference: "Modelled on Folstein MF, Folstein SE, McHugh PR. Mini-Mental State. J Psychiatr Res. 1975;12:189-198 (own wording)."
+reference: "Structure and scoring of Folstein MF, Folstein SE, McHugh PR. Mini-Mental State. J Psychiatr Res. 1975;12:189-198 (own wording). Cut-offs: Tombaugh TN, McIntyre NJ. The Mini-Mental State Examination: a comprehensive review. J Am Geriatr Soc. 1992;40:922-935."
 
 phrases:
   greeting:
@@ -22,9 +32,9 @@ phrases:
     es: "Hola, {patient}. Soy el robot asistente. Encantado de conocerle."
     fr: "Bonjour {patient}, je suis le robot assistant. Enchanté de vous rencontrer."
   intro:
-    en: "Now I am going to ask you some questions to exercise your memory and attention. Some are easy and some are harder: just do your best. I will read possible answers. You can say the number of your answer, or touch it on the screen."
-    es: "Ahora le voy a hacer unas preguntas para ejercitar la memoria y la atención. Algunas son fáciles y otras más difíciles: hágalo lo mejor que pueda. Le leeré posibles respuestas. Puede decir el número de su respuesta, o tocarla en la pantalla."
-    fr: "Maintenant, je vais vous poser quelques questions pour exercer votre mémoire et votre attention. Certaines sont faciles, d'autres plus difficiles : faites de votre mieux. Je vais lire des réponses possibles. Vous pouvez dire le numéro de votre réponse, ou la toucher sur l'écran."
+    en: "Now I am going to ask you some questions to exercise your memory and attention. Some are easy and some are harder: just do your best, and answer in your own words."
+    es: "Ahora le voy a hacer unas preguntas para ejercitar la memoria y la atención. Algunas son fáciles y otras más difíciles: hágalo lo mejor que pueda, y conteste con sus palabras."
+    fr: "Maintenant, je vais vous poser quelques questions pour exercer votre mémoire et votre attention. Certaines sont faciles, d'autres plus difficiles : faites de votre mieux, et répondez avec vos mots."
   options:
     en: "The answers are: {options}."
     es: "Las respuestas son: {options}."
@@ -33,6 +43,10 @@ phrases:
     en: "Let me explain. {question} Take your time, there is no hurry. The answers are: {options}. Say the number, or touch the answer on the screen."
     es: "Se lo explico. {question} Tómese su tiempo, no hay prisa. Las respuestas son: {options}. Diga el número, o toque la respuesta en la pantalla."
     fr: "Je vous explique. {question} Prenez votre temps, rien ne presse. Les réponses sont : {options}. Dites le numéro, ou touchez la réponse sur l'écran."
+  again:
+    en: "Take your time, there is no hurry. {question}"
+    es: "Tómese su tiempo, no hay prisa. {question}"
+    fr: "Prenez votre temps, rien ne presse. {question}"
   call_back:
     en: "{patient}, please come back in front of me."
     es: "{patient}, por favor, vuelva delante de mí."
@@ -45,6 +59,10 @@ phrases:
     en: "{patient} has finished the {protocol}: {total} of {max_total} points."
     es: "{patient} ha terminado el {protocol}: {total} de {max_total} puntos."
     fr: "{patient} a terminé le {protocol} : {total} sur {max_total} points."
+  notify_incomplete:
+    en: "{patient} has finished the {protocol}, incomplete: {answered} of {items} items scored; {total} points from those; not interpreted."
+    es: "{patient} ha terminado el {protocol}, incompleto: {answered} de {items} ítems puntuados; {total} puntos en ellos; sin interpretar."
+    fr: "{patient} a terminé le {protocol}, incomplet : {answered} sur {items} items notés ; {total} points sur ceux-ci ; non interprété."
 
 # Up to twelve: the month item reads twelve options.
 numbers:
@@ -52,8 +70,8 @@ numbers:
   es: [uno, dos, tres, cuatro, cinco, seis, siete, ocho, nueve, diez, once, doce]
   fr: [un, deux, trois, quatre, cinq, six, sept, huit, neuf, dix, onze, douze]
 
-# The candidate answers of the open items, in the order they are read.
-# weekday: Monday first; season: spring, summer, autumn, winter.
+# What the open questions hear besides the right answer (the session's date,
+# and its site: clarc.session.engine.SITES), in each language.
 answers:
   weekday:
     en: [Monday, Tuesday, Wednesday, Thursday, Friday, Saturday, Sunday]
@@ -67,92 +85,127 @@ answers:
     en: [spring, summer, autumn, winter]
     es: [primavera, verano, otoño, invierno]
     fr: [printemps, été, automne, hiver]
-  # The session's place and the first three of these that differ from it.
+  country:
+    en: [Spain, France, Portugal, Italy, England, Germany]
+    es: [España, Francia, Portugal, Italia, Inglaterra, Alemania]
+    fr: [Espagne, France, Portugal, Italie, Angleterre, Allemagne]
+  region:
+    en: [Madrid, Catalonia, Andalusia, Valencia, Galicia, Castile]
+    es: [Madrid, Cataluña, Andalucía, Valencia, Galicia, Castilla]
+    fr: [Madrid, Catalogne, Andalousie, Valence, Galice, Castille]
   city:
     en: [Madrid, Barcelona, Seville, Valencia, Paris]
     es: [Madrid, Barcelona, Sevilla, Valencia, París]
     fr: [Madrid, Barcelone, Séville, Valence, Paris]
+  building:
+    en: [hospital, home, house, clinic, school, hotel, church, shop]
+    es: [hospital, casa, clínica, colegio, hotel, iglesia, tienda, residencia]
+    fr: [hôpital, maison, clinique, école, hôtel, église, magasin]
+  floor:
+    en: [ground floor, first floor, second floor, third floor, basement]
+    es: [planta baja, primera planta, segunda planta, tercera planta, sótano]
+    fr: [rez-de-chaussée, premier étage, deuxième étage, troisième étage, sous-sol]
 
 items:
-  # -- orientation (1 point each)
-  - id: weekday
-    text: {en: "What day of the week is it today?", es: "¿Qué día de la semana es hoy?", fr: "Quel jour de la semaine sommes-nous ?"}
-    check: weekday
-  - id: date
-    text: {en: "What day of the month is it today?", es: "¿A qué día del mes estamos?", fr: "Quel jour du mois sommes-nous ?"}
-    check: date
-  - id: month
-    text: {en: "What month are we in?", es: "¿En qué mes estamos?", fr: "En quel mois sommes-nous ?"}
-    check: month
+  # -- orientation to time (5 points, 1 each)
   - id: year
     text: {en: "What year is it?", es: "¿En qué año estamos?", fr: "En quelle année sommes-nous ?"}
-    check: year
+    open: year
   - id: season
     text: {en: "What season of the year is it?", es: "¿En qué estación del año estamos?", fr: "En quelle saison sommes-nous ?"}
-    check: season
+    open: season
+  - id: date
+    text: {en: "What day of the month is it today?", es: "¿A qué día del mes estamos?", fr: "Quel jour du mois sommes-nous ?"}
+    open: date
+  - id: weekday
+    text: {en: "What day of the week is it today?", es: "¿Qué día de la semana es hoy?", fr: "Quel jour de la semaine sommes-nous ?"}
+    open: weekday
+  - id: month
+    text: {en: "What month are we in?", es: "¿En qué mes estamos?", fr: "En quel mois sommes-nous ?"}
+    open: month
+  # -- orientation to place (5 points, 1 each)
+  - id: country
+    text: {en: "What country are we in?", es: "¿En qué país estamos?", fr: "Dans quel pays sommes-nous ?"}
+    open: country
+  - id: region
+    text: {en: "What region of the country are we in?", es: "¿En qué comunidad o región estamos?", fr: "Dans quelle région sommes-nous ?"}
+    open: region
   - id: city
     text: {en: "What city are we in?", es: "¿En qué ciudad estamos?", fr: "Dans quelle ville sommes-nous ?"}
-    check: city
+    open: city
+  - id: building
+    text: {en: "What kind of building are we in now?", es: "¿En qué tipo de edificio estamos ahora?", fr: "Dans quel genre de bâtiment sommes-nous maintenant ?"}
+    open: building
+  - id: floor
+    text: {en: "What floor of the building are we on?", es: "¿En qué planta del edificio estamos?", fr: "À quel étage du bâtiment sommes-nous ?"}
+    open: floor
 
-  # -- registration (0-3)
+  # -- registration (3 points: one per word said back)
   - id: registration
     text:
       en: "Listen carefully: key, bread, river. Please say these three words back to me, and try to remember them."
       es: "Escuche con atención: llave, pan, río. Repita estas tres palabras, e intente recordarlas."
       fr: "Écoutez bien : clé, pain, rivière. Répétez ces trois mots, et essayez de vous en souvenir."
-    options:
-      - {score: 0, text: {en: "None of the words", es: "Ninguna palabra", fr: "Aucun mot"}}
-      - {score: 1, text: {en: "One word", es: "Una palabra", fr: "Un mot"}}
-      - {score: 2, text: {en: "Two words", es: "Dos palabras", fr: "Deux mots"}}
-      - {score: 3, text: {en: "All three words", es: "Las tres palabras", fr: "Les trois mots"}}
+    open: {words: {en: [key, bread, river], es: [llave, pan, río], fr: [clé, pain, rivière]}}
 
-  # -- attention (0-5)
+  # -- attention and calculation (5 points: serial sevens)
   - id: attention
     text:
-      en: "Please count backwards from one hundred, taking away seven each time, five times: one hundred minus seven, and so on."
-      es: "Cuente hacia atrás desde cien, restando siete cada vez, cinco veces: cien menos siete, y así."
-      fr: "Comptez à rebours à partir de cent, en retirant sept à chaque fois, cinq fois : cent moins sept, et ainsi de suite."
-    options:
-      - {score: 0, text: {en: "No correct answer", es: "Ninguna correcta", fr: "Aucune bonne réponse"}}
-      - {score: 1, text: {en: "One correct", es: "Una correcta", fr: "Une bonne réponse"}}
-      - {score: 2, text: {en: "Two correct", es: "Dos correctas", fr: "Deux bonnes réponses"}}
-      - {score: 3, text: {en: "Three correct", es: "Tres correctas", fr: "Trois bonnes réponses"}}
-      - {score: 4, text: {en: "Four correct", es: "Cuatro correctas", fr: "Quatre bonnes réponses"}}
-      - {score: 5, text: {en: "All five correct", es: "Las cinco correctas", fr: "Les cinq bonnes réponses"}}
+      en: "Please count backwards from one hundred, taking away seven each time, five times. Tell me each number."
+      es: "Cuente hacia atrás desde cien, restando siete cada vez, cinco veces. Dígame cada número."
+      fr: "Comptez à rebours à partir de cent, en retirant sept à chaque fois, cinq fois. Dites-moi chaque nombre."
+    open: {sevens: 100}
 
-  # -- recall (0-3)
+  # -- recall (3 points)
   - id: recall
     text:
       en: "Do you remember the three words I said before? Please tell me them."
       es: "¿Recuerda las tres palabras que le dije antes? Dígamelas, por favor."
       fr: "Vous souvenez-vous des trois mots que je vous ai dits tout à l'heure ? Dites-les-moi, s'il vous plaît."
-    options:
-      - {score: 0, text: {en: "None of the words", es: "Ninguna palabra", fr: "Aucun mot"}}
-      - {score: 1, text: {en: "One word", es: "Una palabra", fr: "Un mot"}}
-      - {score: 2, text: {en: "Two words", es: "Dos palabras", fr: "Deux mots"}}
-      - {score: 3, text: {en: "All three words", es: "Las tres palabras", fr: "Les trois mots"}}
+    open: {words: {en: [key, bread, river], es: [llave, pan, río], fr: [clé, pain, rivière]}}
 
-  # -- language (0-2, 0-1)
+  # -- language
   - id: naming
     text:
-      en: "Look at the screen. I will show you two objects, one after the other. Please tell me what each one is called."
-      es: "Mire la pantalla. Le mostraré dos objetos, uno después del otro. Dígame cómo se llama cada uno."
-      fr: "Regardez l'écran. Je vais vous montrer deux objets, l'un après l'autre. Dites-moi comment s'appelle chacun."
-    options:
-      - {score: 0, text: {en: "I could not name them", es: "No pude nombrarlos", fr: "Je n'ai pas pu les nommer"}}
-      - {score: 1, text: {en: "I named one", es: "Nombré uno", fr: "J'en ai nommé un"}}
-      - {score: 2, text: {en: "I named both", es: "Nombré los dos", fr: "J'ai nommé les deux"}}
+      en: "Please look at the two objects in front of you, one after the other, and tell me what each one is called."
+      es: "Mire los dos objetos que tiene delante, uno después del otro, y dígame cómo se llama cada uno."
+      fr: "Regardez les deux objets devant vous, l'un après l'autre, et dites-moi comment s'appelle chacun."
+    open: {words: {en: [pencil, watch], es: [lápiz, reloj], fr: [crayon, montre]}}
   - id: repetition
     text:
-      en: "Please repeat after me: the little boat sails across the calm lake."
-      es: "Repita después de mí: el barquito cruza el lago tranquilo."
-      fr: "Répétez après moi : le petit bateau traverse le lac tranquille."
-    options:
-      - {score: 0, text: {en: "I could not repeat it", es: "No pude repetirla", fr: "Je n'ai pas pu la répéter"}}
-      - {score: 1, text: {en: "I repeated it exactly", es: "La repetí exactamente", fr: "Je l'ai répétée exactement"}}
+      en: "Please repeat after me: the sun shines on the quiet village."
+      es: "Repita después de mí: el sol brilla sobre el pueblo tranquilo."
+      fr: "Répétez après moi : le soleil brille sur le village tranquille."
+    open: {sentence: {en: "the sun shines on the quiet village", es: "el sol brilla sobre el pueblo tranquilo", fr: "le soleil brille sur le village tranquille"}}
+  - id: command
+    text:
+      en: "Take this paper in your right hand, fold it in half, and put it on the floor."
+      es: "Coja este papel con la mano derecha, dóblelo por la mitad y déjelo en el suelo."
+      fr: "Prenez ce papier dans la main droite, pliez-le en deux et posez-le par terre."
+    review: 3
+  - id: reading
+    text:
+      en: "Please read what is written on the screen, and do what it says: close your eyes."
+      es: "Lea lo que pone en la pantalla, y haga lo que dice: cierre los ojos."
+      fr: "Lisez ce qui est écrit sur l'écran, et faites ce qu'il dit : fermez les yeux."
+    review: 1
+  - id: writing
+    text:
+      en: "Please write a sentence of your own on the tablet."
+      es: "Escriba una frase suya en la tableta."
+      fr: "Écrivez une phrase de votre choix sur la tablette."
+    review: 1
+  - id: copying
+    text:
+      en: "Please copy this drawing of two overlapping pentagons on the tablet."
+      es: "Copie en la tableta este dibujo de dos pentágonos que se cruzan."
+      fr: "Copiez sur la tablette ce dessin de deux pentagones qui se croisent."
+    review: 1
 
-# min and max are inclusive; the bands cover 0-20.
+# min and max are inclusive; the bands cover 0-30. Tombaugh & McIntyre 1992's
+# grading: 24-30 no cognitive impairment, 18-23 mild, 0-17 severe. The CLARC
+# paper screens with MMSE > 20 (the report shows where the total stands).
 bands:
-  - {min: 0, max: 11, label: {en: possible significant cognitive impairment, es: posible deterioro cognitivo importante, fr: possible trouble cognitif important}}
-  - {min: 12, max: 16, label: {en: possible mild cognitive impairment, es: posible deterioro cognitivo leve, fr: possible trouble cognitif léger}}
-  - {min: 17, max: 20, label: {en: no cognitive impairment detected, es: sin deterioro cognitivo detectado, fr: pas de trouble cognitif détecté}}
+  - {min: 0, max: 17, label: {en: possible severe cognitive impairment, es: posible deterioro cognitivo grave, fr: possible trouble cognitif sévère}, source: "Tombaugh TN, McIntyre NJ. J Am Geriatr Soc. 1992;40:922-935 (0-17 severe)"}
+  - {min: 18, max: 23, label: {en: possible mild cognitive impairment, es: posible deterioro cognitivo leve, fr: possible trouble cognitif léger}, source: "Tombaugh TN, McIntyre NJ. J Am Geriatr Soc. 1992;40:922-935 (18-23 mild)"}
+  - {min: 24, max: 30, label: {en: no cognitive impairment detected, es: sin deterioro cognitivo detectado, fr: pas de trouble cognitif détecté}, source: "Tombaugh TN, McIntyre NJ. J Am Geriatr Soc. 1992;40:922-935 (24-30 normal)"}

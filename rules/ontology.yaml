@@ -41,12 +41,17 @@ types:
             walked: bool, walk_s: float}
   test_part:
     description: What the test is doing now (a sentence, a question, its options).
-    attrs: {text: str, spoken: str, failed: str, item: str, kind: str, options: list, tries: int}
+    # open: an open question (no options read out or shown; the patient says the answer)
+    attrs: {text: str, spoken: str, failed: str, item: str, kind: str, options: list, tries: int,
+            open: bool}
   item:
     description: One item of a protocol (a Barthel question) and its outcome.
     attrs: {id: str, order: int, text: str, status: str, option: int, score: int,
             tries: int, by: str, options: list, prompt: str, repeat: str, describe: str,
-            max_score: int, helped: bool}
+            max_score: int, helped: bool,
+            # an open question: the phrases the recogniser listens for, how they score
+            # (clarc.pelea.scoring), and the phrases heard (their numbers, in order)
+            open: bool, hears: list, rule: str, targets: list, heard: list, heard_text: str}
   option:
     description: One answer option of an item.
     attrs: {index: int, text: str, score: int}
@@ -110,7 +115,7 @@ labels:
   is_in:
     description: The test is at this part; text is what the robot says next.
     between: [[test, test_part]]
-    attrs: {text: str, item: str, kind: str, options: list}
+    attrs: {text: str, item: str, kind: str, options: list, hears: list}
   has:
     description: Containment (a test has items, an item has options).
     between: [[test, item], [item, option]]

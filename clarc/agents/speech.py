@@ -16,7 +16,7 @@ from typing import Any, Callable
 
 from clarc.agents.runtime import ActionContext, After, Agent, AgentRunner, InThread, Outcome, Waiting
 from clarc.grammar.model import Grammar
-from hal.asr import QuestionGrammar
+from hal.asr import OpenGrammar, QuestionGrammar
 from hal.capabilities import Recognizer, Voice, require
 
 
@@ -58,10 +58,13 @@ def make_speech(grammar: Grammar, tts: Voice, asr: Recognizer | None = None, *, 
 
 def _listen(asr: Recognizer, lang: str) -> Callable[..., Outcome]:
     """The ``listen`` action: ask the recogniser, with the question's grammar."""
-    def listen(ctx: ActionContext, options: list[Any] | None = None, **_: Any) -> Outcome:
+    def listen(ctx: ActionContext, options: list[Any] | None = None, hears: list[Any] | None = None,
+               **_: Any) -> Outcome:
         # The action ends when the recogniser reports (see heard() above), so
         # the answer's rules see a finished listen, not a pre-empted one.
-        grammar = QuestionGrammar([str(o) for o in (options or [])], lang=lang)
+        # An open question (no options read out) hears what the patient says.
+        grammar: Any = OpenGrammar([str(h) for h in hears], lang=lang) if hears else \
+            QuestionGrammar([str(o) for o in (options or [])], lang=lang)
         if ctx.scheduler.virtual:
             asr.listen(grammar, timeout=8.0)  # it reports what it hears when it is heard
             return Waiting()

@@ -3,7 +3,8 @@
 PELEA never commands another agent. Its grammar (``grammars/pelea.yaml``,
 HighToLow) turns each plan step into DSR edits; three of its rules call an
 action of PELEA's own, handled here: ``store`` (save the results),
-``notify`` (tell the clinician) and ``call`` (ask for the clinician). The
+``notify`` (tell the clinician), ``call`` (ask for the clinician) and
+``score`` (an open answer's score, :mod:`clarc.pelea.scoring`). The
 session engine gives its own implementations; the defaults below work on
 the DSR alone.
 """
@@ -15,6 +16,7 @@ from typing import Any, Callable
 from clarc.agents.runtime import Agent, AgentRunner, Done, Outcome
 from clarc.dsr.graph import DSRGraph
 from clarc.grammar.model import Grammar
+from clarc.pelea.scoring import score_open
 
 Store = Callable[[DSRGraph, str], int]
 """``store(graph, test) -> total``: the ``store`` action."""
@@ -26,7 +28,7 @@ Call = Callable[[DSRGraph, str], str]
 
 def pelea_agent(grammar: Grammar, store: Store, notify: Notify, call: Call,
                 setup: Callable[[AgentRunner], None]) -> Agent:
-    """The ``pelea`` agent: ``grammar`` with the handlers of its three actions."""
+    """The ``pelea`` agent: ``grammar`` with the handlers of its actions."""
     def store_action(ctx: Any, test: Any) -> Outcome:
         return Done(result=int(store(ctx.graph, _name(test))))
 
@@ -36,8 +38,13 @@ def pelea_agent(grammar: Grammar, store: Store, notify: Notify, call: Call,
     def call_action(ctx: Any, reason: str) -> Outcome:
         return Done(result=str(call(ctx.graph, reason)))
 
-    return Agent("pelea", grammar, {"store": store_action, "notify": notify_action, "call": call_action},
-                 setup=setup)
+    def score_action(ctx: Any, item: Any, heard: Any) -> Outcome:
+        attrs = ctx.graph.get_node(_name(item)).attrs
+        said = heard if isinstance(heard, list) else []
+        return Done(result=score_open(str(attrs.get("rule")), list(attrs.get("targets") or []), said))
+
+    return Agent("pelea", grammar, {"store": store_action, "notify": notify_action, "call": call_action,
+                                    "score": score_action}, setup=setup)
 
 
 def default_total(g: DSRGraph, test: str) -> int:

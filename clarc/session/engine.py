@@ -62,6 +62,12 @@ log = logging.getLogger("clarc.session")
 # notify_incomplete phrase (a str.format template).
 NOTIFY_INCOMPLETE = ("{patient} has finished the {protocol}, incomplete: {answered} of {items} items "
                      "answered; {total} points from the answered items; not interpreted.")
+# Where the clinic is, for the open place questions of the cognitive screening
+# (the city is PLACE), in each language.
+SITES: dict[str, dict[str, str]] = {
+    "en": {"country": "Spain", "region": "Madrid", "building": "hospital", "floor": "ground floor"},
+    "es": {"country": "España", "region": "Madrid", "building": "hospital", "floor": "planta baja"},
+    "fr": {"country": "Espagne", "region": "Madrid", "building": "hôpital", "floor": "rez-de-chaussée"}}
 PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
 
 
@@ -78,6 +84,7 @@ class SessionConfig:
     max_duration: float = 3600.0  # seconds of session time before it is cut
     perception_period: float = 1.0
     place: str = PLACE
+    site: dict[str, str] | None = None  # country, region, building, floor (default: SITES[lang])
     speed: float | None = None  # virtual time at most this many times the wall clock (to watch it)
     progress: Callable[[dict[str, Any]], None] | None = None
     resources: Resources | None = None  # default: the package's data, a project's overrides first
@@ -130,8 +137,9 @@ class SessionEngine:
             raise
         self.protocol_file = str(Path(protocol.file).resolve())
         self.scenario.protocol = protocol.id  # what check_items names
+        site = self.config.site if self.config.site is not None else SITES.get(self.lang, SITES["en"])
         inst = protocol.for_session(self.lang, self.scenario.patient.get("name", ""), self.started_wall,
-                                    self.config.place)
+                                    self.config.place, site)
         self.scenario.check_items({i.id: len(i.options) for i in inst.items})
         return inst
 
@@ -416,6 +424,7 @@ class SessionEngine:
         if devices.has("asr", ScriptableRecognizer):  # else a person answers the robot
             patient = SimulatedPatient(self.scenario, g, sched, acted_on, seed=self.config.seed,
                                        scores=lambda item: [o.score for o in inst.item(item).options],
+                                       says=lambda item: _sample_answers(inst, item),
                                        note=runtime.note)
             patient.attach(since=self.t0)
             if resumed is not None:
@@ -539,11 +548,16 @@ class SessionEngine:
             res.update(total=walk_s, max_total=None, walk_s=walk_s, answered=0, skipped=0)
         # A band says what a total means: only for a complete test (a skipped
         # item would read as a lower score, a worse dependency, than the patient's).
-        missing = sum(i["status"] != "answered" for i in res["items"].values())
+        missing = sum(i["status"] not in ("answered", "pending_review") for i in res["items"].values())
+        review = [k for k, i in res["items"].items() if i["status"] == "pending_review"]
         res["band"] = None
         if missing:
             res["band_note"] = (f"not interpreted: {missing} of {len(res['items'])} items have no "
                                 f"answer; the total counts only the answered ones")
+        elif review:
+            points = sum(int(res["items"][k].get("max_score") or 0) for k in review)
+            res["band_note"] = (f"not interpreted until reviewed: {points} points ({', '.join(review)}) "
+                                f"wait for the clinician's score")
         elif status == "done" and res["total"] is not None:
             try:
                 band = inst.band(res["total"])
@@ -565,9 +579,12 @@ class SessionEngine:
             total = g.get_node("test").attrs.get("total")
         items = item_results(g)
         answered = sum(r["status"] == "answered" for r in items.values())
+        review = sum(r["status"] == "pending_review" for r in items.values())
         # A total of the answered items alone is no result: the clinician reads that first.
         template = inst.phrases.get("notify", "") if answered == len(items) else \
             inst.phrases.get("notify_incomplete", NOTIFY_INCOMPLETE)
+        if review:  # items the clinician scores: not a missing answer, but no result yet either
+            template += f" {review} item(s) wait for your review."
         values = {"total": total, "max_total": inst.max_total, "answered": answered, "items": len(items),
                   "patient": inst.patient, "protocol": inst.name}
         message = template.format(**values)  # the protocol's reader allows only these fields
@@ -696,6 +713,12 @@ def _notified(records: list[dict[str, Any]]) -> bool:
                for r in records)
 
 
+def _sample_answers(inst: Instance, item: str) -> tuple[str, str] | None:
+    """What a simulated patient says to an open item: the right answer, a wrong one."""
+    opened = inst.item(item).open
+    return (opened.best, opened.worst) if opened is not None else None
+
+
 def _present(g: DSRGraph) -> bool:
     """The patient is with the robot (PELEA's ``present`` fluent)."""
     return g.get_edge("robot", "person", "is_with") is not None
@@ -707,7 +730,8 @@ def _storable(res: dict[str, Any]) -> dict[str, Any]:
     out = dict(res)
     if res.get("walk_s") is not None or res.get("max_total") is None:
         out.pop("total", None)
-    out["items"] = {k: v for k, v in res["items"].items() if v["status"] in ("answered", "skipped")}
+    out["items"] = {k: v for k, v in res["items"].items()
+                    if v["status"] in ("answered", "skipped", "pending_review")}
     return out
 
 

@@ -54,12 +54,14 @@ class SimulatedPatient:
 
     def __init__(self, scenario: Scenario, graph: DSRGraph, scheduler: Any, devices: Devices, *,
                  scores: Callable[[str], list[int]], note: Callable[[dict[str, Any]], None] | None = None,
+                 says: Callable[[str], tuple[str, str] | None] = lambda item: None,
                  seed: int = 1) -> None:
         self.scenario = scenario
         self.g = graph
         self.sched = scheduler
         self.devices = devices
         self.scores = scores
+        self.says = says  # an open item's right and wrong answers (None: the item has options)
         self.note = note or (lambda rec: None)
         self.asr, self.screens, self.camera = _acted_on(scenario, devices)
         self.rng = random.Random(seed)
@@ -163,7 +165,7 @@ class SimulatedPatient:
     def _delivered(self, p: _Pending) -> None:
         r = p.response
         rec: dict[str, Any] = {"kind": "patient", "event": "delivered", "item": p.item, "detail": str(r)}
-        if not r.silent and r.answer is not None:
+        if not r.silent and (r.answer is not None or (r.says is not None and self.says(p.item) is not None)):
             rec["who"] = r.who  # the journal alone tells who answered (a rebuild, a resume)
         self.note(rec)
 
@@ -177,7 +179,15 @@ class SimulatedPatient:
                 return None
         self.used[item] = n + 1
         r = chain[n]
-        if r.answer in ("any", "best", "worst"):
+        spoken = self.says(item)
+        if spoken is not None and not r.silent and r.says is None and r.command is None:
+            # An open question: nothing to pick or touch; the patient says the answer.
+            right, wrong = spoken
+            pick = r.answer if r.answer in ("best", "worst") else \
+                self.rng.choice(("best", "worst")) if r.answer == "any" else "best"
+            r = Response(**{**r.__dict__, "answer": None, "by": "voice",
+                            "says": right if pick == "best" else wrong})
+        elif r.answer in ("any", "best", "worst"):
             scores = self.scores(item)
             pick = {"any": lambda: self.rng.randint(1, len(scores)),
                     "best": lambda: 1 + scores.index(max(scores)),
@@ -186,7 +196,7 @@ class SimulatedPatient:
         if self.sched.now() < self.relative_until and r.who == "patient":
             r = Response(**{**r.__dict__, "who": "relative"})
         self._log(item, f"will give: {r}")
-        if not r.silent and r.answer is not None:
+        if not r.silent and (r.answer is not None or (spoken is not None and r.says is not None)):
             self.who[item] = r.who
         return _Pending(item, r)
 

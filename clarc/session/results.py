@@ -23,10 +23,17 @@ def item_results(g: DSRGraph, test: str = "test") -> dict[str, dict[str, Any]]:
         status = ItemStatus(a["status"]) if a.get("status") in RESOLVED else \
             ItemStatus.UNFINISHED if a.get("tries") else ItemStatus.NOT_ASKED  # asked when it stopped
         answered = status == ItemStatus.ANSWERED
-        out[str(a.get("id", n.name))] = {
+        r: dict[str, Any] = {
             "status": status, "option": a.get("option") if answered else None,
             "score": a.get("score") if answered else None, "by": a.get("by") if answered else None,
             "tries": int(a.get("tries") or 0)}
+        if a.get("open") is True and answered:  # an open question: the words the patient said
+            hears = list(a.get("hears") or [])
+            r["heard"] = " ".join(str(hears[i - 1]) for i in a.get("heard") or []
+                                  if isinstance(i, int) and 0 < i <= len(hears))
+        if status == ItemStatus.PENDING_REVIEW:
+            r["max_score"] = a.get("max_score")
+        out[str(a.get("id", n.name))] = r
     return out
 
 
@@ -77,6 +84,7 @@ def collect(g: DSRGraph, records: list[Mapping[str, Any]], *, protocol: str, pat
         "total": total, "max_total": max_total,
         "answered": sum(i["status"] == ItemStatus.ANSWERED for i in items.values()),
         "skipped": sum(i["status"] == ItemStatus.SKIPPED for i in items.values()),
+        "pending_review": sum(i["status"] == ItemStatus.PENDING_REVIEW for i in items.values()),
         "clinician_called": g.get_edge("robot", "clinician", "calls") is not None or bool(calls),
         "clinician_calls": calls,
         "patient_lost": count(records, "person", "person_left"),

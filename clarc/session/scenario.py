@@ -113,8 +113,12 @@ class Scenario:
                                   "this protocol has no items (a timed test): remove 'items:'")
         for item, n in options.items():
             for r in self.responses(item):
-                if isinstance(r.answer, int) and r.answer > n:
-                    where = item if item in self.items else "default"
+                where = item if item in self.items else "default"
+                if n == 0 and (isinstance(r.answer, int) or r.by != "voice") and where != "default":
+                    raise self._error(where, f"item {item!r} is an open question: no options to pick "
+                                      "or touch", "say the answer by voice: {says: 'Monday'}, "
+                                      "or answer: best / worst / any")
+                if isinstance(r.answer, int) and 0 < n < r.answer:
                     raise self._error(where, f"item {item!r} has {n} options; answer {r.answer} "
                                       f"{'(the default) ' if where == 'default' else ''}is not one of them",
                                       f"answer 1 to {n}, or best / worst / any"

@@ -35,7 +35,9 @@ class ItemStatus(StrEnum):
     """Being asked when the session stopped (results, timeline)."""
     NOT_ASKED = "not_asked"
     """Never asked: the session stopped before it (results)."""
+    PENDING_REVIEW = "pending_review"
+    """Not administered by the robot: the clinician scores it in review (DSR, results, store)."""
 
 
-RESOLVED = (ItemStatus.ANSWERED, ItemStatus.SKIPPED)
+RESOLVED = (ItemStatus.ANSWERED, ItemStatus.SKIPPED, ItemStatus.PENDING_REVIEW)
 """The outcomes an item's results are stored with."""

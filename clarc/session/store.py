@@ -348,7 +348,9 @@ class Store:
             # Item by item, inside the transaction: a bad one rolls back all before it.
             scores = [self._insert_item(session_id, results["protocol"], n, ord_, r)
                       for ord_, (n, r) in enumerate(items.items(), start=1)]
-            summary = _summary(results, scores)
+            review = sum(1 for r in items.values()
+                         if isinstance(r, Mapping) and r.get("status") == ItemStatus.PENDING_REVIEW)
+            summary = _summary(results, scores, review)
             db.execute(
                 "UPDATE sessions SET status = ?, lang = ?, started = COALESCE(?, started), "
                 "ended = ?, duration_s = ?, total = ?, max_total = ?, answered = ?, skipped = ?, "
@@ -373,7 +375,7 @@ class Store:
             if option is not None and (not _is_int(option) or option < 1):
                 raise InvalidResultsError(f"{where}: option must be a number from 1, not {option!r}")
         elif score is not None:
-            raise InvalidResultsError(f"{where}: a skipped item has no score (got {score!r})")
+            raise InvalidResultsError(f"{where}: a {status} item has no score (got {score!r})")
         if not _is_int(tries) or tries < 0:
             raise InvalidResultsError(f"{where}: tries must be an integer >= 0, not {tries!r}")
         who = r.get("who")
@@ -516,11 +518,12 @@ def _delta(x: int | None, y: int | None) -> int | None:
     return None if x is None or y is None else y - x
 
 
-def _summary(results: Mapping[str, Any], scores: list[int | None]) -> tuple[object, ...]:
-    """total, max_total, answered, skipped, clinician_called, patient_lost; checked for agreement."""
+def _summary(results: Mapping[str, Any], scores: list[int | None], review: int = 0) -> tuple[object, ...]:
+    """total, max_total, answered, skipped, clinician_called, patient_lost; checked for agreement.
+    ``review`` items (scored by the clinician, no score yet) are neither answered nor skipped."""
     answered = [s for s in scores if s is not None]
     derived = {"total": sum(answered), "answered": len(answered),
-               "skipped": len(scores) - len(answered)}
+               "skipped": len(scores) - len(answered) - review}
     for key, value in derived.items():
         if results.get(key) is not None and results[key] != value:
             raise InvalidResultsError(f"results: '{key}' is {results[key]!r} but the items "

@@ -66,20 +66,28 @@ def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, it
         timed = {"instructed": False, "walking": False, "walked": False} if kind == "timed" else {}
         g.insert_node("test", "test", protocol=protocol, lang=lang, state="running", greeted=False,
                       introduced=False, goodbye=False, stored=False, notified=False, kind=kind,
-                      max_total=sum(max(o.score for o in it.options) for it in items), **timed,
+                      max_total=sum(it.max_score for it in items), **timed,
                       **test_attrs)
         g.insert_node("part", "test_part", text="", kind="idle", spoken="", failed="")
         g.insert_or_assign_edge("test", "part", "is_in", text="", kind="idle", item="", options=[])
         g.insert_or_assign_edge("person", "test", "performs")
         g.insert_or_assign_edge("clinician", "test", "supervises")
         for it in items:
+            opened = getattr(it, "open", None)
+            # An open question (what day is it? repeat these words) is asked alone, and
+            # asked again alone: what the recogniser hears is scored (clarc.pelea.scoring).
+            heard = {"open": True, "hears": list(opened.hears), "rule": opened.rule,
+                     "targets": list(opened.targets)} if opened is not None else {"open": False, "hears": []}
             g.insert_node(it.id, "item", id=it.id, order=int(it.order), text=it.text,
-                          # an open question (what day is it?) is asked without its answers
-                          # read out: they come as a cue on the second try
-                          prompt=it.text if getattr(it, "check", None) else f"{it.text} {it.repeat}",
+                          # a check item (which city?) is asked without its answers read
+                          # out: they come as a cue on the second try
+                          prompt=it.text if getattr(it, "check", None) or opened else f"{it.text} {it.repeat}",
                           repeat=it.repeat,
-                          describe=it.describe, options=[o.text for o in it.options], status=ItemStatus.PENDING.value,
-                          tries=0, max_score=max(o.score for o in it.options))
+                          describe=it.describe, options=[o.text for o in it.options],
+                          # an item the clinician scores is not asked by the robot (PELEA sees it done)
+                          status=(ItemStatus.PENDING_REVIEW if getattr(it, "review", None) else
+                                  ItemStatus.PENDING).value,
+                          tries=0, max_score=int(it.max_score), **heard)
             g.insert_or_assign_edge("test", it.id, "has")
             for o in it.options:
                 name = f"{it.id}_{o.index}"

@@ -141,6 +141,8 @@ class ScriptedASR(ASR):
 
 
 def _recognize(response: _Response, grammar: QuestionGrammar) -> Recognition:
+    if response.kind == "answer" and getattr(grammar, "open", False):  # phrase N of an open question
+        return grammar.recognition(grammar.option_text(response.value), response.confidence)
     if response.kind == "answer":
         return Recognition(Kind.ANSWER, response.value, grammar.option_text(response.value),
                            response.confidence)

@@ -37,7 +37,11 @@ from datetime import datetime
 #: The open-item checks, and how many options each gives.
 CHECKS: dict[str, int] = {"weekday": 7, "date": 4, "month": 12, "year": 4, "season": 4, "city": 4}
 #: The ``answers`` lists a check reads, and their length (exact; at least for city).
-ANSWER_LISTS: dict[str, int] = {"weekday": 7, "month": 12, "season": 4, "city": 4}
+ANSWER_LISTS: dict[str, int] = {"weekday": 7, "month": 12, "season": 4, "city": 4,
+                                 # the candidates an open place question hears besides the site's own
+                                 "country": 2, "region": 2, "building": 2, "floor": 2}
+#: The lists that must have exactly their size (the others: at least).
+EXACT_LISTS = frozenset({"weekday", "month", "season"})
 
 AnswerLists = Mapping[str, Mapping[str, Sequence[str]]]
 """A protocol's ``answers``: list name (``weekday``, ``city``...) -> language -> names."""

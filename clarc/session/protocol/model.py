@@ -19,11 +19,12 @@ from clarc.dsr.errors import SourceError
 from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark
 from clarc.session.protocol.answers import CHECKS, candidates
+from clarc.session.protocol.open import OpenItem, OpenSpec, Site, build_open
 
 # Left in these phrases for the engine to fill.
 _KEPT = {"notify": frozenset({"total", "max_total"}),
          "notify_incomplete": frozenset({"total", "max_total", "answered", "items"})}
-_PER_ITEM = frozenset({"options", "describe"})  # filled into each Item, not Instance.phrases
+_PER_ITEM = frozenset({"options", "describe", "again"})  # filled into each Item, not Instance.phrases
 _FORMATTER = string.Formatter()
 
 Text = dict[str, str]
@@ -74,10 +75,14 @@ class Item:
     repeat: str
     describe: str
     check: str | None = None
+    open: OpenItem | None = None  # an open question: no options, the words said are scored
+    review: int | None = None  # scored by the clinician in review, up to this many points
 
     @property
     def max_score(self) -> int:
-        return max(o.score for o in self.options)
+        if self.review is not None:
+            return self.review
+        return self.open.max_score if self.open is not None else max(o.score for o in self.options)
 
     def option(self, number: int) -> Option:
         """The option answered by saying ``number`` (1-based)."""
@@ -172,13 +177,20 @@ class ItemSpec:
     options: tuple[OptionSpec, ...]
     check: str | None
     mark: Mark
+    open: OpenSpec | None = None
+    review: int | None = None  # the clinician scores it (up to this), not the robot
 
     @property
     def max_score(self) -> int:
+        if self.review is not None:
+            return self.review
+        if self.open is not None:
+            return self.open.max_score
         return 1 if self.check else self.options[-1].score
 
     @property
     def size(self) -> int:
+        """How many options are read out (none for an open item)."""
         return CHECKS[self.check] if self.check else len(self.options)
 
 
@@ -211,8 +223,13 @@ class Protocol:
     def max_total(self) -> int:
         return sum(i.max_score for i in self.items)
 
-    def for_session(self, lang: str, patient_name: str, when: datetime, place: str = "") -> Instance:
-        """The protocol in ``lang`` for one patient, on ``when`` (a date is enough), at ``place``.
+    def for_session(self, lang: str, patient_name: str, when: datetime, place: str = "",
+                    site: Site | None = None) -> Instance:
+        """The protocol in ``lang`` for one patient, on ``when``, at ``place`` (the city).
+
+        ``when``'s time matters for the open items around midnight; ``site``
+        names the country, region, building and floor for open place items
+        (the city is ``place``).
 
         Raises:
             ProtocolError: the protocol has no ``lang``, or an item asks for
@@ -222,7 +239,8 @@ class Protocol:
             raise ProtocolError(f"protocol {self.id!r} has no wording in {lang!r}", file=self.file,
                                 hint=suggest(lang, self.languages, "its languages"))
         values = {"patient": patient_name, "protocol": self.name[lang]}
-        items = tuple(self._item(spec, order, lang, values, when, place)
+        site = {**(site or {}), "city": place}
+        items = tuple(self._item(spec, order, lang, values, when, place, site)
                       for order, spec in enumerate(self.items, 1))
         phrases = {key: _fill(text[lang], values, _KEPT.get(key, frozenset()))
                    for key, text in self.phrases.items() if key not in _PER_ITEM}
@@ -232,7 +250,21 @@ class Protocol:
                         bands, self.phases)
 
     def _item(self, spec: ItemSpec, order: int, lang: str, values: Mapping[str, str],
-              when: datetime, place: str) -> Item:
+              when: datetime, place: str, site: Site) -> Item:
+        if spec.review is not None:
+            question = _fill(spec.text[lang], values)
+            return Item(spec.id, order, question, (), "", "", None, None, spec.review)
+        if spec.open is not None:
+            question = _fill(spec.text[lang], values)
+            if spec.open.kind in ("country", "region", "city", "building", "floor") \
+                    and not str(site.get(spec.open.kind, "")).strip():
+                raise ProtocolError(f"item {spec.id!r} asks for the {spec.open.kind}, but the session's site "
+                                    "does not name it", file=spec.mark.file, line=spec.mark.line,
+                                    column=spec.mark.column,
+                                    hint=f"give the site's {spec.open.kind} (SessionConfig.site)")
+            again = _fill(self.phrases["again"][lang], {**values, "question": question})
+            return Item(spec.id, order, question, (), again, again, None,
+                        build_open(spec.open, self.answers, lang, when, site))
         if spec.check:
             if spec.check == "city" and not place.strip():
                 raise ProtocolError(f"item {spec.id!r} asks for the city, but the session has no place",

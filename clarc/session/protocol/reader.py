@@ -17,7 +17,8 @@ from typing import Any, TypeVar
 from clarc.dsr.errors import YAMLSourceError
 from clarc.dsr.source import Mark, PosDict, PosList, load_yaml_text, read_source
 from clarc.resources import package_dir
-from clarc.session.protocol.answers import ANSWER_LISTS, CHECKS, plain
+from clarc.session.protocol.answers import ANSWER_LISTS, CHECKS, EXACT_LISTS, plain
+from clarc.session.protocol.open import OPEN_CHECKS, OPEN_KINDS, OpenSpec
 from clarc.session.protocol.model import (BandSpec, ItemSpec, OptionSpec, Protocol, ProtocolError, Text,
                                           UnknownProtocolError, suggest)
 
@@ -31,19 +32,21 @@ PHRASE_USES: dict[str, str] = {
     "call_back": "calls the patient back in front of the robot", "goodbye": "ends the session",
     "notify": "tells the clinician the result", "instructions": "explains a timed test",
     "start": "starts the timer",
-    "notify_incomplete": "tells the clinician the result of a test with items unanswered"}
+    "notify_incomplete": "tells the clinician the result of a test with items unanswered",
+    "again": "asks an open question again (after a silence, or when asked for help)"}
 _COMMON = ("greeting", "intro", "call_back", "goodbye", "notify")
 PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": _COMMON + ("options", "describe"),
                                        "timed": _COMMON + ("instructions", "start")}
 #: Phrases a protocol may leave out (the engine has an English default).
-OPTIONAL_PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": ("notify_incomplete",), "timed": ()}
+OPTIONAL_PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": ("notify_incomplete", "again"), "timed": ()}
 _SESSION = frozenset({"patient", "protocol"})
 _FIELDS: dict[str, frozenset[str]] = {
     **{p: _SESSION for p in PHRASE_USES},
     "notify": _SESSION | {"total", "max_total"},
     "notify_incomplete": _SESSION | {"total", "max_total", "answered", "items"},
     "options": frozenset({"options", "patient"}),
-    "describe": frozenset({"question", "options", "patient"})}
+    "describe": frozenset({"question", "options", "patient"}),
+    "again": frozenset({"question", "patient"})}
 _ITEM_FIELDS = frozenset({"patient"})
 
 _TOP_KEYS = ("protocol", "name", "kind", "languages", "reference", "phrases", "numbers",
@@ -120,6 +123,11 @@ class _Reader:
         numbers = self.per_language(top, "numbers", "numbers", self.words) if "numbers" in top else {}
         self.answers = self.answer_lists(top) if "answers" in top else {}
         items = self.items(top) if "items" in top else ()
+        opened = next((i for i in items if i.open is not None), None)
+        if opened is not None and "again" not in phrases:
+            raise self.fail(f"item {opened.id!r} is open, but the file has no phrase 'again'", opened.mark,
+                            "add 'again:' to phrases (what the robot says to ask an open question once "
+                            "more, with {question}) in " + ", ".join(self.languages))
         for item in items:
             for lang, words in numbers.items():
                 if len(words) < item.size:
@@ -266,8 +274,8 @@ class _Reader:
             size = ANSWER_LISTS[key]
             for lang, names in lists.items():
                 folded = {plain(n) for n in names}
-                if len(names) < size or (key != "city" and len(names) != size) or len(folded) < len(names):
-                    exact = "at least" if key == "city" else "exactly"
+                if len(names) < size or (key in EXACT_LISTS and len(names) != size) or len(folded) < len(names):
+                    exact = "exactly" if key in EXACT_LISTS else "at least"
                     raise self.fail(f"answers.{key} ({lang}) has {len(names)} names", d[key].mark_of(lang),
                                     f"give {exact} {size} different names")
             out[key] = lists
@@ -290,10 +298,25 @@ class _Reader:
 
     def item(self, raw: Any, mark: Mark, order: int) -> ItemSpec:
         d = self.mapping(raw, mark, f"item {order}")
-        self.keys(d, f"item {order}", ("id", "text", "options", "check"), ("id", "text"))
+        self.keys(d, f"item {order}", ("id", "text", "options", "check", "open", "review"), ("id", "text"))
         iid = self.ident(d, "id", f"item {order}'s id")
         what = f"item {iid!r}"
         text = self.text(d, "text", f"{what} text", _ITEM_FIELDS)
+        if "review" in d:
+            for other in ("options", "check", "open"):
+                if other in d:
+                    raise self.fail(f"{what} has both 'review' and {other!r}", d.key_mark(other),
+                                    "an item the clinician scores has no options: remove one")
+            points = int(self.number(d, "review", f"{what} review", integer=True))
+            if points < 1:
+                raise self.fail(f"{what}: review gives the item's most points, at least 1", d.mark_of("review"))
+            return ItemSpec(iid, text, (), None, d.mark_of("id"), review=points)
+        if "open" in d:
+            for other in ("options", "check"):
+                if other in d:
+                    raise self.fail(f"{what} has both 'open' and {other!r}", d.key_mark(other),
+                                    "an open item is asked without options: remove one")
+            return ItemSpec(iid, text, (), None, d.mark_of("id"), self.open_spec(d, what))
         if "check" in d:
             if "options" in d:
                 raise self.fail(f"{what} has both 'options' and 'check'", d.key_mark("options"),
@@ -321,6 +344,36 @@ class _Reader:
                                 "list the options from the lowest score to the highest: option 1 is the lowest")
             options.append(OptionSpec(score, self.text(o, "text", w, _ITEM_FIELDS)))
         return ItemSpec(iid, text, tuple(options), None, d.mark_of("id"))
+
+    def open_spec(self, d: PosDict, what: str) -> OpenSpec:
+        raw, mark = d["open"], d.mark_of("open")
+        hint = (f"open: one of {', '.join(OPEN_CHECKS)}; or {{words: {{en: [key, bread, river], ...}}}}, "
+                "{sevens: 100} or {sentence: {en: '...', ...}}")
+        if isinstance(raw, str):
+            if raw not in OPEN_CHECKS:
+                raise self.fail(f"{what}: unknown open check {raw!r}", mark,
+                                suggest(raw, OPEN_CHECKS, "the checks are"))
+            if raw in ANSWER_LISTS and raw not in self.answers:
+                raise self.fail(f"{what} checks {raw!r}, but the file has no answers.{raw}", mark,
+                                f"add 'answers: {{{raw}: ...}}' in each language (the answers it hears)")
+            return OpenSpec(raw)
+        m = self.mapping(raw, mark, f"{what} 'open'")
+        if len(m) != 1 or next(iter(m)) not in OPEN_KINDS:
+            raise self.fail(f"{what}: 'open' takes one of {', '.join(OPEN_KINDS)}", m.mark, hint)
+        kind = next(iter(m))
+        if kind == "sevens":
+            start = int(self.number(m, "sevens", f"{what} sevens", integer=True))
+            if not 35 <= start <= 1000:
+                raise self.fail(f"{what}: sevens counts down from {start}; give 35 to 1000", m.mark_of("sevens"))
+            return OpenSpec(kind, start=start)
+        if kind == "words":
+            words = self.per_language(m, "words", f"{what} words", self.words)
+            sizes = {len(w) for w in words.values()}
+            if len(sizes) != 1:
+                raise self.fail(f"{what}: the words differ in number between languages", m.mark_of("words"),
+                                "give as many words in every language")
+            return OpenSpec(kind, words=words)
+        return OpenSpec(kind, sentence=self.text(m, "sentence", f"{what} sentence"))
 
     def phases(self, top: PosDict) -> tuple[str, ...]:
         seq = self.sequence(top["phases"], top.mark_of("phases"), "'phases'")
