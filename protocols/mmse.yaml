@@ -71,7 +71,7 @@ numbers:
   fr: [un, deux, trois, quatre, cinq, six, sept, huit, neuf, dix, onze, douze]
 
 # What the open questions hear besides the right answer (the session's date,
-# and its site: clarc.session.engine.SITES), in each language.
+# and its site: clarc.session.protocol.open.SITES), in each language.
 answers:
   weekday:
     en: [Monday, Tuesday, Wednesday, Thursday, Friday, Saturday, Sunday]

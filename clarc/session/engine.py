@@ -62,12 +62,6 @@ log = logging.getLogger("clarc.session")
 # notify_incomplete phrase (a str.format template).
 NOTIFY_INCOMPLETE = ("{patient} has finished the {protocol}, incomplete: {answered} of {items} items "
                      "answered; {total} points from the answered items; not interpreted.")
-# Where the clinic is, for the open place questions of the cognitive screening
-# (the city is PLACE), in each language.
-SITES: dict[str, dict[str, str]] = {
-    "en": {"country": "Spain", "region": "Madrid", "building": "hospital", "floor": "ground floor"},
-    "es": {"country": "España", "region": "Madrid", "building": "hospital", "floor": "planta baja"},
-    "fr": {"country": "Espagne", "region": "Madrid", "building": "hôpital", "floor": "rez-de-chaussée"}}
 PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
 
 
@@ -84,7 +78,7 @@ class SessionConfig:
     max_duration: float = 3600.0  # seconds of session time before it is cut
     perception_period: float = 1.0
     place: str = PLACE
-    site: dict[str, str] | None = None  # country, region, building, floor (default: SITES[lang])
+    site: dict[str, str] | None = None  # country, region, building, floor (default: protocol.open.SITES)
     speed: float | None = None  # virtual time at most this many times the wall clock (to watch it)
     progress: Callable[[dict[str, Any]], None] | None = None
     resources: Resources | None = None  # default: the package's data, a project's overrides first
@@ -137,9 +131,8 @@ class SessionEngine:
             raise
         self.protocol_file = str(Path(protocol.file).resolve())
         self.scenario.protocol = protocol.id  # what check_items names
-        site = self.config.site if self.config.site is not None else SITES.get(self.lang, SITES["en"])
         inst = protocol.for_session(self.lang, self.scenario.patient.get("name", ""), self.started_wall,
-                                    self.config.place, site)
+                                    self.config.place, self.config.site)
         self.scenario.check_items({i.id: len(i.options) for i in inst.items})
         return inst
 

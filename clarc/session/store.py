@@ -302,9 +302,10 @@ class Store:
         self._move(session_id, SessionStatus.RUNNING, (SessionStatus.SCHEDULED,), started=started)
 
     def mark_interrupted(self, session_id: int) -> None:
-        """A scheduled or running session stopped before its results were saved."""
+        """A scheduled or running session stopped before its results were saved (again,
+        for a resumed session that stopped once more)."""
         self._move(session_id, SessionStatus.INTERRUPTED,
-                   (SessionStatus.SCHEDULED, SessionStatus.RUNNING))
+                   (SessionStatus.SCHEDULED, SessionStatus.RUNNING, SessionStatus.INTERRUPTED))
 
     # ------------------------------------------------------------------ results ---
 

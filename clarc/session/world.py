@@ -66,7 +66,7 @@ def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, it
         timed = {"instructed": False, "walking": False, "walked": False} if kind == "timed" else {}
         g.insert_node("test", "test", protocol=protocol, lang=lang, state="running", greeted=False,
                       introduced=False, goodbye=False, stored=False, notified=False, kind=kind,
-                      max_total=sum(it.max_score for it in items), **timed,
+                      max_total=sum(_max_score(it) for it in items), **timed,
                       **test_attrs)
         g.insert_node("part", "test_part", text="", kind="idle", spoken="", failed="")
         g.insert_or_assign_edge("test", "part", "is_in", text="", kind="idle", item="", options=[])
@@ -87,10 +87,16 @@ def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, it
                           # an item the clinician scores is not asked by the robot (PELEA sees it done)
                           status=(ItemStatus.PENDING_REVIEW if getattr(it, "review", None) else
                                   ItemStatus.PENDING).value,
-                          tries=0, max_score=int(it.max_score), **heard)
+                          tries=0, max_score=_max_score(it), **heard)
             g.insert_or_assign_edge("test", it.id, "has")
             for o in it.options:
                 name = f"{it.id}_{o.index}"
                 g.insert_node(name, "option", index=int(o.index), text=o.text, score=int(o.score))
                 g.insert_or_assign_edge(it.id, name, "has")
     return g
+
+
+def _max_score(item: Any) -> int:
+    """An item's most points: its own (open and review items), else its best option's."""
+    best = getattr(item, "max_score", None)
+    return int(best) if best is not None else max(int(o.score) for o in item.options)

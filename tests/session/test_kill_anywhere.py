@@ -132,11 +132,11 @@ def test_results_stored_but_outputs_missing_are_rebuilt_by_resume(reference, tmp
     assert again.returncode == 2 and "ended already" in again.stderr
 
 
-def test_an_interrupted_session_killed_after_storing_is_finished_by_resume(tmp_path):
-    """The patient never came back: the session is stored as interrupted, then the
-    kill comes before the journal's end and before the clinician is told."""
+def test_an_interrupted_session_killed_while_storing_is_finished_by_resume(tmp_path):
+    """The patient never came back: the clinician was called and the session is being
+    stored as interrupted (resumable) when the kill comes, before the clinician is told."""
     out, db = tmp_path / "run", tmp_path / "cga.db"
-    killed = clarc_run(out, db, kill_at="clarc.session.store:Store.save_results", scenario="long_absence")
+    killed = clarc_run(out, db, kill_at="clarc.session.store:Store.mark_interrupted", scenario="long_absence")
     assert killed.returncode == -9
     resumed = subprocess.run([sys.executable, "-m", "clarc.cli", "run", "--resume", str(out), "--quiet",
                               "--json"], capture_output=True, text=True, timeout=240)

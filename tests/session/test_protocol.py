@@ -13,6 +13,7 @@ from clarc.session.protocol import (Instance, Item, ProtocolError, answers, list
                                     load_protocol)
 
 PROTOCOLS = Path(__file__).resolve().parents[2] / "protocols"
+CHOICE = str(Path(__file__).resolve().parent / "data" / "orientation_choice.yaml")  # check: items
 WHEN = datetime(2025, 3, 14, 10, 30)  # a Friday in spring
 LANGS = ("en", "es", "fr")
 BARTHEL = {"feeding": [0, 5, 10], "bathing": [0, 5], "grooming": [0, 5], "dressing": [0, 5, 10],
@@ -56,8 +57,8 @@ def test_barthel_scores_match_the_table_and_total_100():
 def test_barthel_reads_its_options_with_number_words():
     feeding = session("barthel").item("feeding")
     assert feeding.text == "Do you need help to eat?"
-    assert feeding.repeat == ("The answers are: one: I cannot eat on my own, two: I need some help, "
-                              "for example to cut food, three: I eat on my own.")
+    assert feeding.repeat == ("The answers are: one: I cannot eat on my own, two: I need help to cut food "
+                              "or spread butter, or soft food, three: I eat on my own.")
     assert feeding.text in feeding.describe and feeding.repeat.split(": ", 1)[1][:-1] in feeding.describe
     assert [o.index for o in feeding.options] == [1, 2, 3] and feeding.option(2).score == 5
     with pytest.raises(ValueError, match="options 1 to 3"):
@@ -75,7 +76,7 @@ def test_every_protocol_loads_in_every_language_with_no_empty_text(name, lang):
     for item in s.items:
         texts += [item.text, item.repeat, item.describe, *(o.text for o in item.options)]
     assert texts and all(t.strip() for t in texts)
-    assert all("{" not in t for t in texts if t is not s.phrases["notify"])
+    assert all("{" not in t for t in texts if t not in (s.phrases["notify"], s.phrases.get("notify_incomplete")))
     for key in ("greeting", "call_back"):
         assert "Carlos" in s.phrases[key]
     assert s.phrases["notify"].format(total=12, max_total=s.max_total).count("12") == 1
@@ -95,7 +96,7 @@ def test_get_up_and_go_is_timed_with_phases_and_instructions():
     assert "trois mètres" in s.phrases["instructions"] and s.phrases["start"]
 
 
-# -------------------------------------------------------- open items ---
+# ------------------------------------------ multiple-choice check items ---
 
 
 @pytest.mark.parametrize("lang, expected", [
@@ -104,14 +105,14 @@ def test_get_up_and_go_is_timed_with_phases_and_instructions():
     ("es", {"weekday": "viernes", "month": "marzo", "season": "primavera"}),
     ("fr", {"weekday": "vendredi", "month": "mars", "season": "printemps"}),
 ])
-def test_mmse_open_items_mark_the_right_answer(lang, expected):
-    s = session("mmse", lang)
+def test_check_items_mark_the_right_answer(lang, expected):
+    s = session(CHOICE, lang)
     for item_id, answer in expected.items():
         assert correct(s.item(item_id)) == answer, item_id
 
 
-def test_mmse_open_items_options_in_a_fixed_order():
-    s = session("mmse")
+def test_check_items_options_in_a_fixed_order():
+    s = session(CHOICE)
     assert [o.text for o in s.item("weekday").options][:2] == ["Monday", "Tuesday"]
     assert len(s.item("month").options) == 12
     assert [o.text for o in s.item("year").options] == ["2024", "2025", "2026", "2027"]
@@ -119,34 +120,34 @@ def test_mmse_open_items_options_in_a_fixed_order():
     assert [o.text for o in s.item("city").options] == ["Barcelona", "Madrid", "Málaga", "Seville"]
     assert s.item("month").repeat.startswith("The answers are: one: January, two: February")
     assert "twelve: December" in s.item("month").repeat
-    assert s == session("mmse")  # deterministic
-    assert s.max_total == 20
+    assert s == session(CHOICE)  # deterministic
+    assert s.max_total == 6
 
 
 @pytest.mark.parametrize("month, season", [(12, "winter"), (1, "winter"), (2, "winter"), (3, "spring"),
                                            (5, "spring"), (6, "summer"), (8, "summer"), (9, "autumn"),
                                            (11, "autumn")])
 def test_seasons_are_meteorological_northern(month, season):
-    assert correct(session("mmse", when=date(2025, month, 1)).item("season")) == season
+    assert correct(session(CHOICE, when=date(2025, month, 1)).item("season")) == season
 
 
 @pytest.mark.parametrize("day, options", [(date(2024, 2, 29), ["26", "27", "28", "29"]),
                                           (date(2025, 1, 31), ["28", "29", "30", "31"]),
                                           (date(2025, 1, 1), ["1", "2", "3", "4"])])
 def test_date_options_stay_inside_the_month(day, options):
-    item = session("mmse", when=day).item("date")
+    item = session(CHOICE, when=day).item("date")
     assert [o.text for o in item.options] == options and correct(item) == str(day.day)
 
 
 def test_city_in_the_file_is_not_offered_twice():
-    item = session("mmse", "es", place="madrid").item("city")
+    item = session(CHOICE, "es", place="madrid").item("city")
     assert [o.text for o in item.options] == ["Barcelona", "madrid", "Sevilla", "Valencia"]
     assert correct(item) == "madrid"
 
 
 def test_city_needs_a_place():
     with pytest.raises(ProtocolError, match="no place"):
-        session("mmse", place="")
+        session(CHOICE, place="")
 
 
 def test_unknown_language():
@@ -197,7 +198,7 @@ def test_a_band_source_that_is_not_text_is_refused_at_its_line(tmp_path):
 
 def test_bands_in_the_session_language_and_out_of_range():
     assert session("barthel", "es").interpret(100) == "independiente"
-    assert session("mmse", "fr").interpret(20) == "pas de trouble cognitif détecté"
+    assert session("mmse", "fr").interpret(24) == "pas de trouble cognitif détecté"
     for total in (-1, 101):
         with pytest.raises(ValueError, match="outside the bands"):
             session("barthel").interpret(total)

@@ -28,7 +28,8 @@ def test_a_realtime_session_takes_its_robot_time_on_the_wall_clock(tmp_path):
     wall = time.monotonic() - t0
     res = outcome.results
     assert res["status"] == "done", res.get("reason")
-    assert res["items"]["walks"] == {"status": "answered", "option": 2, "score": 1, "by": "touch", "tries": 1}
+    assert res["items"]["walks"] == {"status": "answered", "option": 2, "score": 1, "by": "touch",
+                                     "who": "patient", "tries": 1}
     assert res["band"] == "walks"
     # Robot time is wall time here (the session's own seconds, without start-up).
     assert 0.5 * wall < res["duration_s"] <= wall + 0.5

@@ -61,7 +61,7 @@ def test_a_killed_session_resumes_without_asking_answered_items_again(tmp_path):
     assert not set(asked_after) & set(before), "an item answered before the kill was asked again"
     # The answers given before the kill are the ones in the results (the scenario's).
     assert results["items"]["feeding"] == {"status": "answered", "option": 3, "score": 10, "by": "voice",
-                                           "tries": 1}
+                                           "who": "patient", "tries": 1}
     assert results["total"] == 95
     # The store has the one session, done.
     from clarc.session.store import Store

@@ -93,7 +93,9 @@ def test_the_store_holds_the_session_and_the_clinician_is_notified(tmp_path, cap
         assert stored["total"] == outcome.results["total"] == 90
         assert stored["items"]["stairs"]["status"] == "skipped"
         (note,) = store.notifications(clinician="C001")
-        assert "90" in note["message"] and "100" in note["message"]
+        # One item unanswered: the message says so before the points, and does not read as 90/100.
+        assert note["message"] == ("Elena has finished the Barthel index, incomplete: 9 of 10 items answered; "
+                                   "90 points from the answered items; not interpreted.")
     # The clinician's side: review one score; the robot's stays beside it.
     db = str(tmp_path / "cga.db")
     assert main(["sessions", "review", str(outcome.session_id), "feeding", "5", "--clinician", "C001",

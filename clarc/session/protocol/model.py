@@ -19,7 +19,7 @@ from clarc.dsr.errors import SourceError
 from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark
 from clarc.session.protocol.answers import CHECKS, candidates
-from clarc.session.protocol.open import OpenItem, OpenSpec, Site, build_open
+from clarc.session.protocol.open import SITES, OpenItem, OpenSpec, Site, build_open
 
 # Left in these phrases for the engine to fill.
 _KEPT = {"notify": frozenset({"total", "max_total"}),
@@ -229,7 +229,7 @@ class Protocol:
 
         ``when``'s time matters for the open items around midnight; ``site``
         names the country, region, building and floor for open place items
-        (the city is ``place``).
+        (the city is ``place``; by default :data:`~clarc.session.protocol.open.SITES`).
 
         Raises:
             ProtocolError: the protocol has no ``lang``, or an item asks for
@@ -239,7 +239,7 @@ class Protocol:
             raise ProtocolError(f"protocol {self.id!r} has no wording in {lang!r}", file=self.file,
                                 hint=suggest(lang, self.languages, "its languages"))
         values = {"patient": patient_name, "protocol": self.name[lang]}
-        site = {**(site or {}), "city": place}
+        site = {**(SITES.get(lang, {}) if site is None else site), "city": place}
         items = tuple(self._item(spec, order, lang, values, when, place, site)
                       for order, spec in enumerate(self.items, 1))
         phrases = {key: _fill(text[lang], values, _KEPT.get(key, frozenset()))
@@ -253,7 +253,7 @@ class Protocol:
               when: datetime, place: str, site: Site) -> Item:
         if spec.review is not None:
             question = _fill(spec.text[lang], values)
-            return Item(spec.id, order, question, (), "", "", None, None, spec.review)
+            return Item(spec.id, order, question, (), question, question, None, None, spec.review)
         if spec.open is not None:
             question = _fill(spec.text[lang], values)
             if spec.open.kind in ("country", "region", "city", "building", "floor") \

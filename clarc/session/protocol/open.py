@@ -7,7 +7,7 @@ how the phrases said score (``rule`` and ``targets``, scored by
 
 * a check against the session: ``weekday``, ``date``, ``month``, ``year``,
   ``season`` (time) and ``country``, ``region``, ``city``, ``building``,
-  ``floor`` (place, from the session's :data:`Site`). One point for the
+  ``floor`` (place, from the session's :data:`Site`; :data:`SITES` by default). One point for the
   right answer. Tolerance: around midnight (23:30-00:30) the day before or
   after is right too (for the weekday, the date, and the month and year at
   their ends); the season is right if it is the meteorological or the
@@ -41,6 +41,11 @@ OPEN_CHECKS = TIME_CHECKS + PLACE_CHECKS
 OPEN_KINDS = ("words", "sevens", "sentence")
 #: The place checks read the session's site: check -> its name there, in the session's language.
 Site = Mapping[str, str]
+#: The clinic's site when the session names none (CLARC's hospital in Madrid), per language.
+SITES: dict[str, dict[str, str]] = {
+    "en": {"country": "Spain", "region": "Madrid", "building": "hospital", "floor": "ground floor"},
+    "es": {"country": "España", "region": "Madrid", "building": "hospital", "floor": "planta baja"},
+    "fr": {"country": "Espagne", "region": "Madrid", "building": "hôpital", "floor": "rez-de-chaussée"}}
 
 MIDNIGHT = timedelta(minutes=30)  # either day is right this close to midnight
 SEASON_WEEK = timedelta(days=7)  # either season is right this close to its change
@@ -97,7 +102,7 @@ def build_open(spec: OpenSpec, answers: Mapping[str, Mapping[str, Sequence[str]]
         seq = tuple(vocab.index(w.lower()) + 1 for w in words)
         return OpenItem(vocab, "sequence", seq, 1, " ".join(words), " ".join(words[: max(1, len(words) // 2)]))
     if spec.kind == "sevens":
-        hears = tuple(_number(n, lang) for n in range(0, spec.start + 1))
+        hears = tuple(_number(n, lang) for n in range(0, spec.start + 1))  # phrase n + 1 is n
         right = [spec.start - 7 * k for k in range(1, SEVENS_TIMES + 1)]
         return OpenItem(hears, "sevens", (spec.start, SEVENS_TIMES), SEVENS_TIMES,
                         " ".join(hears[n] for n in right), " ".join(hears[n] for n in (90, 80, 70, 60, 50)))
@@ -151,16 +156,15 @@ def _check(kind: str, answers: Mapping[str, Mapping[str, Sequence[str]]], lang: 
         names = list(answers["season"][lang])
         right = sorted(seasons(when.date()), key=lambda s: s != (when.month - 3) % 12 // 3)
         return names, [names[s] for s in right]
-    if kind == "year":
-        years = range(when.year - 10, when.year + 11)
-        vocab = [_number(y, lang) for y in years] + ([_number(y, lang, "year") for y in years] if lang == "en" else [])
-        right = list(dict.fromkeys(w for d in days for w in
-                                   [_number(d.year, lang)] + ([_number(d.year, lang, "year")] if lang == "en" else [])))
-        return vocab, right
+    if kind == "year":  # any year of the last century and a half (a wrong year is an answer, and 0)
+        def forms(y: int) -> list[str]:
+            return [_number(y, lang), str(y)] + ([_number(y, lang, "year")] if lang == "en" else [])
+        vocab = [w for y in range(when.year - 130, when.year + 11) for w in forms(y)]
+        return vocab, list(dict.fromkeys(w for d in days for w in forms(d.year)))
     if kind == "date":
         vocab, right = [], []
         for n in range(1, 32):
-            forms = [_number(n, lang)] + ([_number(n, lang, "ordinal")] if lang == "en" or n == 1 else [])
+            forms = [_number(n, lang), str(n)] + ([_number(n, lang, "ordinal")] if lang == "en" or n == 1 else [])
             vocab += forms
             if any(d.day == n for d in days):
                 right += forms

@@ -1,0 +1,65 @@
+"""An open question's grammar: the patient says the answer; what is heard is the
+phrases found, in order. And the real loop: espeak-ng says an answer,
+pocketsphinx hears it with the open grammar's JSGF."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import pytest
+
+import hal
+from hal.asr import GrammarError, Kind, OpenGrammar
+
+SEVENS = [str(n) for n in range(101)]  # stand-in words; the real ones are spelled (num2words)
+WORDS = ["key", "bread", "river"]
+
+
+def test_the_phrases_said_are_found_in_order_among_other_words() -> None:
+    g = OpenGrammar(WORDS)
+    rec = g.interpret("um, river... and the key, I think")
+    assert (rec.kind, rec.value) == (Kind.ANSWER, [3, 1])
+    assert rec.confidence < 1  # words around the answer
+    assert g.interpret("key bread river", exact=True).confidence == 1
+
+
+def test_the_longest_phrase_wins_and_numbers_in_words_are_phrases() -> None:
+    g = OpenGrammar(["ninety", "ninety three", "eighty", "eighty six", "three"])
+    assert g.interpret("ninety three eighty six").value == [2, 4]
+    assert g.interpret("ninety, three").value == [2]  # punctuation is not a pause the grammar sees
+
+
+def test_i_dont_know_is_an_answer_with_nothing_in_it_and_help_is_a_request() -> None:
+    g = OpenGrammar(WORDS, lang="es")
+    assert (g.interpret("no lo sé").kind, g.interpret("no lo sé").value) == (Kind.ANSWER, [])
+    assert g.interpret("ayuda").kind is Kind.COMMAND
+    assert g.interpret("banana") is None
+    assert g.recognition("banana").kind is Kind.UNRECOGNISED and g.recognition("").kind is Kind.SILENCE
+
+
+def test_bad_vocabularies_are_refused() -> None:
+    with pytest.raises(GrammarError):
+        OpenGrammar("key bread river")
+    with pytest.raises(GrammarError):
+        OpenGrammar([])
+    with pytest.raises(GrammarError):
+        OpenGrammar(WORDS, lang="de")
+
+
+def test_the_jsgf_is_valid_for_pocketsphinx() -> None:
+    ps = pytest.importorskip("pocketsphinx")
+    jsgf = OpenGrammar(WORDS).to_jsgf()
+    assert "( bread | key | river )+" in jsgf
+    ps.Decoder(lm=None, loglevel="FATAL").parse_jsgf(jsgf)
+
+
+@pytest.mark.parametrize("said, value", [("key bread river", [1, 2, 3]), ("river key", [3, 1])])
+def test_espeak_says_the_words_and_pocketsphinx_hears_them(tmp_path: Path, said: str, value: list[int]) -> None:
+    pytest.importorskip("pocketsphinx", reason="pocketsphinx is not installed")
+    if shutil.which("espeak-ng") is None:
+        pytest.skip("espeak-ng is not installed (apt install espeak-ng)")
+    voice = hal.create("tts", "espeak")
+    wav = voice.synthesize(said, "en", tmp_path / "said.wav").wav
+    rec = hal.create("asr", "pocketsphinx").recognize_wav(wav, OpenGrammar(WORDS))
+    assert (rec.kind, rec.value) == (Kind.ANSWER, value), rec
