@@ -25,6 +25,8 @@ name:
 kind: questionnaire
 languages: [en, es, fr]
 reference: "Structure and scoring of Folstein MF, Folstein SE, McHugh PR. Mini-Mental State. J Psychiatr Res. 1975;12:189-198 (own wording). Cut-offs: Tombaugh TN, McIntyre NJ. The Mini-Mental State Examination: a comprehensive review. J Am Geriatr Soc. 1992;40:922-935."
+# The CLARC paper's screening threshold: the report says whether the total is above it.
+threshold: {above: 20, source: "the CLARC paper's criterion, MMSE > 20"}
 
 phrases:
   greeting:

@@ -156,14 +156,17 @@ def _summary(outcome: Any) -> None:
           + (f" ({r['reason']})" if r.get("reason") else ""))
     for item, v in r["items"].items():
         score = "-" if v["score"] is None else v["score"]
+        said = f"  heard {v['heard']!r}" if "heard" in v else ""  # an open question: the words
         print(f"  {item:<12} {v['status']:<9} option {v['option'] if v['option'] is not None else '-':<2} "
-              f"score {score:<3} by {v['by'] or '-':<6} tries {v['tries']}")
+              f"score {score:<3} by {v['by'] or '-':<6} tries {v['tries']}{said}")
     if r.get("walk_s") is not None:
         print(f"walk: {r['walk_s']} s" + (f" ({r['band']})" if r.get("band") else ""))
     else:
         print(f"total {r['total']}/{r['max_total']}" + (f" ({r['band']})" if r.get("band") else "")
               + f"; answered {r['answered']}, skipped {r['skipped']}, patient lost {r['patient_lost']}x, "
               f"clinician called: {'yes' if r['clinician_called'] else 'no'}")
+        if r.get("band_note"):
+            print(r["band_note"])
     for call in r.get("clinician_calls") or []:
         print(f"clinician called at {call['time']:.0f} s by {call['agent']}: {call['reason']}")
     print(f"session {r['duration_s'] / 60:.1f} min of robot time in {outcome.wall_s:.1f} s"

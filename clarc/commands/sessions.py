@@ -16,11 +16,14 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from datetime import datetime
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
-from clarc.errors import UsageError
+from clarc.errors import ClarcError, UsageError
+from clarc.resources import load_resources
+from clarc.session.protocol import load_protocol
 from clarc.session.store import Store
 
 Row = Sequence[object]
@@ -116,11 +119,30 @@ def _show(store: Store, args: argparse.Namespace) -> int:
     reviewed = sum(1 for it in items.values() if it["reviews"])
     print(f"total {_of(s['total'], s['max_total'])} (robot), {_of(s['final_total'], s['max_total'])}"
           f" final; {s['answered']} answered, {s['skipped']} skipped, {reviewed} reviewed")
+    print(_final_reading(s))
     for name, it in items.items():
         for r in it["reviews"]:
             note = f": {r['note']}" if r["note"] else ""
             print(f"  review {name} -> {r['score']} by {r['clinician']} at {r['at']}{note}")
     return 0
+
+
+def _final_reading(s: dict[str, Any]) -> str:
+    """What the final total means, once every item has a score (the robot's or the clinician's)."""
+    waiting = [n for n, it in s["items"].items() if it["final_score"] is None]
+    if waiting:
+        return f"not interpreted: no score yet for {', '.join(waiting)}"
+    try:
+        protocol = load_protocol(s["protocol"], load_resources().folders("protocols"))  # the project's too
+        inst = protocol.for_session(s["lang"] or "en", "", datetime.now(), "-")
+        band = inst.band(s["final_total"])
+    except (ClarcError, ValueError) as e:  # a protocol this clarc does not have, or out of its bands
+        return f"not interpreted here ({e})"
+    line = f"final reading: {band.label}" + (f" (cut-offs: {band.source})" if band.source else "")
+    if inst.threshold is not None:
+        above = inst.threshold.verdict(s["final_total"])
+        line += f"; threshold > {inst.threshold.above}: {'above it' if above else 'not above it'}"
+    return line
 
 
 def _compare(store: Store, args: argparse.Namespace) -> int:

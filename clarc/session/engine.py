@@ -551,7 +551,15 @@ class SessionEngine:
             points = sum(int(res["items"][k].get("max_score") or 0) for k in review)
             res["band_note"] = (f"not interpreted until reviewed: {points} points ({', '.join(review)}) "
                                 f"wait for the clinician's score")
-        elif status == "done" and res["total"] is not None:
+        if inst.threshold is not None and res["total"] is not None:
+            # Decided when it can be: above it on the points scored, or not even with every
+            # point still open (items unanswered, or waiting for the review); else not yet.
+            t = inst.threshold
+            scored = {k for k, i in res["items"].items() if i["status"] == "answered"}
+            still = sum(i.max_score for i in inst.items if i.id not in scored)
+            met = True if t.verdict(res["total"]) else False if not t.verdict(res["total"] + still) else None
+            res["threshold"] = {"above": t.above, "met": met, "source": t.source}
+        if not missing and not review and status == "done" and res["total"] is not None:
             try:
                 band = inst.band(res["total"])
                 res["band"] = band.label

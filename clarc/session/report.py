@@ -24,6 +24,7 @@ h1 { margin-bottom: .2em; } .meta { color: #555; margin-top: 0; }
 table { border-collapse: collapse; width: 100%; margin: 1em 0; }
 th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: left; }
 th { background: #f2f2f2; } td.num { text-align: right; }
+tr.pending_review td { background: #eef4ff; }
 tr.skipped td { background: #fff3e0; color: #8a4b00; font-style: italic; }
 p.interrupted { background: #ffebee; border-left: 4px solid #c62828; padding: .4em .8em; }
 tr.unfinished td { background: #eeeeee; color: #666; }
@@ -109,7 +110,7 @@ def _items_table(results: Mapping[str, Any], tl: Timeline, texts: Mapping[str, s
     items: dict[str, Mapping[str, Any]] = dict(results.get("items") or {})
     for span in tl.items:  # asked, but missing from results (a session cut short)
         items.setdefault(span.item, {"status": span.outcome})
-    head = ("<tr><th>#</th><th>Item</th><th>Question</th><th>Status</th><th>Option</th>"
+    head = ("<tr><th>#</th><th>Item</th><th>Question</th><th>Status</th><th>Answer</th>"
             "<th>Score</th><th>By</th><th>Who</th><th>Tries</th></tr>")
     rows = [head]
     for n, (item, r) in enumerate(items.items(), 1):
@@ -117,15 +118,39 @@ def _items_table(results: Mapping[str, Any], tl: Timeline, texts: Mapping[str, s
         rows.append(
             f'<tr class="{_e(status)}"><td class="num">{n}</td><td>{_e(item)}</td>'
             f"<td>{_e(texts.get(item))}</td><td>{_e(status)}</td>"
-            f'<td class="num">{_e(r.get("option"))}</td><td class="num">{_e(r.get("score"))}</td>'
+            f'<td class="num">{_answer(r)}</td><td class="num">{_score(r)}</td>'
             f'<td>{_e(r.get("by"))}</td><td>{_e(WHO.get(str(r.get("who")), r.get("who")))}</td>'
             f'<td class="num">{_e(r.get("tries"))}</td></tr>')
     return "<table>\n" + "\n".join(rows) + "\n</table>"
 
 
+def _answer(r: Mapping[str, Any]) -> str:
+    """The option chosen, or for an open question the words heard ("" for "I don't know")."""
+    if "heard" in r:
+        return f"“{_e(r['heard'])}”" if r["heard"] else "“I don't know”"
+    return _e(r.get("option"))
+
+
+def _score(r: Mapping[str, Any]) -> str:
+    if r.get("status") == "pending_review":
+        return f"— of {_e(r.get('max_score'))}, the clinician's"
+    return _e(r.get("score"))
+
+
 def _source(results: Mapping[str, Any]) -> str:
     """Where the band's cut-offs come from, under the total."""
     return f'<br><small>Cut-offs: {_e(results["band_source"])}</small>' if results.get("band_source") else ""
+
+
+def _threshold(results: Mapping[str, Any]) -> str:
+    """Where the total stands against the protocol's screening threshold."""
+    t = results.get("threshold")
+    if not isinstance(t, Mapping):
+        return ""
+    verdict = {True: "above it", False: "not above it",
+               None: "not decided: items wait for an answer or the clinician's review"}.get(t.get("met"), "?")
+    return (f'<br><span class="threshold">Screening threshold: total &gt; {_e(t.get("above"))} '
+            f"({_e(t.get('source'))}): {verdict}</span>")
 
 
 def _total(results: Mapping[str, Any], band: Any) -> str:
@@ -140,7 +165,7 @@ def _total(results: Mapping[str, Any], band: Any) -> str:
         text += f' — <span class="band">{_e(band)}</span>'
     elif results.get("band_note"):
         text += f' — <em>{_e(results["band_note"])}</em>'
-    return text + _source(results) + (f"<br><small>{counts}</small>" if counts else "") + "</p>"
+    return text + _threshold(results) + _source(results) + (f"<br><small>{counts}</small>" if counts else "") + "</p>"
 
 
 def _status(results: Mapping[str, Any]) -> str:

@@ -119,3 +119,31 @@ def test_a_scenario_cannot_pick_or_touch_an_answer_to_an_open_question(answer: s
     with pytest.raises(ScenarioError, match=message) as e:
         s.check_items({i.id: len(i.options) for i in p.items})
     assert e.value.line == 4
+
+
+def test_the_clinician_scores_the_items_left_for_review_and_the_total_is_then_read(tmp_path: Path,
+                                                                                  capsys) -> None:
+    from clarc.cli import main
+    from clarc.session.engine import SessionConfig, SessionEngine
+    from clarc.session.scenario import load_scenario
+    db = tmp_path / "cga.db"
+    outcome = SessionEngine(SessionConfig(scenario=load_scenario("mmse_cooperative"), out=tmp_path / "out",
+                                          db=db)).run()
+    res = outcome.results
+    assert (res["total"], res["max_total"], res["band"], res["pending_review"]) == (24, 30, None, 4)
+    assert res["threshold"] == {"above": 20, "met": True, "source": "the CLARC paper's criterion, MMSE > 20"}
+    report = (outcome.out / "report.html").read_text()
+    assert "Screening threshold: total &gt; 20" in report and "above it" in report
+    assert "— of 3, the clinician's" in report and "“key bread river”" in report
+    sid = str(outcome.session_id)
+    for item, points in (("command", "2"), ("reading", "1"), ("writing", "0")):
+        assert main(["sessions", "review", sid, item, points, "--clinician", "C001", "--db", str(db)]) == 0
+    capsys.readouterr()
+    assert main(["sessions", "show", sid, "--db", str(db)]) == 0
+    assert "not interpreted: no score yet for copying" in capsys.readouterr().out
+    assert main(["sessions", "review", sid, "copying", "0", "--clinician", "C001", "--db", str(db)]) == 0
+    capsys.readouterr()
+    assert main(["sessions", "show", sid, "--db", str(db)]) == 0
+    out = capsys.readouterr().out
+    assert "27/30 final" in out and "final reading: no cognitive impairment detected" in out
+    assert "threshold > 20: above it" in out

@@ -108,6 +108,17 @@ class Band:
 
 
 @dataclass(frozen=True)
+class Threshold:
+    """A screening threshold: a total above ``above`` passes (the CLARC paper's MMSE > 20)."""
+
+    above: int
+    source: str
+
+    def verdict(self, total: float) -> bool:
+        return total > self.above
+
+
+@dataclass(frozen=True)
 class Instance:
     """A protocol in one language for one session.
 
@@ -128,6 +139,7 @@ class Instance:
     phrases: dict[str, str]
     bands: tuple[Band, ...]
     phases: tuple[str, ...] = ()
+    threshold: Threshold | None = None
 
     @property
     def max_total(self) -> int:
@@ -218,6 +230,7 @@ class Protocol:
     phases: tuple[str, ...]
     bands: tuple[BandSpec, ...]
     reference: str = ""
+    threshold: Threshold | None = None
 
     @property
     def max_total(self) -> int:
@@ -247,7 +260,7 @@ class Protocol:
         bands = tuple(Band(b.low, b.high, b.label[lang], self.kind == "questionnaire", b.source)
                       for b in self.bands)
         return Instance(self.id, self.name[lang], self.kind, lang, patient_name, items, phrases,
-                        bands, self.phases)
+                        bands, self.phases, self.threshold)
 
     def _item(self, spec: ItemSpec, order: int, lang: str, values: Mapping[str, str],
               when: datetime, place: str, site: Site) -> Item:

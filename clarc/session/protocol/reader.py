@@ -20,7 +20,7 @@ from clarc.resources import package_dir
 from clarc.session.protocol.answers import ANSWER_LISTS, CHECKS, EXACT_LISTS, plain
 from clarc.session.protocol.open import OPEN_CHECKS, OPEN_KINDS, OpenSpec
 from clarc.session.protocol.model import (BandSpec, ItemSpec, OptionSpec, Protocol, ProtocolError, Text,
-                                          UnknownProtocolError, suggest)
+                                          Threshold, UnknownProtocolError, suggest)
 
 PROTOCOLS_DIR = package_dir("protocols")
 KINDS = ("questionnaire", "timed")
@@ -49,7 +49,7 @@ _FIELDS: dict[str, frozenset[str]] = {
     "again": frozenset({"question", "patient"})}
 _ITEM_FIELDS = frozenset({"patient"})
 
-_TOP_KEYS = ("protocol", "name", "kind", "languages", "reference", "phrases", "numbers",
+_TOP_KEYS = ("protocol", "name", "kind", "languages", "reference", "threshold", "phrases", "numbers",
              "answers", "items", "phases", "bands")
 _KIND_KEYS = {"questionnaire": (("items", "numbers"), ("phases",)),  # required, not allowed
               "timed": (("phases",), ("items", "answers"))}
@@ -136,8 +136,18 @@ class _Reader:
                                     f"add the number words up to {item.size}")
         phases = self.phases(top) if "phases" in top else ()
         bands = self.bands(top, kind, sum(i.max_score for i in items))
+        threshold = self.threshold(top, sum(i.max_score for i in items)) if "threshold" in top else None
         return Protocol(pid, name, kind, self.languages, self.file, phrases, numbers, self.answers,
-                        items, phases, bands, reference)
+                        items, phases, bands, reference, threshold)
+
+    def threshold(self, top: PosDict, max_total: int) -> Threshold:
+        what = "'threshold'"
+        d = self.mapping(top["threshold"], top.mark_of("threshold"), what)
+        self.keys(d, what, ("above", "source"), ("above", "source"))
+        above = self.number(d, "above", what, integer=True)
+        if not 0 <= above < max_total:
+            raise self.fail(f"{what}: above {above} is outside the totals 0-{max_total}", d.mark_of("above"))
+        return Threshold(int(above), self.string(d, "source", f"{what} source"))
 
     # -- shapes
 
