@@ -228,7 +228,7 @@ rules:
     on: plan(action='call_clinician')
     match: {nodes: {robot: robot, clinician: clinician}}
     action: call(reason='two unanswered items')
-    after: ["robot -calls-> clinician {reason: 'two unanswered items'}"]
+    after: ["robot -calls-> clinician {reason: 'two unanswered items'}"]  # noqa: C401 (Safety calls for a fall)
 
   - name: store_results
     description: store the results in the CGAmed store for the clinician to validate

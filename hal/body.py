@@ -34,7 +34,7 @@ JOINTS = ("head", "neck", "torso", "left_hip", "right_hip", "left_knee", "right_
 """The joints a tracker reports, as OpenNI/NiTE names them."""
 
 PHASES = ("sitting", "standing_up", "standing", "walking_away", "turning", "walking_back",
-          "sitting_down", "absent")
+          "sitting_down", "absent", "fallen")
 """What a simulated person can do, one phase at a time.
 
 ``sitting``, ``standing`` and ``absent`` (out of view: not tracked) hold
@@ -42,7 +42,8 @@ still; ``standing_up`` and ``sitting_down`` change the posture (sitting
 down also turns the person to face the camera and brings them back to the
 chair); ``walking_away`` walks ``walk_distance`` away from the chair
 toward the camera, ``walking_back`` walks back to the chair; ``turning``
-turns half a turn on the spot.
+turns half a turn on the spot; ``fallen`` lies on the floor where the person
+was, head first in the direction they faced (a fall: every joint low).
 """
 
 
@@ -260,6 +261,8 @@ class SimBodyTracker(BodyTracker):
             envelope = _smooth(min(1.0, f / 0.1, (1 - f) / 0.1))
             step = envelope * min(0.8, self.walk_distance / p.duration / self.cadence)
         points = self._skeleton(state, gait, step)
+        if p.name == "fallen":
+            points = self._lying(state)
         if self.noise > 0:
             rng = np.random.default_rng([self.seed, int(round(t * 1e6)) & 0xFFFFFFFF])
             jitter = rng.normal(0.0, self.noise, (len(points), 3))
@@ -292,6 +295,15 @@ class SimBodyTracker(BodyTracker):
         if name == "turning":
             return _State(s.dist, s.heading + math.pi * _smooth(f), s.posture)
         return s  # sitting, standing, absent
+
+    def _lying(self, s: _State) -> dict[str, Point]:
+        """On the floor: the standing skeleton tipped forward about the feet."""
+        upright = self._skeleton(_State(s.dist, s.heading, 1.0), 0.0, 0.0)
+        fx, fz = math.sin(s.heading), -math.cos(s.heading)
+        floor = -self.camera_height
+        # Each joint as far along the floor as it was high (about 0.1 m up: the body's thickness).
+        return {name: (x + (y - floor) * fx, floor + 0.1, z + (y - floor) * fz)
+                for name, (x, y, z) in upright.items()}
 
     def _skeleton(self, s: _State, gait: float, step: float) -> dict[str, Point]:
         """Joints in the camera frame for state ``s``; ``gait`` the stride's phase [rad]."""

@@ -38,7 +38,9 @@ types:
             greeting: str, intro: str, call_back: str, goodbye_text: str, notify_text: str,
             # a timed test (Get Up & Go): its sentences, its flags, the time measured
             kind: str, instructions: str, start_text: str, instructed: bool, walking: bool,
-            walked: bool, walk_s: float}
+            walked: bool, walk_s: float,
+            # the test paused (no more questions) until the clinician acknowledges a call
+            paused: bool, paused_because: str, acknowledged: bool}
   test_part:
     description: What the test is doing now (a sentence, a question, its options).
     # open: an open question (no options read out or shown; the patient says the answer)

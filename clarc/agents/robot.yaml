@@ -13,4 +13,5 @@ agents:
   - {name: recorder,   grammar: recorder.yaml,   module: "clarc.agents.builtins:recorder",   needs: [camera, recorder]}
   - {name: cognidrive, grammar: cognidrive.yaml, module: "clarc.agents.builtins:cognidrive", needs: [base]}
   - {name: hmc,        grammar: hmc.yaml,        module: "clarc.agents.builtins:hmc",        needs: [body]}
+  - {name: safety,     grammar: safety.yaml}     # grammar only: watches for falls, calls the clinician
   - {name: pelea,      grammar: pelea.yaml,      module: "clarc.agents.builtins:pelea"}

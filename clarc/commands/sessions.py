@@ -4,7 +4,10 @@
   clarc sessions show ID
   clarc sessions compare ID1 ID2
   clarc sessions review ID ITEM SCORE --clinician C [--note TEXT]
+  clarc sessions ack ID                     # the clinician has seen the robot's call
 
+A running session paused for the clinician (the patient fell) goes on once
+its calls are acknowledged.
 A review keeps the robot's score and records the clinician's beside it; the
 item's final score (and the session's final total) is the latest review's.
 Every action takes --db PATH (default: clarc.db in the current directory)
@@ -61,6 +64,11 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     rev.add_argument("--note", default="", metavar="TEXT", help="why the score changed")
     rev.set_defaults(_action=_review)
 
+    ack = sub.add_parser("ack", parents=[common],
+                         help="acknowledge the robot's calls of a session (a paused test goes on)")
+    ack.add_argument("id", type=int, metavar="ID")
+    ack.set_defaults(_action=_ack)
+
 
 def run(args: argparse.Namespace) -> int:
     if not Path(args.db).is_file():
@@ -104,6 +112,10 @@ def _show(store: Store, args: argparse.Namespace) -> int:
     for name, value in facts:
         if value is not None:
             print(f"  {name}: {value}")
+    for fall in s.get("falls") or []:
+        ack = fall.get("acknowledged_at")
+        print(f"  fall at {fall.get('time')} s; clinician "
+              + (f"acknowledged at {ack} s" if ack is not None else "never acknowledged"))
     if not s["has_results"]:
         print("no results yet")
         return 0
@@ -124,6 +136,16 @@ def _show(store: Store, args: argparse.Namespace) -> int:
         for r in it["reviews"]:
             note = f": {r['note']}" if r["note"] else ""
             print(f"  review {name} -> {r['score']} by {r['clinician']} at {r['at']}{note}")
+    return 0
+
+
+def _ack(store: Store, args: argparse.Namespace) -> int:
+    store.session(args.id)  # an unknown session is an error, not "nothing to acknowledge"
+    unread = [n for n in store.notifications() if n["session"] == args.id and not n["read"]]
+    for n in unread:
+        store.mark_read(n["id"])
+    print(f"session {args.id}: {len(unread)} message(s) acknowledged"
+          + ("; a test paused for the clinician goes on" if unread else ""))
     return 0
 
 

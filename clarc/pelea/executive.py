@@ -15,6 +15,10 @@ that could not be said) it plans again from the observed state, keeping as
 much of the old plan as possible, and gives up after a step has failed too
 many times in a row.
 
+While the test is paused (``test {paused: true}``: the Safety agent after a
+fall) nothing is dispatched; once it is not, the executive plans again from
+the observed state.
+
 The plan, its current step and its status are written into the DSR (a
 ``plan`` node, ``test -follows-> plan``, one ``plan_action`` per step linked
 by ``step`` and ``next``) and every plan, step and replan is journalled,
@@ -132,6 +136,7 @@ class Executive:
         self.runner: AgentRunner | None = None
         self._poked = False
         self._token = 0  # bumps at every dispatch: stale timeouts are ignored
+        self._paused = False  # the test is paused (test {paused: true}): nothing is dispatched
         self.asp_dir = asp_dir
         self.monitoring = Monitoring(vocabulary(asp_dir / "lift.lp"))
         self.domain = "cga.lp"  # gug.lp for a timed test (set at setup from the test node)
@@ -157,8 +162,15 @@ class Executive:
     # ------------------------------------------- monitoring's wake-ups and verdicts --
 
     def _changed(self, cs: ChangeSet) -> None:
-        if cs.agent != PLAN_AGENT and self.monitoring.wakes(cs):
+        if cs.agent != PLAN_AGENT and (self.monitoring.wakes(cs) or self._pause_changed(cs)):
             self._poke()
+
+    def _pause_changed(self, cs: ChangeSet) -> bool:
+        for d in cs.deltas:
+            if d.kind == "node" and d.key == self.test and d.old is not None and d.new is not None \
+                    and d.old.attrs.get("paused") != d.new.attrs.get("paused"):
+                return True
+        return False
 
     def _poke(self) -> None:
         if not self._poked and self.runner is not None:
@@ -171,7 +183,18 @@ class Executive:
         p = self.progress
         if p.status in (PlanStatus.FINISHED, PlanStatus.FAILED) or self.test not in self.graph:
             return
+        attrs = self.graph.get_node(self.test).attrs
+        if attrs.get("paused") is True:  # nothing more is asked until the clinician has come
+            if not self._paused:
+                self._paused = True
+                self._token += 1  # the step in flight's timeout no longer counts
+                self._journal("paused", reason=str(attrs.get("paused_because") or "the test is paused"))
+            return
         obs = observe(self.graph, asp_dir=self.asp_dir, domain=self.domain)
+        if self._paused:
+            self._paused = False
+            self._replan(obs, "the clinician acknowledged the call: the test goes on")
+            return
         if p.plan is None:
             self._replan(obs, "start")
             return

@@ -39,6 +39,7 @@ from clarc.dist.transport import check_chunk
 from clarc.dist.zenoh_transport import ZenohTransport
 from clarc.agents.scheduler import Scheduler
 from clarc.clock import Clock, RealClock, VirtualClock
+from clarc.dsr.changes import ChangeSet
 from clarc.dsr.graph import DSRGraph
 from clarc.dsr.journal import JournalWriter, read_records
 from clarc.dsr.ontology import Ontology
@@ -60,6 +61,7 @@ from hal.capabilities import ScriptableRecognizer, VoiceIncidents
 log = logging.getLogger("clarc.session")
 # The clinician's message for a test with items unanswered, when its protocol has no
 # notify_incomplete phrase (a str.format template).
+ACK_POLL_S = 2.0  # how often a paused session looks for the clinician's acknowledgement in the store
 NOTIFY_INCOMPLETE = ("{patient} has finished the {protocol}, incomplete: {answered} of {items} items "
                      "answered; {total} points from the answered items; not interpreted.")
 PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
@@ -112,6 +114,7 @@ class SessionEngine:
         self.out = Path(config.out)
         self.session_id: int | None = None
         self.store: Store | None = None
+        self._calls: list[int] = []  # the store's notifications of this session's calls for the clinician
         self.started_wall = datetime.now(timezone.utc).astimezone()  # local time: "what day is it?"
         self.t0 = 0.0
         self.origin = 0.0
@@ -414,8 +417,11 @@ class SessionEngine:
         if header is not None:
             runtime.note(header)
         patient = None
+        acknowledge = self._await_clinician(g, sched, runtime.note,
+                                            comes=lambda: patient.clinician_comes() if patient else None)
         if devices.has("asr", ScriptableRecognizer):  # else a person answers the robot
             patient = SimulatedPatient(self.scenario, g, sched, acted_on, seed=self.config.seed,
+                                       acknowledge=acknowledge,
                                        scores=lambda item: [o.score for o in inst.item(item).options],
                                        says=lambda item: _sample_answers(inst, item),
                                        note=runtime.note)
@@ -455,7 +461,7 @@ class SessionEngine:
                 runtime.note({"kind": "session", "event": "abort", "reason": why})
                 self._report(g, inst, sched, None, patient, why, resumable=True)
             else:
-                reason = status.reason if status else "session time limit reached"
+                reason = status.reason if status else _time_limit(g)
                 self._report(g, inst, sched, status, patient, reason)  # outputs, then the end
                 runtime.note({"kind": "session", "event": "end",
                               "status": status.status if status else "timeout", "reason": reason})
@@ -630,12 +636,49 @@ class SessionEngine:
         _write(self.out / "report.html", html)
 
     def _call(self, reason: str, sched: Scheduler) -> str:
-        """PELEA calls the clinician: an urgent message in the store."""
+        """An agent calls the clinician: an urgent message in the store."""
         message = f"CLARC asks for you in Room 1: {reason}."
         if self.store is not None and self.session_id is not None:
-            self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"), message,
-                              self._times(sched)[1])
+            self._calls.append(self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"),
+                                                 message, self._times(sched)[1]))
         return message
+
+    def _await_clinician(self, g: DSRGraph, sched: Scheduler, note: Callable[[dict[str, Any]], None],
+                         comes: Callable[[], None]) -> Callable[[], None]:
+        """While the test is paused, the clinician's acknowledgement ends the pause: every call
+        marked read in the store (``clarc sessions ack``), polled every ACK_POLL_S of session
+        time, or the scenario's ``clinician_ack``; then ``comes()`` (the clinician is with the
+        patient: a simulated one who fell is helped up). Returns the acknowledgement, for the latter."""
+        polling = [False]
+
+        def paused() -> bool:
+            a = g.get_node("test").attrs if "test" in g else {}
+            return a.get("paused") is True and a.get("acknowledged") is not True
+
+        def acknowledge() -> None:
+            if paused():
+                with g.transaction():
+                    g.update_node("test", acknowledged=True)
+                note({"kind": "clinician", "event": "ack"})
+                comes()
+
+        def poll() -> None:
+            polling[0] = paused()
+            if not polling[0] or self.store is None or self.session_id is None:
+                return
+            calls = {n["id"]: n for n in self.store.notifications() if n["session"] == self.session_id}
+            if self._calls and all(calls.get(i, {}).get("read") for i in self._calls):
+                acknowledge()
+                polling[0] = False
+            else:
+                sched.after(ACK_POLL_S, poll)
+
+        def changed(cs: ChangeSet) -> None:
+            if not polling[0] and paused() and self.store is not None:
+                polling[0] = True
+                sched.after(ACK_POLL_S, poll)
+        g.subscribe(changed)
+        return acknowledge
 
     def _pace(self, sched: Scheduler, speed: float) -> None:
         """Hold virtual time back to ``speed`` times the wall clock (10 ticks per virtual second)."""
@@ -718,6 +761,15 @@ def _sample_answers(inst: Instance, item: str) -> tuple[str, str] | None:
     """What a simulated patient says to an open item: the right answer, a wrong one."""
     opened = inst.item(item).open
     return (opened.best, opened.worst) if opened is not None else None
+
+
+def _time_limit(g: DSRGraph) -> str:
+    """Why a session ran out of time: paused for the clinician, or just the limit."""
+    a = g.get_node("test").attrs if "test" in g else {}
+    if a.get("paused") is True:
+        return (f"the test was paused for the clinician ({a.get('paused_because') or 'a call'}), who did not "
+                "acknowledge the call before the session's time limit")
+    return "session time limit reached"
 
 
 def _present(g: DSRGraph) -> bool:

@@ -7,8 +7,10 @@ recogniser), by touching the chest panel, or by pressing the tablet, after
 the scenario's delay; it stays silent, says something the recogniser does
 not understand, or asks for help. An answer that comes later than the
 robot waits is given during the next wait, as a slow patient would. Timed
-events move the patient out of the camera's view and back. The patient
-never writes the DSR: the robot perceives it through its devices.
+events move the patient out of the camera's view and back, or make them fall
+in front of the body tracker (and the clinician come and acknowledge the
+robot's call). The patient never writes the DSR: the robot perceives it
+through its devices.
 """
 
 from __future__ import annotations
@@ -25,6 +27,7 @@ from hal.profile import Devices
 
 #: The device a response's ``by`` acts on (voice goes through the recogniser).
 SCREENS = {"touch": "panel", "tablet": "tablet"}
+FALLEN_FOR = 3600.0  # a fallen patient stays down until the clinician comes
 
 
 @dataclass
@@ -55,13 +58,15 @@ class SimulatedPatient:
     def __init__(self, scenario: Scenario, graph: DSRGraph, scheduler: Any, devices: Devices, *,
                  scores: Callable[[str], list[int]], note: Callable[[dict[str, Any]], None] | None = None,
                  says: Callable[[str], tuple[str, str] | None] = lambda item: None,
-                 seed: int = 1) -> None:
+                 acknowledge: Callable[[], None] = lambda: None, seed: int = 1) -> None:
         self.scenario = scenario
         self.g = graph
         self.sched = scheduler
         self.devices = devices
         self.scores = scores
         self.says = says  # an open item's right and wrong answers (None: the item has options)
+        self.acknowledge = acknowledge  # the scenario's clinician acknowledges the robot's calls
+        self.fallen = False
         self.note = note or (lambda rec: None)
         self.asr, self.screens, self.camera = _acted_on(scenario, devices)
         self.rng = random.Random(seed)
@@ -96,6 +101,10 @@ class SimulatedPatient:
                 self.sched.at(start, lambda d=left, c=camera: self._leave(c, d))
             elif ev.kind == "relative_answers":
                 self.sched.at(start, lambda d=left: self._relative(d))
+            elif ev.kind == "falls" and ev.at >= since:
+                self.sched.at(start, self._fall)
+            elif ev.kind == "clinician_ack" and ev.at >= since:
+                self.sched.at(start, self.acknowledge)  # as `clarc sessions ack` would
         return self.g.subscribe(self._changed)
 
     # ----------------------------------------------------------- the waits --
@@ -131,7 +140,7 @@ class SimulatedPatient:
         return None
 
     def _waiting(self) -> None:
-        if self.g.get_edge("person", "answer", "waiting") is None:
+        if self.g.get_edge("person", "answer", "waiting") is None or self.fallen:
             return
         item = self._current()
         if item is None:
@@ -228,6 +237,25 @@ class SimulatedPatient:
         camera.set_scene(person_visible=True)
         self._log(self._current(), "is back in front of the robot")
 
+    def _fall(self) -> None:
+        body = self.devices.require("body", Playable, "the simulated patient falls in front of the body tracker")
+        body.play([("fallen", FALLEN_FOR)])
+        self.fallen = True
+        self.asr.clear()  # on the floor, the patient answers nothing
+        self._log(self._current(), "falls to the floor")
+
+    def clinician_comes(self) -> None:
+        """The clinician has acknowledged the robot's call and come: a patient who had fallen is
+        helped back to the chair."""
+        if self.fallen:
+            self.devices.require("body", Playable, "the patient gets up").play([("sitting", FALLEN_FOR)])
+            self.fallen = False
+            item = self._current()
+            if item is not None:  # the question in hand is asked again: answered as the scenario says
+                self.used.pop(item, None)
+                self.pending = None
+        self._log(self._current(), "the clinician comes")
+
     def _relative(self, seconds: float) -> None:
         self.relative_until = self.sched.now() + seconds
         self._log(self._current(), f"a relative answers for {seconds:g} s")
@@ -247,6 +275,8 @@ def _acted_on(scenario: Scenario, devices: Devices
     screens: dict[str, Pressable] = {
         by: devices.require(role, Pressable, f"the scenario's patient answers by {by} on it")
         for by, role in SCREENS.items() if by in used}
+    if any(ev.kind == "falls" for ev in scenario.events):
+        devices.require("body", Playable, "the scenario's patient falls in front of the body tracker")
     camera = None
     if any(ev.kind == "leaves_view" for ev in scenario.events):
         camera = devices.require("camera", Staged, "the scenario's patient leaves the camera's view")

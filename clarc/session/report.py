@@ -201,6 +201,13 @@ def _contingencies(results: Mapping[str, Any], tl: Timeline) -> str:
     if lost_n:
         entries.append(f"Patient lost {lost_n} time{'s' if lost_n != 1 else ''}"
                        f"{_at([s.start for s in tl.absent])}")
+    for fall in results.get("falls") or []:
+        if isinstance(fall, Mapping) and isinstance(fall.get("time"), (int, float)):
+            ack = fall.get("acknowledged_at")
+            entries.append(f"Fall at {clock(float(fall['time']))[1:-1]}: the clinician was called at once and "
+                           "the test paused; " + (f"the clinician acknowledged at {clock(float(ack))[1:-1]} and "
+                                                  "the test went on" if isinstance(ack, (int, float)) else
+                                                  "never acknowledged"))
     calls = results.get("clinician_calls")
     if isinstance(calls, list) and calls:
         entries.append(f"Clinician called {len(calls)} time{'s' if len(calls) != 1 else ''}: " + "; ".join(

@@ -66,6 +66,19 @@ def clinician_calls(records: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]
     return out
 
 
+def falls(records: Iterable[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Each fall the Safety agent saw (its ``patient_fell`` rule), and when the clinician
+    acknowledged the call (the next ``{"kind": "clinician", "event": "ack"}``)."""
+    out: list[dict[str, Any]] = []
+    for r in records:
+        if r.get("kind") == "firing" and r.get("agent") == "safety" and r.get("rule") == "patient_fell" \
+                and r.get("phase") == "done":
+            out.append({"time": r.get("time"), "acknowledged": False, "acknowledged_at": None})
+        elif r.get("kind") == "clinician" and r.get("event") == "ack" and out and not out[-1]["acknowledged"]:
+            out[-1].update(acknowledged=True, acknowledged_at=r.get("time"))
+    return out
+
+
 def collect(g: DSRGraph, records: list[Mapping[str, Any]], *, protocol: str, patient: str, lang: str,
             max_total: int, started: str, ended: str, duration_s: float, band: str | None = None,
             status: str = "done", reason: str | None = None, scenario: str | None = None,
@@ -99,6 +112,7 @@ def collect(g: DSRGraph, records: list[Mapping[str, Any]], *, protocol: str, pat
             "agent_failures": len(failures),
         },
     }
+    out["falls"] = falls(records)
     stopped = [r for r in records if r.get("kind") == "error" and r.get("phase") == "runaway"]
     if stopped:  # agents whose rules re-enabled themselves (see clarc.agents.runtime)
         out["agents_stopped"] = [{"agent": r.get("agent"), "time": r.get("time"), "rules": r.get("rule")}

@@ -44,7 +44,9 @@ TOP = {"scenario", "protocol", "lang", "patient", "default", "items", "events", 
 WALK = (("sitting", 0.04), ("standing_up", 0.10), ("walking_away", 0.30), ("turning", 0.10),
         ("walking_back", 0.28), ("sitting_down", 0.18))
 RESPONSE = {"answer", "by", "after", "delay", "silent", "says", "command", "then", "who", "confidence"}
-EVENT_KINDS = ("leaves_view", "relative_answers", "relative")  # relative: short for relative_answers
+EVENT_KINDS = ("leaves_view", "relative_answers", "relative",  # relative: short for relative_answers
+               "falls", "clinician_ack")  # these two take true: a fall, the clinician acknowledging a call
+_MOMENTS = ("falls", "clinician_ack")
 # answer: a number, or the option that scores best/worst, or any (drawn with the seed)
 CHOICES = ("any", "best", "worst")
 
@@ -77,8 +79,8 @@ class Response:
 @dataclass(frozen=True)
 class TimedEvent:
     at: float
-    kind: str  # leaves_view | relative_answers
-    duration: float
+    kind: str  # leaves_view | relative_answers | falls | clinician_ack
+    duration: float  # 0 for falls and clinician_ack
 
 
 @dataclass
@@ -289,9 +291,12 @@ class _Parser:
             if "at" not in d or len(kinds) != 1:
                 raise self.fail(em, "an event needs 'at' and one of " + ", ".join(EVENT_KINDS),
                                 hint="e.g. {at: 4m, leaves_view: 30s}")
+            if kinds[0] in _MOMENTS and d[kinds[0]] is not True:
+                raise self.fail(mark_of(d, kinds[0], em), f"an event: {kinds[0]} takes true",
+                                hint=f"e.g. {{at: 40s, {kinds[0]}: true}}")
             try:
                 at = parse_duration(d["at"])
-                duration = parse_duration(d[kinds[0]])
+                duration = 0.0 if kinds[0] in _MOMENTS else parse_duration(d[kinds[0]])
             except ValueError as e:
                 raise self.fail(em, f"an event: {e}", hint="durations like 30s, 4m, 1m30s") from None
             out.append(TimedEvent(at, "relative_answers" if kinds[0] == "relative" else kinds[0], duration))
