@@ -99,6 +99,7 @@ CATALOG: dict[str, AgentCatalog] = {
         actions={},
         events=_sigs(Signature("phase", {"name": "str"}, "a phase of the Get Up & Go test began")),
     ),
+    "safety": AgentCatalog("safety", actions={}, events={}),  # grammar only: the DSR and call_clinician
     "pelea": AgentCatalog(
         "pelea",
         actions=_sigs(Signature("store", {"test": "any"},

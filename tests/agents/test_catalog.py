@@ -23,7 +23,7 @@ def test_every_agent_handles_exactly_the_actions_the_catalog_declares():
     env = AgentEnv(devices, out=Path("/tmp/unused"), services={"pelea": {}})
     agents = build_agents(devices, env=env)
     assert [a.name for a in agents] == ["speech", "panel", "tablet", "person", "recorder",
-                                        "cognidrive", "hmc", "pelea"]  # robot.yaml's order
+                                        "cognidrive", "hmc", "safety", "pelea"]  # robot.yaml's order
     assert {a.name for a in agents} == set(CATALOG)
     for agent in agents:
         assert set(agent.handlers) == set(CATALOG[agent.name].actions), agent.name
@@ -33,7 +33,7 @@ def test_every_agent_handles_exactly_the_actions_the_catalog_declares():
 def test_a_missing_device_leaves_its_agent_out():
     devices = {role: _Any() for role in ("tts", "asr", "panel")}
     names = [a.name for a in build_agents(devices, out="/tmp/unused")]
-    assert names == ["speech", "panel"]  # no PELEA without the session's services either
+    assert names == ["speech", "panel", "safety"]  # no PELEA without the session's services either
 
 
 def test_every_grammar_uses_only_catalogued_actions_and_events():

@@ -40,9 +40,10 @@ def project(tmp_path: Path, agents_toml: str, files: dict[str, str] | None = Non
     return tmp_path
 
 
-def test_the_package_declares_clarcs_eight_agents_in_order():
+def test_the_package_declares_clarcs_nine_agents_in_order():
     names = [d.name for d in read_profile()]
-    assert names == ["speech", "panel", "tablet", "person", "recorder", "cognidrive", "hmc", "pelea"]
+    assert names == ["speech", "panel", "tablet", "person", "recorder", "cognidrive", "hmc", "safety", "pelea"]
+    assert next(d for d in read_profile() if d.name == "safety").module is None  # grammar only
     assert all(d.origin == "package" and d.where.line > 0 for d in read_profile())
     assert [r.grammar.agent for r in resolve(read_profile(), [GRAMMARS])] == names
 
