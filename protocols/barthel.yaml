@@ -1,7 +1,21 @@
-# The Barthel index of activities of daily living (Mahoney & Barthel, 1965), 0-100.
+# The Barthel index of activities of daily living, 0-100: ten items, scored
+# 0, 5, 10 or 15 as below.
+#
+# Sources of the items, scores and criteria:
+#   Mahoney FI, Barthel DW. Functional evaluation: the Barthel Index.
+#     Md State Med J. 1965;14:61-65 (the original index and its scoring notes).
+#   Collin C, Wade DT, Davies S, Horne V. The Barthel ADL Index: a reliability
+#     study. Int Disabil Stud. 1988;10(2):61-63 (the widely used 10-item form).
+# The option and question wording here is CLARC's own, written for the robot
+# to read aloud and show on the screen in plain first-person sentences; it
+# follows the published criteria but does not reproduce the published text.
+# Mobility is on level ground; 50 yards is about 45 metres (es/fr say metres).
 #
 # Options are listed in ascending score: option 1 scores lowest. The wording
 # is what the robot says to the patient; it is read by clarc.session.protocol.
+# A patient may also answer by saying an option's words, or the words before
+# its first comma: keep those different between the options of an item, and
+# unlike the help words ("I need help", "necesito ayuda", "j'ai besoin d'aide").
 protocol: barthel
 name:
   en: Barthel index
@@ -9,7 +23,7 @@ name:
   fr: Indice de Barthel
 kind: questionnaire
 languages: [en, es, fr]
-reference: "Mahoney FI, Barthel DW. Functional evaluation: the Barthel Index. Md State Med J. 1965;14:61-65."
+reference: "Mahoney FI, Barthel DW. Functional evaluation: the Barthel Index. Md State Med J. 1965;14:61-65. Scored as in Collin C, Wade DT, Davies S, Horne V. The Barthel ADL Index: a reliability study. Int Disabil Stud. 1988;10(2):61-63."
 
 phrases:
   greeting:
@@ -56,7 +70,7 @@ items:
       - score: 0
         text: {en: "I cannot eat on my own", es: "No puedo comer sin ayuda", fr: "Je ne peux pas manger sans aide"}
       - score: 5
-        text: {en: "I need some help, for example to cut food", es: "Necesito algo de ayuda, por ejemplo para cortar la comida", fr: "J'ai besoin d'un peu d'aide, par exemple pour couper les aliments"}
+        text: {en: "I need help to cut food or spread butter, or soft food", es: "Necesito ayuda para cortar la comida o untar mantequilla, o comida blanda", fr: "J'ai besoin d'aide pour couper ou tartiner, ou de repas mous"}
       - score: 10
         text: {en: "I eat on my own", es: "Como sin ayuda", fr: "Je mange sans aide"}
 
@@ -67,20 +81,20 @@ items:
       fr: "Pouvez-vous prendre un bain ou une douche sans aide ?"
     options:
       - score: 0
-        text: {en: "I need help to wash myself", es: "Necesito ayuda para lavarme", fr: "J'ai besoin d'aide pour me laver"}
+        text: {en: "I need help to bathe", es: "Necesito ayuda para bañarme", fr: "J'ai besoin d'aide pour me laver"}
       - score: 5
-        text: {en: "I wash myself without help", es: "Me lavo sin ayuda", fr: "Je me lave sans aide"}
+        text: {en: "I bathe or shower alone", es: "Me baño o me ducho sin nadie que me ayude", fr: "Je prends mon bain ou ma douche sans personne pour m'aider"}
 
   - id: grooming
     text:
-      en: "Can you wash your face, comb your hair, and shave or put on make-up on your own?"
-      es: "¿Puede lavarse la cara, peinarse, y afeitarse o maquillarse sin ayuda?"
-      fr: "Pouvez-vous vous laver le visage, vous coiffer, et vous raser ou vous maquiller sans aide ?"
+      en: "Can you wash your face, brush your hair and teeth, and shave or put on make-up on your own?"
+      es: "¿Puede lavarse la cara, peinarse, lavarse los dientes y afeitarse o maquillarse sin ayuda?"
+      fr: "Pouvez-vous vous laver le visage, vous coiffer, vous brosser les dents et vous raser ou vous maquiller sans aide ?"
     options:
       - score: 0
         text: {en: "I need help with that", es: "Necesito ayuda para eso", fr: "J'ai besoin d'aide pour cela"}
       - score: 5
-        text: {en: "I do it on my own", es: "Lo hago sin ayuda", fr: "Je le fais sans aide"}
+        text: {en: "I do it all myself, if my things are ready", es: "Lo hago todo sin ayuda, si tengo mis cosas preparadas", fr: "Je fais tout sans aide, si mes affaires sont prêtes"}
 
   - id: dressing
     text:
@@ -89,11 +103,11 @@ items:
       fr: "Avez-vous besoin d'aide pour vous habiller ?"
     options:
       - score: 0
-        text: {en: "I cannot get dressed on my own", es: "No puedo vestirme sin ayuda", fr: "Je ne peux pas m'habiller sans aide"}
+        text: {en: "Someone has to dress me", es: "Otra persona tiene que vestirme", fr: "Quelqu'un doit m'habiller"}
       - score: 5
-        text: {en: "I need help with some things, like buttons", es: "Necesito ayuda con algunas cosas, como los botones", fr: "J'ai besoin d'aide pour certaines choses, comme les boutons"}
+        text: {en: "I do about half myself and need help with the rest", es: "Hago más o menos la mitad y necesito ayuda con el resto", fr: "Je fais à peu près la moitié et j'ai besoin d'aide pour le reste"}
       - score: 10
-        text: {en: "I get dressed on my own, buttons and zips too", es: "Me visto sin ayuda, también botones y cremalleras", fr: "Je m'habille sans aide, boutons et fermetures compris"}
+        text: {en: "I dress on my own, including buttons, zips and laces", es: "Me visto sin ayuda, también botones, cremalleras y cordones", fr: "Je m'habille sans aide, y compris boutons, fermetures éclair et lacets"}
 
   - id: bowels
     text:
@@ -104,9 +118,9 @@ items:
       - score: 0
         text: {en: "I often have accidents, or I need enemas", es: "A menudo tengo escapes, o necesito enemas", fr: "J'ai souvent des fuites, ou j'ai besoin de lavements"}
       - score: 5
-        text: {en: "I have an accident now and then", es: "Tengo algún escape de vez en cuando", fr: "J'ai une fuite de temps en temps"}
+        text: {en: "I have an accident once a week at most", es: "Tengo algún escape, como mucho una vez por semana", fr: "J'ai une fuite une fois par semaine au plus"}
       - score: 10
-        text: {en: "I have no accidents", es: "No tengo escapes", fr: "Je n'ai pas de fuites"}
+        text: {en: "I have no accidents, and can use a suppository myself", es: "No tengo escapes, y puedo ponerme un supositorio sin ayuda", fr: "Je n'ai pas de fuites, et je peux me mettre un suppositoire sans aide"}
 
   - id: bladder
     text:
@@ -117,9 +131,9 @@ items:
       - score: 0
         text: {en: "I often have accidents, or I have a catheter I cannot manage", es: "A menudo tengo escapes, o llevo una sonda que no sé manejar", fr: "J'ai souvent des fuites, ou j'ai une sonde que je ne sais pas gérer"}
       - score: 5
-        text: {en: "I have an accident now and then", es: "Tengo algún escape de vez en cuando", fr: "J'ai une fuite de temps en temps"}
+        text: {en: "I have an accident once a day at most", es: "Tengo algún escape, como mucho uno al día", fr: "J'ai une fuite une fois par jour au plus"}
       - score: 10
-        text: {en: "I have no accidents", es: "No tengo escapes", fr: "Je n'ai pas de fuites"}
+        text: {en: "I have no accidents, and manage any device myself", es: "No tengo escapes, y manejo sin ayuda cualquier dispositivo", fr: "Je n'ai pas de fuites, et je gère tout appareil sans aide"}
 
   - id: toilet_use
     text:
@@ -128,11 +142,11 @@ items:
       fr: "Avez-vous besoin d'aide pour aller aux toilettes ?"
     options:
       - score: 0
-        text: {en: "I cannot use the toilet on my own", es: "No puedo usar el inodoro sin ayuda", fr: "Je ne peux pas aller aux toilettes sans aide"}
+        text: {en: "I depend on others to use the toilet", es: "Dependo de otros para usar el inodoro", fr: "Je dépends des autres pour aller aux toilettes"}
       - score: 5
-        text: {en: "I need some help, but I can do some things myself", es: "Necesito algo de ayuda, pero hago algunas cosas yo solo", fr: "J'ai besoin d'un peu d'aide, mais je me débrouille en partie"}
+        text: {en: "I need some help, but I can do some things myself", es: "Necesito algo de ayuda, pero hago algunas cosas por mi cuenta", fr: "J'ai besoin d'un peu d'aide, mais je me débrouille en partie"}
       - score: 10
-        text: {en: "I use the toilet on my own", es: "Uso el inodoro sin ayuda", fr: "J'y vais sans aide"}
+        text: {en: "I use the toilet alone, getting on and off, dressing and wiping", es: "Uso el inodoro sin ayuda, también para sentarme, levantarme, vestirme y limpiarme", fr: "J'y vais sans aide, y compris pour m'asseoir, me relever, me rhabiller et m'essuyer"}
 
   - id: transfers
     text:
@@ -141,28 +155,31 @@ items:
       fr: "Pouvez-vous passer du lit à une chaise et revenir ?"
     options:
       - score: 0
-        text: {en: "I cannot, even sitting up is hard for me", es: "No puedo, incluso sentarme me cuesta", fr: "Je ne peux pas, même m'asseoir est difficile"}
+        text: {en: "I cannot, not even sit without support", es: "No puedo, ni siquiera sentarme sin apoyo", fr: "Je ne peux pas, pas même m'asseoir sans appui"}
       - score: 5
-        text: {en: "I can sit up, but I need a lot of help to move", es: "Puedo sentarme, pero necesito mucha ayuda para pasar", fr: "Je peux m'asseoir, mais j'ai besoin de beaucoup d'aide pour passer"}
+        text: {en: "I can sit up, but one or two people must lift me", es: "Puedo sentarme, pero una o dos personas tienen que levantarme", fr: "Je peux m'asseoir, mais une ou deux personnes doivent me soulever"}
       - score: 10
-        text: {en: "I need a little help, or someone to guide me", es: "Necesito un poco de ayuda, o que alguien me guíe", fr: "J'ai besoin d'un peu d'aide, ou d'être guidé"}
+        text: {en: "I need a little help, or someone to guide me", es: "Necesito un poco de ayuda, o que alguien me guíe", fr: "J'ai besoin d'un peu d'aide, ou que quelqu'un me guide"}
       - score: 15
         text: {en: "I do it on my own", es: "Lo hago sin ayuda", fr: "Je le fais sans aide"}
 
+  # On level ground, for 50 yards (about 45 metres) or more: the question
+  # says the distance, which holds for every option. The wheelchair option
+  # is only for someone who cannot walk, and its wording says so.
   - id: mobility
     text:
-      en: "How do you get around on a flat floor?"
-      es: "¿Cómo se desplaza por un suelo llano?"
-      fr: "Comment vous déplacez-vous sur un sol plat ?"
+      en: "How do you get around on a flat floor, for 50 yards or more?"
+      es: "¿Cómo se desplaza por un suelo llano, a lo largo de 45 metros o más?"
+      fr: "Comment vous déplacez-vous sur un sol plat, sur 45 mètres ou plus ?"
     options:
       - score: 0
-        text: {en: "I cannot walk, or only a few steps", es: "No puedo caminar, o solo unos pasos", fr: "Je ne peux pas marcher, ou seulement quelques pas"}
+        text: {en: "I cannot get around, or not that far", es: "No puedo desplazarme, o no llego tan lejos", fr: "Je ne peux pas me déplacer, ou pas aussi loin"}
       - score: 5
-        text: {en: "I move on my own in a wheelchair", es: "Me muevo sin ayuda en silla de ruedas", fr: "Je me déplace sans aide en fauteuil roulant"}
+        text: {en: "I cannot walk, but use a wheelchair alone, corners too", es: "No puedo caminar, pero voy sin ayuda en silla de ruedas, también en las esquinas", fr: "Je ne peux pas marcher, mais je vais sans aide en fauteuil roulant, virages compris"}
       - score: 10
-        text: {en: "I walk with the help of another person", es: "Camino con la ayuda de otra persona", fr: "Je marche avec l'aide d'une autre personne"}
+        text: {en: "I walk with one person helping or guiding me", es: "Camino con una persona que me ayuda o me guía", fr: "Je marche avec une personne qui m'aide ou me guide"}
       - score: 15
-        text: {en: "I walk on my own, maybe with a stick or a walker", es: "Camino sin ayuda, quizá con bastón o andador", fr: "Je marche sans aide, parfois avec une canne ou un déambulateur"}
+        text: {en: "I walk on my own, maybe with an aid such as a stick", es: "Camino sin ayuda de nadie, quizá con un bastón", fr: "Je marche sans aide, parfois avec une canne"}
 
   - id: stairs
     text:
@@ -173,7 +190,7 @@ items:
       - score: 0
         text: {en: "I cannot use stairs", es: "No puedo usar las escaleras", fr: "Je ne peux pas prendre les escaliers"}
       - score: 5
-        text: {en: "I need help to use stairs", es: "Necesito ayuda para usar las escaleras", fr: "J'ai besoin d'aide pour les escaliers"}
+        text: {en: "I need someone to help me, guide me or carry my stick", es: "Necesito que alguien me ayude, me guíe o me lleve el bastón", fr: "J'ai besoin que quelqu'un m'aide, me guide ou porte ma canne"}
       - score: 10
         text: {en: "I go up and down on my own", es: "Subo y bajo sin ayuda", fr: "Je monte et je descends sans aide"}
 

@@ -97,7 +97,7 @@ cases:
     expect:
       fires: [{ask: {item: feeding}}]
       after:
-        - "test -is_in-> part {text: 'Do you need help to eat? The answers are: one: I cannot eat on my own, two: I need some help, for example to cut food or spread butter, or specially prepared food, three: I eat on my own, once the food is within my reach.', kind: question, item: feeding, options: ['I cannot eat on my own', 'I need some help, for example to cut food or spread butter, or specially prepared food', 'I eat on my own, once the food is within my reach']}"
+        - "test -is_in-> part {text: 'Do you need help to eat? The answers are: one: I cannot eat on my own, two: I need help to cut food or spread butter, or soft food, three: I eat on my own.', kind: question, item: feeding, options: ['I cannot eat on my own', 'I need help to cut food or spread butter, or soft food', 'I eat on my own']}"
         - "part {spoken: '', failed: '', kind: question, item: feeding}"
         - "test -current-> feeding"
         - "feeding {tries: 1, status: asking}"
@@ -111,7 +111,7 @@ cases:
       after:
         - "feeding {status: answered, score: 5}"
         - "!test -current-> feeding"
-        - "test -is_in-> part {text: 'Can you take a bath or a shower on your own? The answers are: one: I need help to take a bath or a shower, two: I take a bath or a shower with nobody there to help me.', kind: question, item: bathing, options: ['I need help to take a bath or a shower', 'I take a bath or a shower with nobody there to help me']}"
+        - "test -is_in-> part {text: 'Can you take a bath or a shower on your own? The answers are: one: I need help to bathe, two: I bathe or shower alone.', kind: question, item: bathing, options: ['I need help to bathe', 'I bathe or shower alone']}"
         - "part {spoken: '', kind: question, item: bathing}"
         - "test -current-> bathing"
         - "bathing {tries: 1, status: asking}"
@@ -166,7 +166,7 @@ cases:
     expect:
       fires: [repeat_options]
       after:
-        - "test -is_in-> part {text: 'The answers are: one: I cannot eat on my own, two: I need some help, for example to cut food or spread butter, or specially prepared food, three: I eat on my own, once the food is within my reach.', kind: question, item: feeding, options: ['I cannot eat on my own', 'I need some help, for example to cut food or spread butter, or specially prepared food', 'I eat on my own, once the food is within my reach']}"
+        - "test -is_in-> part {text: 'The answers are: one: I cannot eat on my own, two: I need help to cut food or spread butter, or soft food, three: I eat on my own.', kind: question, item: feeding, options: ['I cannot eat on my own', 'I need help to cut food or spread butter, or soft food', 'I eat on my own']}"
         - "part {spoken: '', failed: '', kind: question, item: feeding}"
         - "feeding {tries: 2, status: asking}"
         - "!person -none-> answer"
@@ -194,7 +194,7 @@ cases:
     expect:
       fires: [describe_options]
       after:
-        - "test -is_in-> part {text: 'Let me explain. Do you need help to eat? Choose the answer closest to what you do on a normal day. The answers are: one: I cannot eat on my own, two: I need some help, for example to cut food or spread butter, or specially prepared food, three: I eat on my own, once the food is within my reach. Say the number, or touch the answer on the screen.', kind: question, item: feeding, options: ['I cannot eat on my own', 'I need some help, for example to cut food or spread butter, or specially prepared food', 'I eat on my own, once the food is within my reach']}"
+        - "test -is_in-> part {text: 'Let me explain. Do you need help to eat? Choose the answer closest to what you do on a normal day. The answers are: one: I cannot eat on my own, two: I need help to cut food or spread butter, or soft food, three: I eat on my own. Say the number, or touch the answer on the screen.', kind: question, item: feeding, options: ['I cannot eat on my own', 'I need help to cut food or spread butter, or soft food', 'I eat on my own']}"
         - "part {spoken: '', failed: '', kind: question, item: feeding}"
         - "!person -wants-> help"
         - "!person -waiting-> answer"
@@ -211,7 +211,7 @@ cases:
     expect:
       fires: [repeat_question]
       after:
-        - "test -is_in-> part {text: 'Do you need help to eat? The answers are: one: I cannot eat on my own, two: I need some help, for example to cut food or spread butter, or specially prepared food, three: I eat on my own, once the food is within my reach.', kind: question, item: feeding}"
+        - "test -is_in-> part {text: 'Do you need help to eat? The answers are: one: I cannot eat on my own, two: I need help to cut food or spread butter, or soft food, three: I eat on my own.', kind: question, item: feeding}"
         - "part {spoken: '', failed: '', kind: question, item: feeding}"
         - "!person -waiting-> answer"
         - "feeding {tries: 1, status: asking}"
