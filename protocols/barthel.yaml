@@ -194,10 +194,10 @@ items:
       - score: 10
         text: {en: "I go up and down on my own", es: "Subo y bajo sin ayuda", fr: "Je monte et je descends sans aide"}
 
-# min and max are inclusive; the bands cover 0-100.
+# min and max are inclusive; the bands cover 0-100 (the usual grading, Shah et al. 1989).
 bands:
-  - {min: 0, max: 20, label: {en: total dependency, es: dependencia total, fr: dépendance totale}}
-  - {min: 21, max: 60, label: {en: severe dependency, es: dependencia grave, fr: dépendance sévère}}
-  - {min: 61, max: 90, label: {en: moderate dependency, es: dependencia moderada, fr: dépendance modérée}}
-  - {min: 91, max: 99, label: {en: slight dependency, es: dependencia leve, fr: dépendance légère}}
-  - {min: 100, max: 100, label: {en: independent, es: independiente, fr: indépendant}}
+  - {min: 0, max: 20, label: {en: total dependency, es: dependencia total, fr: dépendance totale}, source: "Shah S, Vanclay F, Cooper B. Improving the sensitivity of the Barthel Index for stroke rehabilitation. J Clin Epidemiol. 1989;42:703-709 (grading of the total)"}
+  - {min: 21, max: 60, label: {en: severe dependency, es: dependencia grave, fr: dépendance sévère}, source: "Shah S, Vanclay F, Cooper B. Improving the sensitivity of the Barthel Index for stroke rehabilitation. J Clin Epidemiol. 1989;42:703-709 (grading of the total)"}
+  - {min: 61, max: 90, label: {en: moderate dependency, es: dependencia moderada, fr: dépendance modérée}, source: "Shah S, Vanclay F, Cooper B. Improving the sensitivity of the Barthel Index for stroke rehabilitation. J Clin Epidemiol. 1989;42:703-709 (grading of the total)"}
+  - {min: 91, max: 99, label: {en: slight dependency, es: dependencia leve, fr: dépendance légère}, source: "Shah S, Vanclay F, Cooper B. Improving the sensitivity of the Barthel Index for stroke rehabilitation. J Clin Epidemiol. 1989;42:703-709 (grading of the total)"}
+  - {min: 100, max: 100, label: {en: independent, es: independiente, fr: indépendant}, source: "Shah S, Vanclay F, Cooper B. Improving the sensitivity of the Barthel Index for stroke rehabilitation. J Clin Epidemiol. 1989;42:703-709 (grading of the total)"}
