@@ -53,6 +53,7 @@ from clarc.session.report import render_report
 from clarc.session.results import collect, item_results
 from clarc.session.scenario import Scenario, default_scenario
 from clarc.session.store import Store
+from clarc.session.timeline import Timeline, walk_phases
 from clarc.session.transcript import transcript
 from clarc.session.world import build_world
 from hal import profile as hal_profile  # the module, not its names: tests spy on open_devices
@@ -542,9 +543,10 @@ class SessionEngine:
             degraded = [r for r in voice if r.get("event") == "degraded"]
             res["voice"] = {"incidents": len(voice),
                             "degraded": degraded[-1].get("message") if degraded else None}
-        if inst.kind == "timed":  # the result is the walk's time, in seconds
+        if inst.kind == "timed":  # the result is the walk's time, in seconds; and the walk phase by phase
             walk_s = g.get_node("test").attrs.get("walk_s")
-            res.update(total=walk_s, max_total=None, walk_s=walk_s, answered=0, skipped=0)
+            res.update(total=walk_s, max_total=None, walk_s=walk_s, answered=0, skipped=0,
+                       phases=walk_phases(Timeline.from_records(records)))
         # A band says what a total means: only for a complete test (a skipped
         # item would read as a lower score, a worse dependency, than the patient's).
         missing = sum(i["status"] not in ("answered", "pending_review") for i in res["items"].values())

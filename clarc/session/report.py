@@ -25,6 +25,7 @@ table { border-collapse: collapse; width: 100%; margin: 1em 0; }
 th, td { border: 1px solid #ccc; padding: .3em .6em; text-align: left; }
 th { background: #f2f2f2; } td.num { text-align: right; }
 tr.pending_review td { background: #eef4ff; }
+tr.unseen td { background: #fff3e0; }
 tr.skipped td { background: #fff3e0; color: #8a4b00; font-style: italic; }
 p.interrupted { background: #ffebee; border-left: 4px solid #c62828; padding: .4em .8em; }
 tr.unfinished td { background: #eeeeee; color: #666; }
@@ -51,7 +52,8 @@ def render_report(results: Mapping[str, Any], records: Sequence[Mapping[str, Any
     body = [
         _header(results, tl, title),
         _status(results),  # an incomplete session says so before anything else
-        "<h2>Items</h2>", _items_table(results, tl, item_texts or {}),
+        *(["<h2>The walk, phase by phase</h2>", _walk_table(results)] if results.get("walk_s") is not None
+          or results.get("phases") else ["<h2>Items</h2>", _items_table(results, tl, item_texts or {})]),
         _total(results, band),
         "<h2>Contingencies</h2>", _contingencies(results, tl),
         "<h2>Timeline</h2>", f'<div class="timeline">{timeline_svg(tl)}</div>',
@@ -122,6 +124,26 @@ def _items_table(results: Mapping[str, Any], tl: Timeline, texts: Mapping[str, s
             f'<td>{_e(r.get("by"))}</td><td>{_e(WHO.get(str(r.get("who")), r.get("who")))}</td>'
             f'<td class="num">{_e(r.get("tries"))}</td></tr>')
     return "<table>\n" + "\n".join(rows) + "\n</table>"
+
+
+def _walk_table(results: Mapping[str, Any]) -> str:
+    """A timed test: each phase of the walk, when, how long, and how long the camera lost the patient."""
+    phases = [p for p in results.get("phases") or [] if isinstance(p, Mapping)]
+    if not phases:
+        return "<p>The body tracker reported no walk.</p>"
+    rows = ["<tr><th>Phase</th><th>From</th><th>To</th><th>Seconds</th><th>Out of the camera's view</th></tr>"]
+    for p in phases:
+        unseen = p.get("out_of_view_s") or 0
+        css = ' class="unseen"' if unseen else ""
+        rows.append(f'<tr{css}><td>{_e(str(p.get("phase")).replace("_", " "))}</td>'
+                    f'<td class="num">{_e(_clock(p.get("start")))}</td><td class="num">{_e(_clock(p.get("end")))}</td>'
+                    f'<td class="num">{_e(p.get("seconds"))}</td>'
+                    f'<td class="num">{_e(f"{unseen} s" if unseen else "")}</td></tr>')
+    return "<table>\n" + "\n".join(rows) + "\n</table>"
+
+
+def _clock(t: Any) -> Any:
+    return clock(float(t))[1:-1] if isinstance(t, (int, float)) else t
 
 
 def _answer(r: Mapping[str, Any]) -> str:

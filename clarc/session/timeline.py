@@ -1,4 +1,4 @@
-"""A session's journal as lanes of time intervals: items, speech, waiting, absence.
+"""A session's journal as lanes of time intervals: items, speech, waiting, absence, the walk.
 
 :meth:`Timeline.from_records` reads the ``firing``, ``plan`` and ``error``
 records of a journal (other kinds are ignored) and pairs the start of each
@@ -60,6 +60,22 @@ class Span(NamedTuple):
     label: str
 
 
+def walk_phases(tl: Timeline) -> list[dict[str, Any]]:
+    """The Get Up & Go walk phase by phase: from the sitting before the first standing up
+    to the sitting down after it, each with how long the camera did not see the patient."""
+    rise = next((i for i, s in enumerate(tl.walk) if s.label == "standing_up"), None)
+    if rise is None:
+        return []
+    first = rise - 1 if rise > 0 and tl.walk[rise - 1].label == "sitting" else rise
+    sit = next((i for i in range(rise, len(tl.walk)) if tl.walk[i].label == "sitting_down"), len(tl.walk) - 1)
+    out = []
+    for s in tl.walk[first:sit + 1]:
+        unseen = sum(max(0.0, min(s.end, a.end) - max(s.start, a.start)) for a in tl.absent)
+        out.append({"phase": s.label, "start": round(s.start, 2), "end": round(s.end, 2),
+                    "seconds": round(s.end - s.start, 2), "out_of_view_s": round(unseen, 2)})
+    return out
+
+
 class Replan(NamedTuple):
     time: float
     reason: str
@@ -87,6 +103,7 @@ class Timeline:
     speaking: list[Span] = field(default_factory=list)
     waiting: list[Span] = field(default_factory=list)
     absent: list[Span] = field(default_factory=list)
+    walk: list[Span] = field(default_factory=list)  # the body tracker's phases (label: the phase)
     replans: list[Replan] = field(default_factory=list)
     events: list[Event] = field(default_factory=list)
     duration: float = 0.0
@@ -131,6 +148,7 @@ class _Builder:
         self.speaking: tuple[float, str] | None = None
         self.waiting: float | None = None
         self.absent: float | None = None
+        self.phase: tuple[float, str] | None = None  # the body tracker's phase, since when
 
     def feed(self, records: list[Mapping[str, Any]]) -> Timeline:
         origin = session_origin(records)
@@ -183,6 +201,9 @@ class _Builder:
             if self.absent is not None:
                 self.tl.absent.append(Span(self.absent, self.now, "back"))
                 self.absent = None
+        elif (agent, rule) == ("hmc", "body_phase") and bindings.get("phase"):
+            self._end_phase()
+            self.phase = (self.now, str(bindings["phase"]))
         elif agent == "pelea":
             self._pelea(rule, bindings)
 
@@ -211,6 +232,11 @@ class _Builder:
     def _event(self, kind: str, detail: str) -> None:
         self.tl.events.append(Event(self.now, kind, detail))
 
+    def _end_phase(self) -> None:
+        if self.phase is not None:
+            self.tl.walk.append(Span(self.phase[0], self.now, self.phase[1]))
+            self.phase = None
+
     def _end_speaking(self) -> None:
         if self.speaking is not None:
             self.tl.speaking.append(Span(self.speaking[0], self.now, self.speaking[1]))
@@ -221,6 +247,7 @@ class _Builder:
         tl = self.tl
         tl.duration = self.now
         self._end_speaking()
+        self._end_phase()
         if self.waiting is not None:
             tl.waiting.append(Span(self.waiting, self.now, "open"))
         if self.absent is not None:

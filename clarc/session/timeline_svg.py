@@ -20,6 +20,9 @@ COLOURS = {ItemStatus.ANSWERED: "#4caf50", ItemStatus.SKIPPED: "#ff9800", ItemSt
            "speaking": "#2196f3", "silence": "#e53935", "help": "#8e24aa", "wait": "#90caf9",
            "absent": "#616161", "replan": "#d81b60"}
 LANES = ("Items", "Speaking", "Waiting", "Patient absent")
+PHASE_COLOURS = {"sitting": "#cfd8dc", "standing_up": "#ffcc80", "walking_away": "#80cbc4",
+                 "turning": "#ce93d8", "walking_back": "#4db6ac", "sitting_down": "#ffab91",
+                 "standing": "#fff59d", "fallen": "#e53935", "absent": "#616161"}
 LEGEND = (("answered", "answered"), ("skipped", "skipped"), ("unfinished", "unfinished"),
           ("speaking", "speaking"), ("wait", "waiting"), ("silence", "silence"), ("help", "help"),
           ("absent", "absent"), ("replan", "replan"))
@@ -28,10 +31,12 @@ WIDTH, LEFT, RIGHT, TOP, LANE_H, BAR_H = 1000, 110, 20, 26, 34, 22
 
 
 def timeline_svg(tl: Timeline) -> str:
-    """The lanes Items, Speaking, Waiting and Patient absent over session time."""
+    """The lanes Items, Speaking, Waiting and Patient absent over session time (and Walk,
+    the body tracker's phases, when there are any)."""
     end = max(tl.duration, 1.0)
     plot_w = WIDTH - LEFT - RIGHT
-    axis_y = TOP + LANE_H * len(LANES)
+    lanes = LANES + (("Walk",) if tl.walk else ())
+    axis_y = TOP + LANE_H * len(lanes)
     height = axis_y + 64
 
     def x(t: float) -> float:
@@ -42,7 +47,7 @@ def timeline_svg(tl: Timeline) -> str:
            '<defs><pattern id="hatch" width="6" height="6" patternUnits="userSpaceOnUse" '
            'patternTransform="rotate(45)"><rect width="6" height="6" fill="#ff9800"/>'
            '<line x1="0" y1="0" x2="0" y2="6" stroke="#fff" stroke-width="2"/></pattern></defs>']
-    for i, lane in enumerate(LANES):
+    for i, lane in enumerate(lanes):
         y = TOP + LANE_H * i + LANE_H / 2
         out.append(f'<text x="{LEFT - 8}" y="{y + 4:.1f}" text-anchor="end">{escape(lane)}</text>')
     for tick in _ticks(end):
@@ -64,6 +69,11 @@ def timeline_svg(tl: Timeline) -> str:
     out += [_span(s, 1, COLOURS["speaking"], x) for s in tl.speaking]
     out += [_span(s, 2, COLOURS.get(s.label, COLOURS["wait"]), x) for s in tl.waiting]
     out += [_span(s, 3, COLOURS["absent"], x) for s in tl.absent]
+    for s in tl.walk:
+        out.append(_span(s, 4, PHASE_COLOURS.get(s.label, "#bdbdbd"), x))
+        if x(s.end) - x(s.start) > 5.5 * len(s.label):
+            out.append(f'<text x="{(x(s.start) + x(s.end)) / 2:.1f}" y="{_y(4) + 4:.1f}" font-size="9" '
+                       f'text-anchor="middle">{escape(s.label.replace("_", " "))}</text>')
     for r in tl.replans:
         rx = x(r.time)
         out.append(f'<line x1="{rx:.1f}" y1="{TOP - 4}" x2="{rx:.1f}" y2="{axis_y}" '

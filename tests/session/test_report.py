@@ -222,3 +222,22 @@ def test_write_report(journal: list[dict[str, Any]], results: dict[str, Any],
                       tmp_path: Path) -> None:
     path = write_report(tmp_path / "report.html", results, journal, band="severe dependency")
     assert path.read_text(encoding="utf-8").count("severe dependency") == 1
+
+
+def test_a_get_up_and_go_report_shows_the_walk_phase_by_phase_with_what_the_camera_missed(tmp_path: Path) -> None:
+    from clarc.session.engine import SessionConfig, SessionEngine
+    from clarc.session.scenario import load_scenario
+    outcome = SessionEngine(SessionConfig(scenario=load_scenario("get_up_and_go_frail"), out=tmp_path / "out",
+                                          db=None)).run()
+    phases = outcome.results["phases"]
+    assert [p["phase"] for p in phases] == ["sitting", "standing_up", "walking_away", "turning",
+                                            "walking_back", "sitting_down"]
+    # The phases tile the walk, and the walk's time is from "go" to seated (a little more than rise..sit).
+    assert all(a["end"] == b["start"] for a, b in zip(phases, phases[1:]))
+    assert phases[-1]["end"] - phases[1]["start"] <= outcome.results["walk_s"]
+    unseen = {p["phase"]: p["out_of_view_s"] for p in phases if p["out_of_view_s"]}
+    assert "walking_away" in unseen and unseen["walking_away"] > 1  # lost by the camera mid-walk
+    report = (outcome.out / "report.html").read_text()
+    assert "<h2>The walk, phase by phase</h2>" in report and "<h2>Items</h2>" not in report
+    assert report.count('<tr class="unseen">') == len(unseen)
+    assert ">Walk</text>" in report and "walking away</text>" in report  # its lane on the timeline
