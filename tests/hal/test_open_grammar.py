@@ -63,3 +63,19 @@ def test_espeak_says_the_words_and_pocketsphinx_hears_them(tmp_path: Path, said:
     wav = voice.synthesize(said, "en", tmp_path / "said.wav").wav
     rec = hal.create("asr", "pocketsphinx").recognize_wav(wav, OpenGrammar(WORDS))
     assert (rec.kind, rec.value) == (Kind.ANSWER, value), rec
+
+
+def test_any_text_is_heard_as_phrases_of_the_vocabulary_or_not_at_all() -> None:
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    g = OpenGrammar(["ninety three", "ninety", "key", "la rivière", "<script>"], lang="fr")
+
+    @settings(max_examples=300, deadline=None)
+    @given(st.text(max_size=80))
+    def check(text: str) -> None:
+        rec = g.recognition(text)
+        assert rec.kind in (Kind.ANSWER, Kind.COMMAND, Kind.UNRECOGNISED, Kind.SILENCE)
+        if rec.kind is Kind.ANSWER:
+            assert all(1 <= i <= len(g.options) for i in rec.value) and 0 < rec.confidence <= 1
+    check()

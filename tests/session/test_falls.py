@@ -62,3 +62,14 @@ def test_the_test_waits_for_the_clinicians_acknowledgement_in_the_store(tmp_path
     show = subprocess.run(CLARC + ["sessions", "show", "1", "--db", str(db)], capture_output=True, text=True,
                           timeout=60)
     assert "fall at 40.0 s; clinician acknowledged at" in show.stdout
+
+
+def test_a_fall_event_is_written_with_true_and_refused_otherwise_at_its_line() -> None:
+    import pytest
+
+    from clarc.session.scenario import ScenarioError, loads_scenario
+    ok = loads_scenario("scenario: f\nevents:\n  - {at: 40s, falls: true}\n  - {at: 2m, clinician_ack: true}\n")
+    assert [(e.kind, e.at) for e in ok.events] == [("falls", 40.0), ("clinician_ack", 120.0)]
+    with pytest.raises(ScenarioError, match="falls takes true") as e:
+        loads_scenario("scenario: f\nevents:\n  - {at: 40s, falls: 3s}\n")
+    assert e.value.line == 3
