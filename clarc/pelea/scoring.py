@@ -14,7 +14,8 @@ MMSE scores them (Folstein 1975):
 * ``sequence``: 1 if what was said is ``targets`` exactly, word for word
   (repeating a sentence), else 0.
 * ``sevens``: ``targets`` is ``[start, times]``; ``hears`` phrase *n* is the
-  number *n* - 1. Each number said (up to ``times``) scores 1 when it is
+  number (*n* - 1) mod (``start`` + 1) (the numbers 0 to ``start`` in words, then
+  in digits). Each number said (up to ``times``) scores 1 when it is
   seven less than the number before it (the first: than ``start``), so one
   mistake costs one point, not the rest: 93, 85, 78, 71, 64 scores 4.
 
@@ -22,6 +23,8 @@ MMSE scores them (Folstein 1975):
 2
 >>> score_open("sevens", [100, 5], [n + 1 for n in (93, 85, 78, 71, 64)])
 4
+>>> score_open("sevens", [100, 5], [102 + n for n in (93, 86, 79)])  # said in digits
+3
 >>> score_open("match", [2], [1, 2])
 1
 """
@@ -49,9 +52,9 @@ def score_open(rule: str, targets: Sequence[int], heard: Sequence[int]) -> int:
     if rule == "sevens":
         if len(targets) != 2:
             raise ValueError(f"sevens scores with targets [start, times], not {list(targets)!r}")
-        before, times = int(targets[0]), int(targets[1])
-        points = 0
-        for said in (h - 1 for h in heard[:times]):  # phrase n is the number n - 1
+        start, times = int(targets[0]), int(targets[1])
+        before, points = start, 0
+        for said in [(h - 1) % (start + 1) for h in heard[:times]]:  # phrase n: the number n - 1
             points += said == before - 7
             before = said
         return points

@@ -84,6 +84,8 @@ def test_words_sevens_and_sentences_score_what_was_said() -> None:
     assert score("attention", "ninety three eighty six seventy nine seventy two sixty five", when) == 5
     assert score("attention", "ninety three eighty five seventy eight seventy one sixty four", when) == 4
     assert score("attention", "quatre-vingt-treize, quatre-vingt-six", when, "fr") == 2
+    assert score("attention", "93, 86, 79, 72, 65", when) == 5  # a transcript in digits
+    assert score("date", "the 17th", when) == 1 and score("date", "21st", when) == 0
     assert score("repetition", "the sun shines on the quiet village", when) == 1
     assert score("repetition", "the sun shines on the village", when) == 0
 
@@ -147,3 +149,13 @@ def test_the_clinician_scores_the_items_left_for_review_and_the_total_is_then_re
     out = capsys.readouterr().out
     assert "27/30 final" in out and "final reading: no cognitive impairment detected" in out
     assert "threshold > 20: above it" in out
+
+
+def test_the_scoring_rules_examples_hold() -> None:
+    import doctest
+
+    import clarc.pelea.scoring
+    import hal.asr.open_grammar
+    for module in (clarc.pelea.scoring, hal.asr.open_grammar):
+        result = doctest.testmod(module)
+        assert result.attempted >= 3 and result.failed == 0, module.__name__

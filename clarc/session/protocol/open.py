@@ -52,6 +52,7 @@ SEASON_WEEK = timedelta(days=7)  # either season is right this close to its chan
 # Astronomical seasons of the northern hemisphere: (month, day) each begins.
 _ASTRONOMICAL = ((3, 20, 0), (6, 21, 1), (9, 22, 2), (12, 21, 3))
 SEVENS_TIMES = 5
+_SUFFIX = {1: "st", 2: "nd", 3: "rd"}  # 1st, 2nd, 3rd, 11th, 21st...
 
 
 @dataclass(frozen=True)
@@ -102,7 +103,9 @@ def build_open(spec: OpenSpec, answers: Mapping[str, Mapping[str, Sequence[str]]
         seq = tuple(vocab.index(w.lower()) + 1 for w in words)
         return OpenItem(vocab, "sequence", seq, 1, " ".join(words), " ".join(words[: max(1, len(words) // 2)]))
     if spec.kind == "sevens":
-        hears = tuple(_number(n, lang) for n in range(0, spec.start + 1))  # phrase n + 1 is n
+        # Phrase n + 1 is the number n in words, phrase start + 2 + n the same in digits.
+        hears = tuple(_number(n, lang) for n in range(0, spec.start + 1)) + \
+            tuple(str(n) for n in range(0, spec.start + 1))
         right = [spec.start - 7 * k for k in range(1, SEVENS_TIMES + 1)]
         return OpenItem(hears, "sevens", (spec.start, SEVENS_TIMES), SEVENS_TIMES,
                         " ".join(hears[n] for n in right), " ".join(hears[n] for n in (90, 80, 70, 60, 50)))
@@ -164,7 +167,8 @@ def _check(kind: str, answers: Mapping[str, Mapping[str, Sequence[str]]], lang: 
     if kind == "date":
         vocab, right = [], []
         for n in range(1, 32):
-            forms = [_number(n, lang), str(n)] + ([_number(n, lang, "ordinal")] if lang == "en" or n == 1 else [])
+            forms = [_number(n, lang), str(n)] + ([_number(n, lang, "ordinal")] if lang == "en" or n == 1 else []) \
+                + ([f"{n}{_SUFFIX.get(n % 10 if n // 10 != 1 else 0, 'th')}"] if lang == "en" else [])
             vocab += forms
             if any(d.day == n for d in days):
                 right += forms
