@@ -10,6 +10,7 @@ register("tts", "silent", "hal.tts.silent:SilentTTS")  # duration estimated from
 register("asr", "pocketsphinx", "hal.asr.sphinx:PocketSphinxASR")  # grammar-constrained, offline
 register("asr", "vosk", "hal.asr.vosk_asr:VoskASR")  # needs a model directory
 register("asr", "scripted", "hal.asr.scripted:ScriptedASR")  # a scenario's answers
+register("asr", "spoken", "hal.asr.spoken:SpokenPatientASR")  # scripted, said by espeak-ng, heard
 register("camera", "opencv", "hal.camera:OpenCVCamera")  # a device index or a video file
 register("camera", "synthetic", "hal.camera:SyntheticCamera")  # drawn frames, no camera
 register("recorder", "opencv", "hal.recorder:VideoRecorder")  # VideoWriter with overlays

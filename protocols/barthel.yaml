@@ -120,7 +120,7 @@ items:
       - score: 5
         text: {en: "I have an accident once a week at most", es: "Tengo algún escape, como mucho una vez por semana", fr: "J'ai une fuite une fois par semaine au plus"}
       - score: 10
-        text: {en: "I have no accidents, and can use a suppository myself", es: "No tengo escapes, y puedo ponerme un supositorio sin ayuda", fr: "Je n'ai pas de fuites, et je peux me mettre un suppositoire sans aide"}
+        text: {en: "I have no accidents, and can use an enema myself", es: "No tengo escapes, y puedo ponerme un supositorio sin ayuda", fr: "Je n'ai pas de fuites, et je peux me mettre un suppositoire sans aide"}
 
   - id: bladder
     text:

@@ -4,8 +4,9 @@ One module a concept: :mod:`hal.asr.phrases` (what a patient says, per
 language), :mod:`hal.asr.grammar` (a question's grammar and what a
 recognition means), :mod:`hal.asr.open_grammar` (an open question's), :mod:`hal.asr.base` (the :class:`ASR` device every
 backend is) and :mod:`hal.asr.audio` (WAVs and the microphone); the
-backends are :mod:`hal.asr.sphinx`, :mod:`hal.asr.vosk_asr` and
-:mod:`hal.asr.scripted`. Everything is importable from here too.
+backends are :mod:`hal.asr.sphinx`, :mod:`hal.asr.vosk_asr`,
+:mod:`hal.asr.scripted` and :mod:`hal.asr.spoken` (the scripted patient, said
+by espeak-ng in noise and heard by pocketsphinx). Everything is importable from here too.
 """
 
 from hal.asr.audio import open_microphone, read_wav, resample, speech_seconds

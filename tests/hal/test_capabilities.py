@@ -105,10 +105,10 @@ def test_require_names_the_role_the_backend_the_capability_and_who_has_it() -> N
                         "the simulated patient needs a scripted recogniser")
     assert str(info.value) == (
         "asr backend 'pocketsphinx' cannot be scripted (ScriptableRecognizer): the simulated "
-        "patient needs a scripted recogniser; use backend 'scripted'")
+        "patient needs a scripted recogniser; use backend 'scripted', 'spoken'")
     err = info.value
     assert (err.role, err.backend, err.capability, err.alternatives) == (
-        "asr", "pocketsphinx", ScriptableRecognizer, ("scripted",))
+        "asr", "pocketsphinx", ScriptableRecognizer, ("scripted", "spoken"))
     assert isinstance(err, HALError) and isinstance(err, TypeError)
 
 
