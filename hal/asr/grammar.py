@@ -246,11 +246,16 @@ class QuestionGrammar:
                     exact: bool = False) -> Recognition:
         """Like :meth:`interpret`, but never None: silence (no words) or
         unrecognised instead; ``after`` is copied into the result."""
-        rec = self.interpret(text, confidence, exact=exact)
-        if rec is None:
-            heard = normalize(text)
-            rec = (Recognition(Kind.UNRECOGNISED, None, heard, round(float(confidence), 3))
-                   if heard else Recognition(Kind.SILENCE))
-        if after:
-            rec = Recognition(rec.kind, rec.value, rec.text, rec.confidence, round(after, 3))
-        return rec
+        return recognition_of(self.interpret(text, confidence, exact=exact), text, confidence, after)
+
+
+def recognition_of(rec: Recognition | None, text: str, confidence: float, after: float) -> Recognition:
+    """``rec`` (a grammar's interpretation of ``text``) as a recognition: unrecognised or
+    silence when there is none; ``after`` copied in."""
+    if rec is None:
+        heard = normalize(text)
+        rec = (Recognition(Kind.UNRECOGNISED, None, heard, round(float(confidence), 3))
+               if heard else Recognition(Kind.SILENCE))
+    if after:
+        rec = Recognition(rec.kind, rec.value, rec.text, rec.confidence, round(after, 3))
+    return rec

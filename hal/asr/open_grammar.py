@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from typing import Callable, Sequence
 
-from hal.asr.grammar import GrammarError, Kind, Recognition, _key, normalize
+from hal.asr.grammar import GrammarError, Kind, Recognition, _key, normalize, recognition_of
 from hal.asr.phrases import COMMAND_PHRASES, COMMANDS, LANGUAGES
 
 __all__ = ["OpenGrammar"]
@@ -112,11 +112,4 @@ class OpenGrammar:
 
     def recognition(self, text: str, confidence: float = 1.0, after: float = 0.0, *,
                     exact: bool = False) -> Recognition:
-        rec = self.interpret(text, confidence, exact=exact)
-        if rec is None:
-            heard = normalize(text)
-            rec = (Recognition(Kind.UNRECOGNISED, None, heard, round(float(confidence), 3))
-                   if heard else Recognition(Kind.SILENCE))
-        if after:
-            rec = Recognition(rec.kind, rec.value, rec.text, rec.confidence, round(after, 3))
-        return rec
+        return recognition_of(self.interpret(text, confidence, exact=exact), text, confidence, after)
