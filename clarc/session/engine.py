@@ -60,9 +60,9 @@ from hal import profile as hal_profile  # the module, not its names: tests spy o
 from hal.capabilities import ScriptableRecognizer, VoiceIncidents
 
 log = logging.getLogger("clarc.session")
+ACK_POLL_S = 2.0  # how often a paused session looks for the clinician's acknowledgement in the store
 # The clinician's message for a test with items unanswered, when its protocol has no
 # notify_incomplete phrase (a str.format template).
-ACK_POLL_S = 2.0  # how often a paused session looks for the clinician's acknowledgement in the store
 NOTIFY_INCOMPLETE = ("{patient} has finished the {protocol}, incomplete: {answered} of {items} items "
                      "answered; {total} points from the answered items; not interpreted.")
 PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
