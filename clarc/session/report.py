@@ -226,8 +226,8 @@ def _contingencies(results: Mapping[str, Any], tl: Timeline) -> str:
     for fall in results.get("falls") or []:
         if isinstance(fall, Mapping) and isinstance(fall.get("time"), (int, float)):
             ack = fall.get("acknowledged_at")
-            entries.append(f"Fall at {clock(float(fall['time']))[1:-1]}: the clinician was called at once and "
-                           "the test paused; " + (f"the clinician acknowledged at {clock(float(ack))[1:-1]} and "
+            entries.append(f"Fall at {_clock(fall['time'])}: the clinician was called at once and "
+                           "the test paused; " + (f"the clinician acknowledged at {_clock(ack)} and "
                                                   "the test went on" if isinstance(ack, (int, float)) else
                                                   "never acknowledged"))
     calls = results.get("clinician_calls")

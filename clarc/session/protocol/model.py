@@ -19,7 +19,7 @@ from clarc.dsr.errors import SourceError
 from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark
 from clarc.session.protocol.answers import CHECKS, candidates
-from clarc.session.protocol.open import SITES, OpenItem, OpenSpec, Site, build_open
+from clarc.session.protocol.open import PLACE_CHECKS, SITES, OpenItem, OpenSpec, Site, build_open
 
 # Left in these phrases for the engine to fill.
 _KEPT = {"notify": frozenset({"total", "max_total"}),
@@ -269,8 +269,7 @@ class Protocol:
             return Item(spec.id, order, question, (), question, question, None, None, spec.review)
         if spec.open is not None:
             question = _fill(spec.text[lang], values)
-            if spec.open.kind in ("country", "region", "city", "building", "floor") \
-                    and not str(site.get(spec.open.kind, "")).strip():
+            if spec.open.kind in PLACE_CHECKS and not str(site.get(spec.open.kind, "")).strip():
                 raise ProtocolError(f"item {spec.id!r} asks for the {spec.open.kind}, but the session's site "
                                     "does not name it", file=spec.mark.file, line=spec.mark.line,
                                     column=spec.mark.column,

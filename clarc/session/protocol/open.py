@@ -177,18 +177,3 @@ def _check(kind: str, answers: Mapping[str, Mapping[str, Sequence[str]]], lang: 
     place = site[kind]
     others = [c for c in answers.get(kind, {}).get(lang, ()) if plain(c) != plain(place)]
     return [place, *others], [place]
-
-
-def describe_site(site: Site) -> str:
-    """The site, for messages: "Spain, Madrid, Madrid, hospital, ground floor"."""
-    return ", ".join(str(site.get(k, "?")) for k in PLACE_CHECKS)
-
-
-def spec_from(raw: Any) -> str | None:
-    """The kind of an ``open:`` value, or None when it is none of them (for the reader)."""
-    if isinstance(raw, str):
-        return raw if raw in OPEN_CHECKS else None
-    if isinstance(raw, Mapping) and len(raw) == 1:
-        kind = next(iter(raw))
-        return kind if kind in OPEN_KINDS else None
-    return None
