@@ -10,8 +10,9 @@ rules:
       edges: ["test -is_in-> part {text: $text, options: $options}"]
       where: "$text != ''"
     before: ["!panel -shows-> part"]
-    action: show(text=$text, options=$options)
-    after: ["panel -shows-> part {text: $text, options: $options}"]
+    # an observed item may show its own text ("CLOSE YOUR EYES"); naming and copying, pictures
+    action: show(text=$text, options=$options, shows=$part.shows, pictures=$part.pictures)
+    after: ["panel -shows-> part {text: $text, options: $options, pictures: $part.pictures}"]
 
   - name: question_changed
     description: "the test moved on: clear the screen for the next part"

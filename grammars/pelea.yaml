@@ -112,7 +112,7 @@ rules:
       edges: ["test -is_in-> part", "test -has-> item"]
     after:
       - "test -is_in-> part {text: $item.prompt, kind: 'question', item: $item.id, options: $item.options, hears: $item.hears}"
-      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open}"
+      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open, observe: $item.observe, shows: $item.shows, pictures: $item.pictures}"
       - "test -current-> item"
       - "item {tries: 1, status: 'asking'}"
 
@@ -126,7 +126,7 @@ rules:
       edges: ["test -is_in-> part", "test -current-> item", "person -none-> answer"]
     after:
       - "test -is_in-> part {text: $item.repeat, kind: 'question', item: $item.id, options: $item.options, hears: $item.hears}"
-      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open}"
+      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open, observe: $item.observe, shows: $item.shows, pictures: $item.pictures}"
       - "item {tries: 2}"
       - "!person -none-> answer"
       - "!person -wants-> help"
@@ -140,7 +140,7 @@ rules:
       edges: ["test -is_in-> part", "test -current-> item", "person -wants-> help"]
     after:
       - "test -is_in-> part {text: $item.describe, kind: 'question', item: $item.id, options: $item.options, hears: $item.hears}"
-      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open}"
+      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open, observe: $item.observe, shows: $item.shows, pictures: $item.pictures}"
       - "item {helped: true}"   # once per item: a second request waits for the answer
       - "!person -wants-> help"
       - "!person -waiting-> answer"
@@ -154,7 +154,7 @@ rules:
       edges: ["test -is_in-> part", "test -current-> item"]
     after:
       - "test -is_in-> part {text: $item.prompt, kind: 'question', item: $item.id, options: $item.options, hears: $item.hears}"
-      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open}"
+      - "part {spoken: '', failed: '', kind: 'question', item: $item.id, open: $item.open, observe: $item.observe, shows: $item.shows, pictures: $item.pictures}"
       - "!person -waiting-> answer"
 
   - name: record_answer
@@ -166,7 +166,7 @@ rules:
               help: {type: status, name: help}}
       edges: ["test -is_in-> part", "test -current-> item", "item -has-> option",
               "person -got-> answer {value: $value, by: $by}"]
-      where: "$option.index == $value and $item.open != true"
+      where: "$option.index == $value and $item.open != true and not $item.observe"
     after:
       - "item {status: 'answered', option: $value, score: $option.score, by: $by}"
       - "test -is_in-> part {text: '', kind: 'idle', item: '', options: []}"
@@ -181,7 +181,7 @@ rules:
     match:
       nodes: {test: test, item: item, person: person, answer: {type: status, name: answer}}
       edges: ["test -current-> item", "person -got-> answer {value: $value}"]
-      where: "$item.open != true"
+      where: "$item.open != true and not $item.observe"
       not:
         - nodes: {opt: option}
           edges: ["item -has-> opt"]
@@ -201,7 +201,44 @@ rules:
     after:
       - "item {status: 'answered', option: null, score: $score, by: $by, heard: $value}"
       - "test -is_in-> part {text: '', kind: 'idle', item: '', options: []}"
-      - "part {kind: 'idle', item: '', open: false}"
+      - "part {kind: 'idle', item: '', open: false, pictures: []}"
+      - "!test -current-> item"
+      - "!person -got-> answer"
+      - "!person -wants-> help"
+
+  - name: record_observation
+    description: "an item the robot watches (eyes, the command, a copied drawing): score what it saw"
+    on: plan(action='record_answer', item=$item)
+    match:
+      nodes: {test: test, part: test_part, item: item, person: person,
+              answer: {type: status, name: answer},
+              help: {type: status, name: help}}
+      edges: ["test -is_in-> part", "test -current-> item",
+              "person -got-> answer {value: $value, by: $by}"]
+      where: "$item.observe and ($item.review != true or len($value) == 0)"   # a blank page: 0
+    action: score(item=$item, heard=$value) -> $score
+    after:
+      - "item {status: 'answered', option: null, score: $score, by: $by, seen: $value}"
+      - "test -is_in-> part {text: '', kind: 'idle', item: '', options: []}"
+      - "part {kind: 'idle', item: '', observe: '', shows: '', pictures: []}"
+      - "!test -current-> item"
+      - "!person -got-> answer"
+      - "!person -wants-> help"
+
+  - name: keep_for_review
+    description: "a sentence written on the tablet: kept for the clinician, who scores it in review"
+    on: plan(action='record_answer', item=$item)
+    match:
+      nodes: {test: test, part: test_part, item: item, person: person,
+              answer: {type: status, name: answer},
+              help: {type: status, name: help}}
+      edges: ["test -is_in-> part", "test -current-> item",
+              "person -got-> answer {value: $value, by: $by}"]
+      where: "$item.observe and $item.review == true and len($value) > 0"
+    after:
+      - "item {status: 'pending_review', option: null, score: null, by: $by, seen: $value}"
+      - "test -is_in-> part {text: '', kind: 'idle', item: '', options: []}"
+      - "part {kind: 'idle', item: '', observe: '', shows: '', pictures: []}"
       - "!test -current-> item"
       - "!person -got-> answer"
       - "!person -wants-> help"
@@ -217,7 +254,7 @@ rules:
     after:
       - "item {status: 'skipped', option: null, score: null, by: null}"
       - "test -is_in-> part {text: '', kind: 'idle', item: '', options: []}"
-      - "part {kind: 'idle', item: ''}"
+      - "part {kind: 'idle', item: '', observe: '', shows: '', pictures: []}"
       - "!test -current-> item"
       - "!person -none-> answer"
       - "!person -wants-> help"

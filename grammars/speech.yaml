@@ -48,7 +48,7 @@ rules:
       nodes: {person: person, answer: {type: status, name: answer}, test: test,
               part: {type: test_part, attrs: {kind: question}}}
       edges: ["test -is_in-> part {options: $options}"]
-      where: "$part.open != true"
+      where: "$part.open != true and not $part.observe"   # an observed item is watched, not heard
     before: ["person -waiting-> answer"]
     action: listen(options=$options)     # its answer comes back as an event
 
@@ -76,8 +76,11 @@ rules:
     after: ["person -waiting-> answer", "answer {text: $heard}"]  # noqa: C401 (answers: voice, touch, tablet)
 
   - name: no_answer
-    description: eight seconds of silence
-    match: {nodes: {person: person, answer: {type: status, name: answer}}}
+    description: eight seconds of silence (an item the robot watches has its own wait)
+    match:
+      nodes: {person: person, answer: {type: status, name: answer}, test: test, part: test_part}
+      edges: ["test -is_in-> part"]
+      where: "not $part.observe"
     before: ["person -waiting-> answer"]  # noqa: C401 (answers: voice, touch, tablet)
     for: 8s                                  # the match must hold this long
     after:  ["person -none-> answer"]  # noqa: C401 (PELEA also writes it for an answer that is no option)

@@ -103,7 +103,7 @@ class OpenCVCamera(Camera):
         self.source = source
         self.loop = loop
         self._is_file = not isinstance(source, int)
-        if self._is_file:
+        if not isinstance(source, int):  # isinstance, not self._is_file: mypy narrows by it
             path = Path(source)
             if not path.is_file():
                 raise DeviceError(f"camera: no video file {str(path)!r}; check the profile's "
@@ -179,12 +179,14 @@ class Scene:
     """What the synthetic camera sees (set by a scenario).
 
     ``distance`` is metres from the camera along its optical axis; ``x_offset``
-    is metres sideways from that axis, positive to the right in the image.
+    is metres sideways from that axis, positive to the right in the image;
+    ``eyes_closed`` draws the person with the eyes shut.
     """
 
     person_visible: bool = True
     distance: float = 1.5
     x_offset: float = 0.0
+    eyes_closed: bool = False
 
     def __post_init__(self) -> None:
         if not self.distance > 0:
@@ -207,6 +209,17 @@ _ASTRO_HEAD_ELLIPSE = ((80, 94), (76, 88))  # centre and axes in the crop
 # the original photograph (measured from 0.7 to 3.2 m); the head is shrunk by
 # as much so that the detector's distance estimates match the scene's.
 _ASTRO_BOX_GAIN = 1.11
+# OpenCV's eye cascade (haarcascade_eye.xml, scaleFactor 1.1, minNeighbors 3),
+# run on that face box of the original photograph, finds the eyes at
+# x=188, y=86, 28 x 28 px and x=231, y=88, 30 x 30 px: their centres, in the
+# photograph's pixels. The visible openings around them, measured on a zoomed
+# crop, are about 22-24 px wide and 8 px high: the half-axes of the eyelids.
+_ASTRO_EYES = ((202, 100), (246, 103))
+_ASTRO_EYELID = (13, 5)
+# A shut eye's lash line: a dark brown crescent along the lower edge of the
+# opening, this thick in the middle (photograph pixels) and tapering to the corners.
+_LASH_COLOUR = (30, 40, 62)  # BGR
+_LASH_WIDTH = 2.5
 
 
 class SyntheticCamera(Camera):
@@ -219,6 +232,9 @@ class SyntheticCamera(Camera):
     cascades find it (up to about 3 m at 640 px wide); ``face="drawn"`` (or no
     scikit-image) draws a cartoon face that detectors do not reliably find.
     ``supports`` contains ``"photo_face"`` when the photograph is used.
+    With ``scene.eyes_closed`` the eyes are drawn shut: on the photograph,
+    eyelids in the face's own skin tone over each eye and a dark lash line, so
+    that OpenCV's eye cascade no longer finds eyes in the face it still finds.
 
     Args:
         width, height, fps: the frames delivered.
@@ -249,8 +265,10 @@ class SyntheticCamera(Camera):
         self.noise = noise
         self._rng = np.random.default_rng(seed)
         self._scene = scene if isinstance(scene, Scene) else Scene(**(scene or {}))
-        self._head = None if face == "drawn" else _astronaut_head(required=face == "photo")
-        if self._head is not None:
+        # The photographed head with the eyes open and with them shut: both drawn
+        # once here, at the photograph's resolution, and only scaled per frame.
+        self._heads = None if face == "drawn" else _astronaut_heads(required=face == "photo")
+        if self._heads is not None:
             self.supports = frozenset({"read", "scene", "photo_face"})
         else:
             self.supports = frozenset({"read", "scene"})
@@ -263,11 +281,13 @@ class SyntheticCamera(Camera):
         return self._scene
 
     def set_scene(self, person_visible: bool | None = None, distance: float | None = None,
-                  x_offset: float | None = None) -> None:
+                  x_offset: float | None = None, eyes_closed: bool | None = None) -> None:
         """Change what the camera sees; an argument left out keeps its value."""
-        changes = {k: v for k, v in (("person_visible", person_visible),
-                                     ("distance", distance), ("x_offset", x_offset))
-                   if v is not None}
+        changes: dict[str, Any] = {k: v for k, v in (("person_visible", person_visible),
+                                                     ("distance", distance),
+                                                     ("x_offset", x_offset),
+                                                     ("eyes_closed", eyes_closed))
+                                   if v is not None}
         # One assignment of a new frozen Scene: a reader thread never sees half a change.
         self._scene = dataclasses.replace(self._scene, **changes)
 
@@ -322,10 +342,10 @@ class SyntheticCamera(Camera):
         _fill(image, np.array([[cx - 0.045 * m, cy + 0.06 * m], [cx + 0.045 * m, cy + 0.06 * m],
                                [cx + 0.05 * m, shoulder_y + 0.03 * m],
                                [cx - 0.05 * m, shoulder_y + 0.03 * m]]), (120, 150, 200))
-        if self._head is not None:
-            _paste_head(image, self._head, cx, cy, face_w)
+        if self._heads is not None:
+            _paste_head(image, self._heads[scene.eyes_closed], cx, cy, face_w)
         else:
-            _draw_cartoon_face(image, cx, cy, face_w)
+            _draw_cartoon_face(image, cx, cy, face_w, eyes_closed=scene.eyes_closed)
 
 
 def _pt(x: float, y: float) -> tuple[int, int]:
@@ -365,8 +385,13 @@ def _draw_room(width: int, height: int) -> np.ndarray:
     return img
 
 
-def _astronaut_head(required: bool) -> np.ndarray | None:
-    """The head cut out of ``skimage.data.astronaut()`` as BGRA (alpha: a soft ellipse)."""
+def _astronaut_heads(required: bool) -> tuple[np.ndarray, np.ndarray] | None:
+    """The head cut out of ``skimage.data.astronaut()`` as BGRA (alpha: a soft ellipse).
+
+    Returns:
+        The head with the eyes open and with them shut, or None without
+        scikit-image (unless ``required``).
+    """
     try:  # scikit-image is optional (a test extra): the drawn face stands in without it
         from skimage import data
     except ImportError as e:
@@ -382,7 +407,41 @@ def _astronaut_head(required: bool) -> np.ndarray | None:
     (ex, ey), (ax, ay) = _ASTRO_HEAD_ELLIPSE
     cv2.ellipse(alpha, (ex, ey), (ax, ay), 0, 0, 360, 255, -1, cv2.LINE_AA)
     alpha = cv2.GaussianBlur(alpha, (0, 0), 4)
-    return np.dstack([bgr, alpha])
+    eyes = [(x - x0, y - y0) for x, y in _ASTRO_EYES]
+    return np.dstack([bgr, alpha]), np.dstack([_shut_eyes(bgr, eyes, _ASTRO_EYELID), alpha])
+
+
+def _shut_eyes(bgr: np.ndarray, centres: list[tuple[int, int]],
+               half_axes: tuple[int, int]) -> np.ndarray:
+    """A copy of a photographed face with the eyes at ``centres`` drawn shut.
+
+    Each opening (an ellipse of ``half_axes``) is covered by an eyelid filled
+    in from the skin around it (inpainting, so it keeps the face's tone and
+    shading), and a lash line is drawn along its lower edge.
+    """
+    ax, ay = half_axes
+    lids = np.zeros(bgr.shape[:2], np.uint8)
+    for c in centres:
+        cv2.ellipse(lids, c, (ax, ay), 0, 0, 360, 255, -1)
+    skin = cv2.GaussianBlur(cv2.inpaint(bgr, lids, 5, cv2.INPAINT_TELEA), (0, 0), 1.0)
+    a = cv2.GaussianBlur(lids, (0, 0), 1.0).astype(np.float32)[..., None] / 255
+    out = skin * a + bgr * (1 - a)
+    # The lash line: a crescent from corner to corner, sagging 3 px, drawn 8x
+    # finer and averaged down so that it is smooth at the photograph's scale.
+    k, sag = 8, 3.0
+    h, w = bgr.shape[:2]
+    fine = np.zeros((h * k, w * k), np.uint8)
+    t = np.linspace(0, math.pi, 40)
+    back = t[::-1]
+    for cx, cy in centres:
+        top = cy + 2 - sag  # the corners, level with the middle of the opening
+        below = np.stack([cx + ax * np.cos(t), top + (sag + _LASH_WIDTH / 2) * np.sin(t)], 1)
+        above = np.stack([cx + ax * np.cos(back), top + (sag - _LASH_WIDTH / 2) * np.sin(back)], 1)
+        poly = np.concatenate([below, above]) * k + (k - 1) / 2
+        cv2.fillPoly(fine, [np.round(poly).astype(np.int32)], 255)
+    lash = cv2.resize(fine, (w, h), interpolation=cv2.INTER_AREA)[..., None] / np.float32(255)
+    out = np.array(_LASH_COLOUR, np.float32) * lash + out * (1 - lash)
+    return np.clip(out + 0.5, 0, 255).astype(np.uint8)
 
 
 def _paste_head(image: np.ndarray, head: np.ndarray, cx: float, cy: float,
@@ -407,14 +466,18 @@ def _paste_head(image: np.ndarray, head: np.ndarray, cx: float, cy: float,
     image[y0:y1, x0:x1] = (part[..., :3] * a + roi * (1 - a)).astype(np.uint8)
 
 
-def _draw_cartoon_face(image: np.ndarray, cx: float, cy: float, face_w: float) -> None:
+def _draw_cartoon_face(image: np.ndarray, cx: float, cy: float, face_w: float,
+                       eyes_closed: bool = False) -> None:
     r = face_w / 2
     cv2.ellipse(image, _pt(cx, cy - 0.25 * r), _pt(1.2 * r, 1.25 * r), 0, 180, 360,
                 (40, 70, 110), -1, cv2.LINE_AA)  # hair
     cv2.ellipse(image, _pt(cx, cy), _pt(r, 1.25 * r), 0, 0, 360, (130, 165, 215), -1, cv2.LINE_AA)
     for side in (-1, 1):
-        cv2.circle(image, _pt(cx + side * 0.4 * r, cy - 0.2 * r), max(1, round(0.12 * r)),
-                   (40, 30, 30), -1, cv2.LINE_AA)
+        eye = _pt(cx + side * 0.4 * r, cy - 0.2 * r)
+        if eyes_closed:  # a lash line sagging under where the eye was
+            cv2.ellipse(image, eye, _pt(0.16 * r, 0.07 * r), 0, 0, 180, (40, 30, 30),
+                        max(1, round(0.05 * r)), cv2.LINE_AA)
+        else:
+            cv2.circle(image, eye, max(1, round(0.12 * r)), (40, 30, 30), -1, cv2.LINE_AA)
     cv2.ellipse(image, _pt(cx, cy + 0.45 * r), _pt(0.4 * r, 0.15 * r), 0, 0, 180,
                 (60, 60, 150), max(1, round(0.08 * r)), cv2.LINE_AA)
-

@@ -37,14 +37,15 @@ if TYPE_CHECKING:  # annotations only: these modules declare their capabilities 
     from hal.asr.grammar import QuestionGrammar, Recognition
     from hal.body import Phase
     from hal.camera import Frame
+    from hal.drawing import Stroke
     from hal.drive import Pose
     from hal.touch import Shown
     from hal.tts import Speech, VoiceNotice
     from hal.vision import Detection
 
-__all__ = ["CAPABILITIES", "Asked", "Drivable", "EventSource", "FrameSource", "MissingCapability",
-           "PersonDetector", "Playable", "PoseHistory", "Pressable", "Recognizer", "Recorder",
-           "Screen", "ScriptableRecognizer", "Staged", "Voice", "VoiceIncidents",
+__all__ = ["CAPABILITIES", "Asked", "Drawable", "Drivable", "EventSource", "FrameSource",
+           "MissingCapability", "PersonDetector", "Playable", "PoseHistory", "Pressable", "Recognizer", "Recorder",
+           "Screen", "ScriptableRecognizer", "Skeleton", "Staged", "Voice", "VoiceIncidents",
            "WavRecognizer", "declared", "has", "require"]
 
 C = TypeVar("C")
@@ -102,9 +103,13 @@ class ScriptableRecognizer(Protocol):
 
 @runtime_checkable
 class Screen(EventSource, Protocol):
-    """Shows a text with numbered options and reports touches (roles ``panel``, ``tablet``)."""
+    """Shows a text with numbered options and reports touches (roles ``panel``, ``tablet``);
+    may show pictures (:mod:`hal.pictures`) and a canvas to draw on (see
+    :class:`hal.touch.TouchScreen`)."""
 
-    def show(self, text: str, options: Sequence[str] = (), title: str = "") -> Shown: ...
+    def show(self, text: str, options: Sequence[str] = (), title: str = "",
+             picture: str | Sequence[str] = (), canvas: bool = False, *,
+             pictures: str | Sequence[str] = ()) -> Shown: ...
 
     def clear(self) -> None: ...
 
@@ -114,6 +119,13 @@ class Pressable(Protocol):
     """A screen a simulated person can touch: :meth:`press` schedules a touch."""
 
     def press(self, option: int, at: float | None = None) -> float: ...
+
+
+@runtime_checkable
+class Drawable(Protocol):
+    """A screen a simulated person can draw on: :meth:`draw` schedules a drawing handed in."""
+
+    def draw(self, strokes: Sequence[Stroke], at: float | None = None) -> float: ...
 
 
 @runtime_checkable
@@ -128,10 +140,10 @@ class FrameSource(Protocol):
 
 @runtime_checkable
 class Staged(Protocol):
-    """A camera whose scene a simulation sets: the person in view or not, and how far."""
+    """A camera whose scene a simulation sets: the person in view or not, how far, eyes shut."""
 
     def set_scene(self, person_visible: bool | None = None, distance: float | None = None,
-                  x_offset: float | None = None) -> None: ...
+                  x_offset: float | None = None, eyes_closed: bool | None = None) -> None: ...
 
 
 @runtime_checkable
@@ -179,21 +191,30 @@ class PoseHistory(Protocol):
 class Playable(Protocol):
     """A body tracker that plays a simulated person's script of timed phases (a walk)."""
 
-    def play(self, script: Iterable[Sequence[Any]], at: float | None = None) -> list[Phase]: ...
+    def play(self, script: Iterable[Sequence[Any]], at: float | None = None, *,
+             sway: float = 0.0) -> list[Phase]: ...
+
+
+@runtime_checkable
+class Skeleton(Protocol):
+    """A body tracker's joints (role ``body``): see :meth:`hal.body.BodyTracker.joints`."""
+
+    def joints(self, now: float | None = None) -> dict[str, tuple[float, float, float]] | None: ...
 
 
 CAPABILITIES: tuple[type, ...] = (
     EventSource, Voice, VoiceIncidents, Recognizer, WavRecognizer, ScriptableRecognizer, Screen,
-    Pressable, FrameSource, Staged, PersonDetector, Recorder, Drivable, PoseHistory, Playable)
+    Pressable, Drawable, FrameSource, Staged, PersonDetector, Recorder, Drivable, PoseHistory, Playable, Skeleton)
 """Every capability, for an object that declares none (it is judged by its methods)."""
 
 _CANNOT: dict[type, str] = {
     EventSource: "report events", Voice: "speak", VoiceIncidents: "report the voice's incidents",
     Recognizer: "listen", WavRecognizer: "recognise WAV files",
     ScriptableRecognizer: "be scripted", Screen: "show a question", Pressable: "be pressed",
+    Drawable: "be drawn on",
     FrameSource: "give camera frames", Staged: "have its scene set", PersonDetector: "find people",
     Recorder: "record video", Drivable: "drive", PoseHistory: "tell where it was at a time",
-    Playable: "play a script of timed phases",
+    Playable: "play a script of timed phases", Skeleton: "give a person's joints",
 }
 
 

@@ -3,8 +3,9 @@
 :class:`HaarDetector` finds frontal faces, and upper bodies when no face is
 visible, and estimates where the person is with a pinhole camera model:
 the distance from the apparent width of the face, the bearing from its
-horizontal offset. :meth:`HaarDetector.observe` turns a stream of frames
-into debounced ``person_seen`` / ``person_lost`` events.
+horizontal offset. :meth:`HaarDetector.eyes` tells whether the eyes in a
+face are open. :meth:`HaarDetector.observe` turns a stream of frames into
+debounced ``person_seen`` / ``person_lost`` events and ``eyes`` changes.
 
 The cascades ship with ``opencv-python(-headless)`` 4.x in
 ``cv2.data.haarcascades``; OpenCV 5 drops them.
@@ -26,6 +27,16 @@ from hal.camera import DEFAULT_HFOV_DEG, Frame, focal_px
 
 FACE_CASCADE = "haarcascade_frontalface_default.xml"
 UPPER_BODY_CASCADE = "haarcascade_upperbody.xml"
+EYE_CASCADE = "haarcascade_eye.xml"
+
+#: The eye check resamples a face box to this width first, so that the eye
+#: cascade sees eyes of about the same size (and its neighbour counts mean the
+#: same) however near the face is: small faces are enlarged, large ones shrunk.
+EYE_FACE_PX = 120
+#: The part of a face box the eyes are looked for in: from 15% to 60% of its height.
+EYE_BAND = (0.15, 0.60)
+#: The narrowest face box whose eyes are judged (pixels); see :meth:`HaarDetector.eyes`.
+MIN_EYE_FACE_PX = 20
 
 
 @dataclass(frozen=True)
@@ -90,22 +101,32 @@ class HaarDetector(Device):
         debounce: consecutive frames that must agree before :meth:`observe`
             reports a change.
         move_threshold_m: how far a seen person must move for ``person_moved``.
+        min_eye_face_px: the narrowest face box whose eyes :meth:`eyes` judges.
+        eye_min_neighbors: ``minNeighbors`` of the eye cascade (an eye needs
+            more). On the synthetic camera's photographed face open eyes gather
+            30 and more, shut ones 17 at most (measured from 0.6 to 1.7 m at
+            320x240 and to 3.4 m at 640x480, sensor noise 0, 2 and 4); the
+            open eyes of the original photograph 60 to 120.
 
     One detector per thread: OpenCV's cascades are not safe to share.
     """
 
     role = "vision"
     capabilities = Device.capabilities + (PersonDetector,)
-    supports = frozenset({"face", "upper_body", "distance", "bearing"})
+    supports = frozenset({"face", "upper_body", "distance", "bearing", "eyes"})
 
     def __init__(self, *, focal_px: float | None = None, hfov_deg: float = DEFAULT_HFOV_DEG,
                  face_width_m: float = 0.15, upper_body_width_m: float = 0.95,
                  upper_body: bool = True, scale_factor: float = 1.1, min_neighbors: int = 5,
                  min_face_px: int = 24, max_width: int = 960, debounce: int = 3,
-                 move_threshold_m: float = 0.25, **kw: Any) -> None:
+                 move_threshold_m: float = 0.25, min_eye_face_px: int = MIN_EYE_FACE_PX,
+                 eye_min_neighbors: int = 22, **kw: Any) -> None:
         super().__init__(**kw)
         if debounce < 1:
             raise ValueError(f"debounce must be >= 1 frame, got {debounce}")
+        if min_eye_face_px < 1 or eye_min_neighbors < 1:
+            raise ValueError(f"min_eye_face_px and eye_min_neighbors must be >= 1, "
+                             f"got {min_eye_face_px} and {eye_min_neighbors}")
         if focal_px is not None and focal_px <= 0:
             raise ValueError(f"focal_px must be > 0, got {focal_px}")
         self.focal_px = focal_px
@@ -118,8 +139,11 @@ class HaarDetector(Device):
         self.max_width = max_width
         self.debounce = debounce
         self.move_threshold_m = move_threshold_m
+        self.min_eye_face_px = min_eye_face_px
+        self.eye_min_neighbors = eye_min_neighbors
         self._face = load_cascade(FACE_CASCADE)
         self._body = load_cascade(UPPER_BODY_CASCADE) if upper_body else None
+        self._eye = load_cascade(EYE_CASCADE)
         if not upper_body:
             self.supports = self.supports - {"upper_body"}
         self._present = False  # the debounced state observe() reports
@@ -127,6 +151,12 @@ class HaarDetector(Device):
         self._reported: Detection | None = None  # the last position reported
         self._last_image: np.ndarray | None = None
         self._last_found: Detection | None = None
+        self._eyes_closed: bool | None = None  # the debounced eye state observe() reports
+        self._eye_change: bool | None = None  # the other state frames are showing...
+        self._eye_streak = 0  # ...in as many consecutive judged frames
+        self._eyes_image: np.ndarray | None = None  # the last image eyes() judged,
+        self._eyes_face: Detection | None = None  # in this face,
+        self._eyes_open: bool | None = None  # with this verdict
 
     # --- detection ---------------------------------------------------------
 
@@ -167,6 +197,50 @@ class HaarDetector(Device):
         self._last_found = found[0] if found else None
         return found[0] if found else None
 
+    def eyes(self, image: np.ndarray, face: Detection) -> bool | None:
+        """Whether the eyes of ``face`` (found in ``image``) are open.
+
+        The eye cascade looks in the upper part of the face box
+        (:data:`EYE_BAND`), resampled to :data:`EYE_FACE_PX` pixels wide.
+
+        Returns:
+            True when it finds an open eye there; False when it finds none (the
+            eyes are shut, or hidden); None when it cannot judge: ``face`` is
+            not a face (an upper body), or its box is narrower than
+            ``min_eye_face_px`` (:data:`MIN_EYE_FACE_PX`, 20 px). On the
+            synthetic camera's face the verdict is right down to 14 px; the
+            face cascade finds no face under 24 px (``min_face_px``), which
+            is about 1.7 m away on a 320x240 camera and 3.4 m on a 640x480 one.
+
+        A read-only image that is the very one judged last, with the same
+        face, gets the same answer without looking again.
+        """
+        if image is self._eyes_image and face == self._eyes_face and not image.flags.writeable:
+            return self._eyes_open
+        verdict = self._open_eyes(image, face)
+        self._eyes_image = image if not image.flags.writeable else None
+        self._eyes_face, self._eyes_open = face, verdict
+        return verdict
+
+    def _open_eyes(self, image: np.ndarray, face: Detection) -> bool | None:
+        x, y, w, h = face.box
+        if face.kind != "face" or w < self.min_eye_face_px:
+            return None
+        top, bottom = EYE_BAND
+        band = image[max(0, y + int(top * h)):max(0, y + int(bottom * h)), max(0, x):x + w]
+        if band.size == 0:
+            return None  # the box lies outside the image
+        if band.ndim == 3:
+            band = cv2.cvtColor(band, cv2.COLOR_BGR2GRAY)
+        k = EYE_FACE_PX / w
+        size = (max(1, round(band.shape[1] * k)), max(1, round(band.shape[0] * k)))
+        band = cv2.resize(band, size, interpolation=cv2.INTER_CUBIC if k > 1 else cv2.INTER_AREA)
+        smallest = round(0.15 * EYE_FACE_PX)  # an eye's box is about a quarter of the face
+        found = self._eye.detectMultiScale(cv2.equalizeHist(band), scaleFactor=1.1,
+                                           minNeighbors=self.eye_min_neighbors,
+                                           minSize=(smallest, smallest))
+        return len(found) > 0
+
     def _locate(self, kind: Literal["face", "upper_body"], box: tuple[int, ...],
                 image_width: int) -> Detection:
         x, y, bw, bh = box
@@ -183,6 +257,14 @@ class HaarDetector(Device):
         """Whether :meth:`observe` currently reports a person (debounced)."""
         return self._present
 
+    @property
+    def eyes_closed(self) -> bool | None:
+        """Whether :meth:`observe` last reported the eyes shut (debounced).
+
+        None before its first ``eyes`` event, and again once the person is lost.
+        """
+        return self._eyes_closed
+
     def observe(self, frame: Frame | np.ndarray) -> Detection | None:
         """Detect in one frame of a stream and report changes.
 
@@ -190,8 +272,17 @@ class HaarDetector(Device):
         consecutive frames show a person while none was reported, and
         ``person_lost()`` once as many show nobody; while a person is seen,
         ``person_moved(distance=, bearing=, kind=)`` when they moved more than
-        ``move_threshold_m`` from the last reported position. Returns this
-        frame's detection (not debounced).
+        ``move_threshold_m`` from the last reported position.
+
+        While a person is reported and their face is found, emits
+        ``eyes(closed=)`` once ``debounce`` consecutive judged frames (see
+        :meth:`eyes`) agree on a state other than the last reported: frames
+        without a face, or with a face too small to judge, do not count.
+        Losing the person forgets the eye state, so the next sighting reports
+        it again (after ``person_seen``).
+
+        Returns:
+            This frame's detection (not debounced).
         """
         image = frame.image if isinstance(frame, Frame) else frame
         det = self.person(image)
@@ -199,17 +290,40 @@ class HaarDetector(Device):
             self._streak = 0
             if det is not None and self._moved(det):
                 self._report("person_moved", det)
-            return det
-        self._streak += 1
-        if self._streak >= self.debounce:
-            self._streak = 0
-            self._present = det is not None
-            if det is not None:
-                self._report("person_seen", det)
-            else:
-                self._reported = None
-                self.emit("person_lost")
+        else:
+            self._streak += 1
+            if self._streak >= self.debounce:
+                self._streak = 0
+                self._present = det is not None
+                if det is not None:
+                    self._report("person_seen", det)
+                else:
+                    self._reported = None
+                    self.emit("person_lost")
+        if det is not None and det.kind == "face":
+            self._watch_eyes(self.eyes(image, det))
+        elif det is None and not self._present:
+            self._forget_eyes()  # nobody (any more): what was seen of the eyes is stale
         return det
+
+    def _watch_eyes(self, is_open: bool | None) -> None:
+        if is_open is None:
+            return  # not judged: neither for a change nor against it
+        closed = not is_open
+        if closed == self._eyes_closed:
+            self._eye_streak = 0
+            return
+        if closed != self._eye_change:
+            self._eye_change, self._eye_streak = closed, 0
+        self._eye_streak += 1
+        # Faces count towards presence too, so this streak never outruns the
+        # presence streak: person_seen always comes first. Checked all the same.
+        if self._eye_streak >= self.debounce and self._present:
+            self._eyes_closed, self._eye_streak = closed, 0
+            self.emit("eyes", closed=closed)
+
+    def _forget_eyes(self) -> None:
+        self._eyes_closed, self._eye_change, self._eye_streak = None, None, 0
 
     def _moved(self, det: Detection) -> bool:
         if self._reported is None:

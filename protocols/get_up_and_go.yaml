@@ -1,6 +1,13 @@
 # The Timed Get Up & Go test (Podsiadlo & Richardson, 1991): the patient
 # stands up from a chair, walks 3 metres, turns, walks back and sits down.
 # The total is the time in seconds, from "go" until the patient sits again.
+# Before the walk the robot asks whether the patient uses a walking aid (the
+# answer is recorded with the time: it does not score). While the patient
+# walks, the body tracker's joints give the observational grade of the
+# original "Get-up and Go" (Mathias, Nayak & Isaacs 1986: 1 normal to 5
+# severely abnormal), estimated by CLARC from the walk's speed, stops, sway
+# and turn (clarc.agents.motion says how), for the clinician to confirm or
+# change in review (`clarc sessions review ID grade N`).
 protocol: get_up_and_go
 name:
   en: Timed Get Up and Go test
@@ -35,10 +42,47 @@ phrases:
     en: "Thank you, {patient}. We have finished. Goodbye!"
     es: "Gracias, {patient}. Hemos terminado. ¡Adiós!"
     fr: "Merci, {patient}. Nous avons terminé. Au revoir !"
+  options:
+    en: "The answers are: {options}."
+    es: "Las respuestas son: {options}."
+    fr: "Les réponses sont : {options}."
+  describe:
+    en: "Let me explain. {question} A walking aid is a stick, a crutch or a frame you lean on to walk. The answers are: {options}. Say the number, or touch the answer on the screen."
+    es: "Se lo explico. {question} Una ayuda para caminar es un bastón, una muleta o un andador en el que se apoya para andar. Las respuestas son: {options}. Diga el número, o toque la respuesta en la pantalla."
+    fr: "Je vous explique. {question} Une aide à la marche est une canne, une béquille ou un déambulateur sur lequel vous vous appuyez pour marcher. Les réponses sont : {options}. Dites le numéro, ou touchez la réponse sur l'écran."
   notify:
     en: "{patient} has done the {protocol} in {total} seconds."
     es: "{patient} ha hecho la {protocol} en {total} segundos."
     fr: "{patient} a fait le {protocol} en {total} secondes."
+
+numbers:
+  en: [one, two, three]
+  es: [uno, dos, tres]
+  fr: [un, deux, trois]
+
+# Asked before the instructions; recorded beside the time (the score is the
+# aid's kind, 0 none, 1 a stick or crutch, 2 a frame: it is not added to the time).
+items:
+  - id: walking_aid
+    text:
+      en: "Before we start: do you normally use a walking aid?"
+      es: "Antes de empezar: ¿suele usar alguna ayuda para caminar?"
+      fr: "Avant de commencer : utilisez-vous d'habitude une aide à la marche ?"
+    options:
+      - {score: 0, text: {en: "No, I walk without one", es: "No, camino sin ayuda", fr: "Non, je marche sans aide"}}
+      - {score: 1, text: {en: "A walking stick or a crutch", es: "Un bastón o una muleta", fr: "Une canne ou une béquille"}}
+      - {score: 2, text: {en: "A walking frame", es: "Un andador", fr: "Un déambulateur"}}
+
+# The observational grade, 1 to 5 (Mathias 1986's scale; the estimate from
+# the tracker is CLARC's, the grade is the clinician's once reviewed).
+grades:
+  source: "Mathias S, Nayak USL, Isaacs B. Balance in elderly patients: the 'get-up and go' test. Arch Phys Med Rehabil. 1986;67:387-389."
+  labels:
+    - {en: normal, es: normal, fr: normal}
+    - {en: very slightly abnormal, es: muy levemente anormal, fr: très légèrement anormal}
+    - {en: mildly abnormal, es: levemente anormal, fr: légèrement anormal}
+    - {en: moderately abnormal, es: moderadamente anormal, fr: modérément anormal}
+    - {en: "severely abnormal (at risk of falling during the test)", es: "gravemente anormal (riesgo de caída durante la prueba)", fr: "sévèrement anormal (risque de chute pendant le test)"}
 
 # What the body tracker follows, in order.
 phases: [sitting, standing_up, walking_out, turning, walking_back, sitting_down]

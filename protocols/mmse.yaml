@@ -13,10 +13,16 @@
 # read out or shown; the patient says the answer and the words recognised are
 # scored (clarc.session.protocol.open says how; "I don't know" and a wrong
 # answer score 0; after a silence the question is asked once more, alone).
-# Items with `review:` are not administered by the robot yet (the three-stage
-# command, reading, writing and copying need observation it cannot score): they
-# wait for the clinician, who scores them with `clarc sessions review`, and the
-# total is not interpreted until then.
+# Items with `observe:` are done, not said, and the robot watches (Folstein's
+# scoring): `eyes` (the panel shows its `shows:` text; the camera sees the eyes
+# closed within 10 s: 1 point), `command` (the body tracker follows the hands:
+# 1 point a stage, the paper taken in the right hand, folded, put on the floor),
+# `copying` (the panel shows the figure, the patient copies it on the tablet;
+# 1 point when both figures have five sides and intersect in a four-sided one,
+# judged from the strokes: clarc.pelea.figures) and `writing` (the sentence
+# written on the tablet is kept as an image for the clinician, who scores it
+# with `clarc sessions review`; the total is not interpreted until then).
+# `pictures:` names what the panel shows (drawn by hal.pictures).
 protocol: mmse
 name:
   en: cognitive screening
@@ -169,9 +175,10 @@ items:
   # -- language
   - id: naming
     text:
-      en: "Please look at the two objects in front of you, one after the other, and tell me what each one is called."
-      es: "Mire los dos objetos que tiene delante, uno después del otro, y dígame cómo se llama cada uno."
-      fr: "Regardez les deux objets devant vous, l'un après l'autre, et dites-moi comment s'appelle chacun."
+      en: "Please look at the two pictures on my screen, and tell me what each object is called."
+      es: "Mire los dos dibujos de mi pantalla, y dígame cómo se llama cada objeto."
+      fr: "Regardez les deux dessins sur mon écran, et dites-moi comment s'appelle chaque objet."
+    pictures: [pencil, watch]
     open: {words: {en: [pencil, watch], es: [lápiz, reloj], fr: [crayon, montre]}}
   - id: repetition
     text:
@@ -181,28 +188,30 @@ items:
     open: {sentence: {en: "the sun shines on the quiet village", es: "el sol brilla sobre el pueblo tranquilo", fr: "le soleil brille sur le village tranquille"}}
   - id: command
     text:
-      en: "Take this paper in your right hand, fold it in half, and put it on the floor."
-      es: "Coja este papel con la mano derecha, dóblelo por la mitad y déjelo en el suelo."
-      fr: "Prenez ce papier dans la main droite, pliez-le en deux et posez-le par terre."
-    review: 3
+      en: "Here is a sheet of paper. Take it in your right hand, fold it in half, and put it on the floor."
+      es: "Aquí tiene una hoja de papel. Cójala con la mano derecha, dóblela por la mitad y déjela en el suelo."
+      fr: "Voici une feuille de papier. Prenez-la dans la main droite, pliez-la en deux et posez-la par terre."
+    observe: command
   - id: reading
     text:
-      en: "Please read what is written on the screen, and do what it says: close your eyes."
-      es: "Lea lo que pone en la pantalla, y haga lo que dice: cierre los ojos."
-      fr: "Lisez ce qui est écrit sur l'écran, et faites ce qu'il dit : fermez les yeux."
-    review: 1
+      en: "Please read what is written on my screen, and do what it says."
+      es: "Lea lo que pone en mi pantalla, y haga lo que dice."
+      fr: "Lisez ce qui est écrit sur mon écran, et faites ce qu'il dit."
+    observe: eyes
+    shows: {en: "CLOSE YOUR EYES", es: "CIERRE LOS OJOS", fr: "FERMEZ LES YEUX"}
   - id: writing
     text:
-      en: "Please write a sentence of your own on the tablet."
-      es: "Escriba una frase suya en la tableta."
-      fr: "Écrivez une phrase de votre choix sur la tablette."
-    review: 1
+      en: "Please write a sentence of your own on the tablet, with your finger, and touch Done when you have finished."
+      es: "Escriba una frase suya en la tableta, con el dedo, y toque Hecho cuando termine."
+      fr: "Écrivez une phrase de votre choix sur la tablette, avec le doigt, et touchez Terminé quand vous avez fini."
+    observe: writing
   - id: copying
     text:
-      en: "Please copy this drawing of two overlapping pentagons on the tablet."
-      es: "Copie en la tableta este dibujo de dos pentágonos que se cruzan."
-      fr: "Copiez sur la tablette ce dessin de deux pentagones qui se croisent."
-    review: 1
+      en: "Please copy the drawing on my screen onto the tablet, with your finger, and touch Done when you have finished."
+      es: "Copie en la tableta el dibujo de mi pantalla, con el dedo, y toque Hecho cuando termine."
+      fr: "Copiez sur la tablette le dessin de mon écran, avec le doigt, et touchez Terminé quand vous avez fini."
+    observe: copying
+    pictures: [pentagons]
 
 # min and max are inclusive; the bands cover 0-30. Tombaugh & McIntyre 1992's
 # grading: 24-30 no cognitive impairment, 18-23 mild, 0-17 severe. The CLARC

@@ -20,7 +20,7 @@ types:
   person:
     description: The patient (or a relative standing in for them).
     attrs: {name: str, id: str, role: str, distance: float, visible: bool, last_seen: float,
-            posture: str}
+            posture: str, eyes_closed: bool}
   clinician:
     description: The clinician who starts the session and validates its results.
     attrs: {name: str, id: str}
@@ -39,13 +39,18 @@ types:
             # a timed test (Get Up & Go): its sentences, its flags, the time measured
             kind: str, instructions: str, start_text: str, instructed: bool, walking: bool,
             walked: bool, walk_s: float,
+            # the observational Get Up & Go: the gait grade (1-5) the HMC agent estimates, and why
+            grade: int, gait_speed_m_s: float, gait_stops: int, gait_sway_m: float, gait_turn_s: float,
+            gait_rise_s: float, gait_reasons: list, gait_source: str,
             # the test paused (no more questions) until the clinician acknowledges a call
             paused: bool, paused_because: str, acknowledged: bool}
   test_part:
     description: What the test is doing now (a sentence, a question, its options).
     # open: an open question (no options read out or shown; the patient says the answer)
+    # observe: an item the robot watches (eyes, command, copying, writing), shows: the panel's
+    # text meanwhile, pictures: what the panel shows (naming, copying)
     attrs: {text: str, spoken: str, failed: str, item: str, kind: str, options: list, tries: int,
-            open: bool}
+            open: bool, observe: str, shows: str, pictures: list}
   item:
     description: One item of a protocol (a Barthel question) and its outcome.
     attrs: {id: str, order: int, text: str, status: str, option: int, score: int,
@@ -53,7 +58,11 @@ types:
             max_score: int, helped: bool,
             # an open question: the phrases the recogniser listens for, how they score
             # (clarc.pelea.scoring), and the phrases heard (their numbers, in order)
-            open: bool, hears: list, rule: str, targets: list, heard: list, heard_text: str}
+            open: bool, hears: list, rule: str, targets: list, heard: list, heard_text: str,
+            # an item the robot watches: what it saw (eyes closed, the stages of the command,
+            # the drawing's file), and whether the clinician scores it (review)
+            observe: str, shows: str, pictures: list, seen: any, review: bool, drawing: str,
+            seen_text: str}
   option:
     description: One answer option of an item.
     attrs: {index: int, text: str, score: int}
@@ -131,7 +140,7 @@ labels:
   shows:
     description: A screen (panel or tablet) shows this part of the test.
     between: [[device, test_part]]
-    attrs: {text: str, options: list}
+    attrs: {text: str, options: list, pictures: list, canvas: bool}
   in:
     between: [[robot, room], [person, room], [clinician, room], [device, robot]]
   calls:

@@ -11,7 +11,8 @@ items:
   naming: {says: "un lápiz y un reloj"}
 expect:
   status: done
-  total: 23
+  total: 28  # y la frase escrita, para la revisión del clínico
+  pending_review: 1
   items:
     attention: {score: 4}
     naming: {score: 2}

@@ -20,7 +20,7 @@ items:
 expect:
   status: done
   skipped: 1
-  total: 14
+  total: 19  # 14 from the questions, 5 from the items the robot watches (done right)
   items:
     year: {score: 0, heard: nineteen ninety}
     date: {score: 1}

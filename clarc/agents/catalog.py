@@ -63,23 +63,28 @@ CATALOG: dict[str, AgentCatalog] = {
     ),
     "panel": AgentCatalog(
         "panel",
-        actions=_sigs(Signature("show", {"text": "str", "options?": "list"},
-                                "show a question and its options on the chest screen"),
+        actions=_sigs(Signature("show", {"text": "str", "options?": "list", "shows?": "str", "pictures?": "list"},
+                                "show a question and its options on the chest screen (or the text an "
+                                "observed item shows, and pictures: hal.pictures)"),
                       Signature("clear", {}, "clear the chest screen")),
         events=_sigs(Signature("touched", {"option": "int"}, "an option was touched (1-based)")),
     ),
     "tablet": AgentCatalog(
         "tablet",
         actions=_sigs(Signature("offer", {"options": "list"}, "light up the answer buttons"),
+                      Signature("canvas", {"text": "str"}, "a blank page to draw or write on, and a Done button"),
                       Signature("clear", {}, "switch the buttons off")),
-        events=_sigs(Signature("touched", {"option": "int"}, "a button was pressed (1-based)")),
+        events=_sigs(Signature("touched", {"option": "int"}, "a button was pressed (1-based)"),
+                     Signature("drawn", {"strokes": "list"},
+                               "the patient drew on the page and touched Done (strokes: lists of [x, y])")),
     ),
     "person": AgentCatalog(
         "person",
         actions={},
         events=_sigs(Signature("person_seen", {"distance": "float", "bearing?": "float"},
                                "vision sees the patient"),
-                     Signature("person_lost", {}, "vision lost the patient")),
+                     Signature("person_lost", {}, "vision lost the patient"),
+                     Signature("eyes", {"closed": "bool"}, "vision judged the patient's eyes closed or open")),
     ),
     "recorder": AgentCatalog(
         "recorder",
@@ -97,7 +102,10 @@ CATALOG: dict[str, AgentCatalog] = {
     "hmc": AgentCatalog(
         "hmc",
         actions={},
-        events=_sigs(Signature("phase", {"name": "str"}, "a phase of the Get Up & Go test began")),
+        events=_sigs(Signature("phase", {"name": "str"}, "a phase of the Get Up & Go test began"),
+                     Signature("command_seen", {"stages": "list"},
+                               "the stages of the three-stage command the tracker saw (take_right, "
+                               "take_left, fold, floor), in order")),
     ),
     "safety": AgentCatalog("safety", actions={}, events={}),  # grammar only: the DSR and call_clinician
     "pelea": AgentCatalog(
@@ -109,7 +117,8 @@ CATALOG: dict[str, AgentCatalog] = {
                       Signature("call", {"reason": "str"},
                                 "call the clinician (an urgent message); returns it"),
                       Signature("score", {"item": "any", "heard": "any"},
-                                "score an open answer (the phrases heard); returns the score")),
+                                "score an open answer (the phrases heard) or what the robot saw an "
+                                "observed item's patient do; returns the score")),
         events=_sigs(Signature("plan", {"action": "str", "item?": "any", "step?": "int"},
                                "the High Level Executive's next plan action")),
     ),

@@ -1,7 +1,10 @@
 """The Panel and Tablet agents' actions: show a question, offer its options, clear.
 
 Touches come back from the device as ``touched(option=N)`` events, which the
-grammars' ``on:`` rules turn into answers.
+grammars' ``on:`` rules turn into answers. For the items the robot watches,
+the panel shows the item's own text ("CLOSE YOUR EYES") and pictures (the
+objects to name, the figure to copy), and the tablet a page to draw on:
+its ``drawn(strokes=...)`` event is the answer.
 """
 
 from __future__ import annotations
@@ -14,8 +17,10 @@ from hal.capabilities import Screen, require
 
 
 def make_panel(grammar: Grammar, panel: Screen) -> Agent:
-    def show(ctx: ActionContext, text: str, options: list[Any] | None = None) -> Done:
-        panel.show(text, [str(o) for o in options or []])
+    def show(ctx: ActionContext, text: str, options: list[Any] | None = None, shows: str | None = None,
+             pictures: list[Any] | None = None) -> Done:
+        panel.show(shows or text, [str(o) for o in options or []],
+                   pictures=tuple(str(p) for p in pictures or ()))
         return Done()
 
     def clear(ctx: ActionContext) -> Done:
@@ -34,6 +39,10 @@ def make_tablet(grammar: Grammar, tablet: Screen) -> Agent:
         tablet.show("", [str(o) for o in options])
         return Done()
 
+    def canvas(ctx: ActionContext, text: str) -> Done:
+        tablet.show(text, (), canvas=True)
+        return Done()
+
     def clear(ctx: ActionContext) -> Done:
         tablet.clear()
         return Done()
@@ -41,5 +50,5 @@ def make_tablet(grammar: Grammar, tablet: Screen) -> Agent:
     def setup(runner: AgentRunner) -> None:
         require(tablet, Screen, role="tablet", needed_by="the Tablet agent offers the options on it")
 
-    return Agent("tablet", grammar, {"offer": offer, "clear": clear}, listens=("tablet",),
+    return Agent("tablet", grammar, {"offer": offer, "canvas": canvas, "clear": clear}, listens=("tablet",),
                  devices={"tablet": tablet}, setup=setup)

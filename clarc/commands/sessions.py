@@ -119,15 +119,33 @@ def _show(store: Store, args: argparse.Namespace) -> int:
     if not s["has_results"]:
         print("no results yet")
         return 0
-    if s.get("walk_s") is not None:  # a timed test (Get Up & Go): its result is a time
-        print(f"walk: {s['walk_s']} s" + (f" ({s['band']})" if s.get("band") else ""))
-        return 0
     items = s["items"]
+    timed = s.get("walk_s") is not None  # a timed test (Get Up & Go): its result is a time
+    if timed:
+        print(f"walk: {s['walk_s']} s" + (f" ({s['band']})" if s.get("band") else ""))
+        if not items:
+            return 0
     _table(["#", "item", "status", "option", "by", "who", "tries", "robot", "reviewed", "final"],
            [[i, name, it["status"], it["option"], it["by"], it.get("who"), it["tries"], it["score"],
              it["reviewed_score"], it["final_score"]]
             for i, (name, it) in enumerate(items.items(), start=1)],
            numeric={0, 3, 6, 7, 8, 9})
+    for name, it in items.items():  # what the robot saw on the items it watched
+        if it.get("seen"):
+            print(f"  {name}: {it['seen']}" + (f" [{it['drawing']}]" if it.get("drawing") else ""))
+    if timed:
+        gait = s.get("gait") if isinstance(s.get("gait"), dict) else {}
+        grade = items.get("grade", {})
+        if grade:
+            final = grade.get("final_score")
+            print(f"gait grade: {final} of 5 (final"
+                  + (", the clinician's)" if grade.get("reviews") else ", the robot's estimate: confirm it in review)")
+                  + (f"; scale: {gait['source']}" if gait.get("source") else ""))
+        for name, it in items.items():
+            for r in it["reviews"]:
+                print(f"  review {name} -> {r['score']} by {r['clinician']} at {r['at']}"
+                      + (f": {r['note']}" if r["note"] else ""))
+        return 0
     reviewed = sum(1 for it in items.values() if it["reviews"])
     print(f"total {_of(s['total'], s['max_total'])} (robot), {_of(s['final_total'], s['max_total'])}"
           f" final; {s['answered']} answered, {s['skipped']} skipped, {reviewed} reviewed")

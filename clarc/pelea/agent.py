@@ -16,6 +16,7 @@ from typing import Any, Callable
 from clarc.agents.runtime import Agent, AgentRunner, Done, Outcome
 from clarc.dsr.graph import DSRGraph
 from clarc.grammar.model import Grammar
+from clarc.pelea.observed import score_seen
 from clarc.pelea.scoring import score_open
 
 Store = Callable[[DSRGraph, str], int]
@@ -40,6 +41,8 @@ def pelea_agent(grammar: Grammar, store: Store, notify: Notify, call: Call,
 
     def score_action(ctx: Any, item: Any, heard: Any) -> Outcome:
         attrs = ctx.graph.get_node(_name(item)).attrs
+        if attrs.get("observe"):  # what the robot saw the patient do
+            return Done(result=score_seen(str(attrs["observe"]), heard))
         said = heard if isinstance(heard, list) else []
         return Done(result=score_open(str(attrs.get("rule")), list(attrs.get("targets") or []), said))
 

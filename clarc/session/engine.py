@@ -29,7 +29,10 @@ from datetime import datetime, timedelta, timezone
 from pathlib import Path
 from typing import Any, Callable
 
+import cv2
+
 from clarc.agents.actions import AgentEnv
+from clarc.agents.hmc import gait_record
 from clarc.agents.declared import ResolvedAgent, declared, resolve
 from clarc.agents.robot import build_robot
 from clarc.dist.share import share
@@ -50,7 +53,8 @@ from clarc.session import resume as resume_mod
 from clarc.session.patient import SimulatedPatient, answered_by
 from clarc.session.protocol import Instance, UnknownProtocolError, load_protocol
 from clarc.session.report import render_report
-from clarc.session.results import collect, item_results
+from clarc.pelea.observed import canvas_for
+from clarc.session.results import collect, drawings, item_results
 from clarc.session.scenario import Scenario, default_scenario
 from clarc.session.store import Store
 from clarc.session.timeline import Timeline, walk_phases
@@ -58,6 +62,7 @@ from clarc.session.transcript import transcript
 from clarc.session.world import build_world
 from hal import profile as hal_profile  # the module, not its names: tests spy on open_devices
 from hal.capabilities import ScriptableRecognizer, VoiceIncidents
+from hal.drawing import render_strokes
 
 log = logging.getLogger("clarc.session")
 ACK_POLL_S = 2.0  # how often a paused session looks for the clinician's acknowledgement in the store
@@ -137,7 +142,8 @@ class SessionEngine:
         self.scenario.protocol = protocol.id  # what check_items names
         inst = protocol.for_session(self.lang, self.scenario.patient.get("name", ""), self.started_wall,
                                     self.config.place, self.config.site)
-        self.scenario.check_items({i.id: len(i.options) for i in inst.items})
+        self.scenario.check_items({i.id: len(i.options) for i in inst.items},
+                                  {i.id: i.observe for i in inst.items if i.observe})
         return inst
 
     def _clock(self) -> tuple[Clock, Scheduler]:
@@ -425,6 +431,7 @@ class SessionEngine:
                                        acknowledge=acknowledge,
                                        scores=lambda item: [o.score for o in inst.item(item).options],
                                        says=lambda item: _sample_answers(inst, item),
+                                       observed=lambda item: inst.item(item).observe, lang=self.lang,
                                        note=runtime.note)
             patient.attach(since=self.t0)
             if resumed is not None:
@@ -535,6 +542,7 @@ class SessionEngine:
         records = [r for _, r in read_records(self.out / "journal.jsonl")]
         started, ended, duration = self._times(sched)
         voice = [r for r in records if r.get("kind") == "voice"]
+        self._keep_drawings(g)
         res = collect(g, records, protocol=inst.id, patient=self.scenario.patient.get("id", ""),
                       lang=self.lang, max_total=inst.max_total, started=started, ended=ended,
                       duration_s=duration, status=status, reason=reason, scenario=self.scenario.name,
@@ -544,12 +552,25 @@ class SessionEngine:
             res["voice"] = {"incidents": len(voice),
                             "degraded": degraded[-1].get("message") if degraded else None}
         if inst.kind == "timed":  # the result is the walk's time, in seconds; and the walk phase by phase
-            walk_s = g.get_node("test").attrs.get("walk_s")
-            res.update(total=walk_s, max_total=None, walk_s=walk_s, answered=0, skipped=0,
+            test = g.get_node("test").attrs
+            walk_s = test.get("walk_s")
+            res.update(total=walk_s, max_total=None, walk_s=walk_s,
                        phases=walk_phases(Timeline.from_records(records)))
+            gait = gait_record(test)
+            if gait is not None:  # the observational grade, estimated: the clinician confirms it
+                grade = gait["grade"]
+                res["gait"] = {**gait, "estimated": True,
+                               "label": inst.grades.label(grade, self.lang) if inst.grades else f"grade {grade}"}
+                # As an item, so the clinician confirms or changes it in review like any score.
+                res["items"]["grade"] = {"status": "answered", "option": None, "score": grade, "by": "body",
+                                         "who": "patient", "tries": 1, "observed": "gait",
+                                         "seen": "; ".join(gait["reasons"]) or "a normal walk"}
+                res["answered"] += 1
         # A band says what a total means: only for a complete test (a skipped
         # item would read as a lower score, a worse dependency, than the patient's).
-        missing = sum(i["status"] not in ("answered", "pending_review") for i in res["items"].values())
+        # A timed test's questions (a walking aid?) are asked before it: they do not score.
+        missing = 0 if inst.kind == "timed" else \
+            sum(i["status"] not in ("answered", "pending_review") for i in res["items"].values())
         review = [k for k, i in res["items"].items() if i["status"] == "pending_review"]
         res["band"] = None
         if missing:
@@ -576,6 +597,14 @@ class SessionEngine:
             except ValueError:
                 res["band_note"] = f"the total {res['total']} is outside the protocol's bands"
         return res
+
+    def _keep_drawings(self, g: DSRGraph) -> None:
+        """What the patient drew on the tablet, as images beside results.json (drawings/<item>.png)."""
+        for item, strokes in drawings(g).items():
+            ok, png = cv2.imencode(".png", render_strokes(strokes, canvas_for(strokes)))
+            if ok:
+                (self.out / "drawings").mkdir(exist_ok=True)
+                _write_bytes(self.out / "drawings" / f"{item}.png", png.tobytes())
 
     def _store_results(self, g: DSRGraph, inst: Instance, sched: Scheduler) -> int:
         res = self._results(g, inst, sched)
@@ -799,6 +828,13 @@ def _write(path: Path, text: str) -> None:
     """Write through a temporary file and a rename: a kill never leaves half a file."""
     tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(text, encoding="utf-8")
+    os.replace(tmp, path)
+
+
+def _write_bytes(path: Path, data: bytes) -> None:
+    """As :func:`_write`, for an image."""
+    tmp = path.with_name(path.name + ".tmp")
+    tmp.write_bytes(data)
     os.replace(tmp, path)
 
 

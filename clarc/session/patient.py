@@ -22,12 +22,26 @@ from typing import Any, Callable
 from clarc.dsr.changes import ChangeSet
 from clarc.dsr.graph import DSRGraph
 from clarc.session.scenario import Response, Scenario
-from hal.capabilities import Playable, Pressable, ScriptableRecognizer, Staged
+from hal.capabilities import Drawable, Playable, Pressable, ScriptableRecognizer, Staged
+from hal.drawing import sim_strokes
 from hal.profile import Devices
 
 #: The device a response's ``by`` acts on (voice goes through the recogniser).
 SCREENS = {"touch": "panel", "tablet": "tablet"}
 FALLEN_FOR = 3600.0  # a fallen patient stays down until the clinician comes
+EYES_SHUT_FOR = 4.0  # seconds a patient keeps the eyes closed on reading "close your eyes"
+STAGE_PHASES = {"take_right": ("taking_right", 2.5), "take_left": ("taking_left", 2.5),
+                "fold": ("folding", 2.5), "floor": ("placing", 3.0)}
+"""How the body tracker plays each stage of the three-stage command (phase, seconds)."""
+BEST_SENTENCE = {"en": "The garden is full of flowers.", "es": "El jardín está lleno de flores.",
+                 "fr": "Le jardin est plein de fleurs."}
+# What a patient told to give the best or the worst answer does on an observed item.
+OBSERVED_PICKS: dict[str, dict[str, dict[str, Any]]] = {
+    "eyes": {"best": {"closes_eyes": True}, "worst": {"closes_eyes": False}},
+    "command": {"best": {"does": ("take_right", "fold", "floor")}, "worst": {"does": ()}},
+    "copying": {"best": {"draws": "pentagons"}, "worst": {"draws": "one_pentagon"}},
+    "writing": {"best": {"writes": ""}, "worst": {"draws": "nothing"}},  # "": the language's sentence
+}
 
 
 @dataclass
@@ -58,7 +72,8 @@ class SimulatedPatient:
     def __init__(self, scenario: Scenario, graph: DSRGraph, scheduler: Any, devices: Devices, *,
                  scores: Callable[[str], list[int]], note: Callable[[dict[str, Any]], None] | None = None,
                  says: Callable[[str], tuple[str, str] | None] = lambda item: None,
-                 acknowledge: Callable[[], None] = lambda: None, seed: int = 1) -> None:
+                 acknowledge: Callable[[], None] = lambda: None, seed: int = 1,
+                 observed: Callable[[str], str | None] = lambda item: None, lang: str = "en") -> None:
         self.scenario = scenario
         self.g = graph
         self.sched = scheduler
@@ -66,6 +81,9 @@ class SimulatedPatient:
         self.scores = scores
         self.says = says  # an open item's right and wrong answers (None: the item has options)
         self.acknowledge = acknowledge  # the scenario's clinician acknowledges the robot's calls
+        self.observed = observed  # an item the robot watches: its kind (eyes, command, copying, writing)
+        self.lang = lang
+        self.seed = seed
         self.fallen = False
         self.note = note or (lambda rec: None)
         self.asr, self.screens, self.camera = _acted_on(scenario, devices)
@@ -156,7 +174,9 @@ class SimulatedPatient:
         if p.due is None:
             p.due = now + p.response.after
         r = p.response
-        if r.by == "voice":
+        if r.observed is not None or (r.silent and self.observed(item) is not None):
+            self.sched.at(max(p.due, now), lambda: self._act(p))
+        elif r.by == "voice":
             self.asr.clear()
             self.asr.script([_asr_response(r, max(0.0, p.due - now))])
         else:
@@ -174,7 +194,8 @@ class SimulatedPatient:
     def _delivered(self, p: _Pending) -> None:
         r = p.response
         rec: dict[str, Any] = {"kind": "patient", "event": "delivered", "item": p.item, "detail": str(r)}
-        if not r.silent and (r.answer is not None or (r.says is not None and self.says(p.item) is not None)):
+        if not r.silent and (r.answer is not None or r.observed is not None
+                             or (r.says is not None and self.says(p.item) is not None)):
             rec["who"] = r.who  # the journal alone tells who answered (a rebuild, a resume)
         self.note(rec)
 
@@ -189,7 +210,15 @@ class SimulatedPatient:
         self.used[item] = n + 1
         r = chain[n]
         spoken = self.says(item)
-        if spoken is not None and not r.silent and r.says is None and r.command is None:
+        kind = self.observed(item)
+        if kind is not None and not r.silent and r.observed is None:
+            # An item the robot watches: the patient does it, the best or the worst way.
+            pick = r.answer if r.answer in ("best", "worst") else self.rng.choice(("best", "worst"))
+            act = dict(OBSERVED_PICKS[kind][str(pick)])
+            if act.get("writes") == "":
+                act["writes"] = BEST_SENTENCE.get(self.lang, BEST_SENTENCE["en"])
+            r = Response(**{**r.__dict__, "answer": None, "by": "voice", **act})
+        elif spoken is not None and not r.silent and r.says is None and r.command is None:
             # An open question: nothing to pick or touch; the patient says the answer.
             right, wrong = spoken
             pick = r.answer if r.answer in ("best", "worst") else \
@@ -205,9 +234,36 @@ class SimulatedPatient:
         if self.sched.now() < self.relative_until and r.who == "patient":
             r = Response(**{**r.__dict__, "who": "relative"})
         self._log(item, f"will give: {r}")
-        if not r.silent and (r.answer is not None or (spoken is not None and r.says is not None)):
+        if not r.silent and (r.answer is not None or r.observed is not None
+                             or (spoken is not None and r.says is not None)):
             self.who[item] = r.who
         return _Pending(item, r)
+
+    def _act(self, p: _Pending) -> None:
+        """Do what the robot watches: close the eyes, the three-stage command, draw or write."""
+        if self.pending is not p or self.fallen:
+            return
+        if self.g.get_edge("person", "answer", "waiting") is None or self._current() != p.item:
+            return  # the robot is not watching now: done at its next wait
+        r = p.response
+        self.pending = None
+        if r.silent:
+            self._log(p.item, "does nothing")
+            return
+        if r.closes_eyes is not None:
+            if r.closes_eyes:
+                camera = self.devices.require("camera", Staged, "the simulated patient closes the eyes")
+                camera.set_scene(eyes_closed=True)
+                self.sched.after(EYES_SHUT_FOR, lambda: camera.set_scene(eyes_closed=False))
+        elif r.does is not None:
+            body = self.devices.require("body", Playable, "the simulated patient's hands do the command")
+            body.play([("sitting", 1.0)] + [STAGE_PHASES[s] for s in r.does] + [("sitting", FALLEN_FOR)])
+        else:
+            tablet = self.devices.require("tablet", Drawable, "the simulated patient draws on the tablet")
+            kind = "text" if r.writes is not None else str(r.draws)
+            tablet.draw(sim_strokes(kind, seed=self.seed, text=r.writes or ""))
+        self._log(p.item, str(r))
+        self._delivered(p)
 
     def _press(self, p: _Pending) -> None:
         if self.pending is not p:
@@ -222,7 +278,7 @@ class SimulatedPatient:
     def _walk(self) -> None:
         body = self.devices.require("body", Playable, "the simulated patient walks the Get Up & Go")
         script = list(self.scenario.walk) + [("sitting", 1.0)]
-        body.play(script)
+        body.play(script, sway=self.scenario.sway)
         self._log(None, "gets up and walks: " + ", ".join(f"{p} {t:.1f} s" for p, t in self.scenario.walk))
 
     # --------------------------------------------------------------- events --

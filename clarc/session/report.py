@@ -9,6 +9,7 @@ Every string that comes from the session is escaped.
 
 from __future__ import annotations
 
+import re
 from datetime import datetime
 from html import escape
 from pathlib import Path
@@ -52,8 +53,11 @@ def render_report(results: Mapping[str, Any], records: Sequence[Mapping[str, Any
     body = [
         _header(results, tl, title),
         _status(results),  # an incomplete session says so before anything else
-        *(["<h2>The walk, phase by phase</h2>", _walk_table(results)] if results.get("walk_s") is not None
-          or results.get("phases") else ["<h2>Items</h2>", _items_table(results, tl, item_texts or {})]),
+        *(["<h2>The walk, phase by phase</h2>", _walk_table(results), _gait(results)]
+          if results.get("walk_s") is not None or results.get("phases") else []),
+        *(["<h2>Items</h2>", _items_table(results, tl, item_texts or {})]
+          if results.get("items") or tl.items or (results.get("walk_s") is None and not results.get("phases"))
+          else []),
         _total(results, band),
         "<h2>Contingencies</h2>", _contingencies(results, tl),
         "<h2>Timeline</h2>", f'<div class="timeline">{timeline_svg(tl)}</div>',
@@ -146,8 +150,30 @@ def _clock(t: Any) -> Any:
     return clock(float(t))[1:-1] if isinstance(t, (int, float)) else t
 
 
+def _gait(results: Mapping[str, Any]) -> str:
+    """The observational grade the body tracker's joints gave, why, and whose it is."""
+    g = results.get("gait")
+    if not isinstance(g, Mapping):
+        return ""
+    reasons = [str(x) for x in g.get("reasons") or [] if isinstance(x, str)]
+    return (f'<p class="total">Gait grade <strong>{_e(g.get("grade"))} / 5</strong> — '
+            f'<span class="band">{_e(g.get("label"))}</span>'
+            f" <em>(estimated from the body tracker: the clinician confirms or changes it in review)</em>"
+            + (f"<br>{_e('; '.join(reasons))}" if reasons else "")
+            + f'<br><small>Scale: {_e(g.get("source"))}</small></p>')
+
+
+_DRAWING = re.compile(r"^drawings/[a-z][a-z0-9_]*\.png$")
+
+
 def _answer(r: Mapping[str, Any]) -> str:
-    """The option chosen, or for an open question the words heard ("" for "I don't know")."""
+    """The option chosen; for an open question the words heard ("" for "I don't know"); for an
+    observed item what the robot saw, and a drawing's image (beside the report)."""
+    if "seen" in r:
+        drawing = r.get("drawing")
+        img = (f'<br><img src="{_e(drawing)}" alt="what the patient drew" width="320">'
+               if isinstance(drawing, str) and _DRAWING.match(drawing) else "")
+        return f"{_e(r['seen'])}{img}"
     if "heard" in r:
         return f"“{_e(r['heard'])}”" if r["heard"] else "“I don't know”"
     return _e(r.get("option"))
@@ -194,8 +220,9 @@ def _status(results: Mapping[str, Any]) -> str:
     """A session that did not finish, or whose items are not all answered, says so first."""
     items = results.get("items") if isinstance(results.get("items"), Mapping) else {}
     answered = sum(1 for r in items.values() if isinstance(r, Mapping) and r.get("status") == "answered")
+    timed = results.get("walk_s") is not None or results.get("max_total") is None
     partial = (f"{answered} of {len(items)} items answered; {_e(results.get('total'))} points from "
-               f"the answered items; not interpreted") if answered < len(items) else ""
+               f"the answered items; not interpreted") if answered < len(items) and not timed else ""
     if results.get("status", "done") == "done":
         return f'<p class="interrupted"><strong>Incomplete: {partial}</strong></p>\n' if partial else ""
     return (f'<p class="interrupted"><strong>Incomplete session: {_e(results.get("status"))}</strong>'

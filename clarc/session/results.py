@@ -10,7 +10,11 @@ from __future__ import annotations
 from typing import Any, Iterable, Mapping
 
 from clarc.dsr.graph import DSRGraph
+from clarc.pelea.observed import describe_seen, strokes_of
 from clarc.session.states import RESOLVED, ItemStatus
+
+DRAWN = ("copying", "writing")
+"""The observed items drawn on the tablet: their strokes are kept as an image (``drawings/<item>.png``)."""
 
 
 def item_results(g: DSRGraph, test: str = "test") -> dict[str, dict[str, Any]]:
@@ -31,9 +35,28 @@ def item_results(g: DSRGraph, test: str = "test") -> dict[str, dict[str, Any]]:
             hears = list(a.get("hears") or [])
             r["heard"] = " ".join(str(hears[i - 1]) for i in a.get("heard") or []
                                   if isinstance(i, int) and 0 < i <= len(hears))
+        kind = a.get("observe")
+        if kind and status in (ItemStatus.ANSWERED, ItemStatus.PENDING_REVIEW):
+            # What the robot saw (the camera, the body tracker, the tablet), in words; a drawing's image.
+            r["observed"] = str(kind)
+            r["seen"] = describe_seen(str(kind), a.get("seen"))
+            if kind in DRAWN and strokes_of(a.get("seen")):
+                r["drawing"] = f"drawings/{a.get('id', n.name)}.png"
+            if status == ItemStatus.PENDING_REVIEW:
+                r["by"] = a.get("by")
         if status == ItemStatus.PENDING_REVIEW:
             r["max_score"] = a.get("max_score")
         out[str(a.get("id", n.name))] = r
+    return out
+
+
+def drawings(g: DSRGraph, test: str = "test") -> dict[str, list[list[tuple[float, float]]]]:
+    """The strokes of each item drawn on the tablet (copying, writing), by item id."""
+    out = {}
+    for e in g.get_edges(test, label="has"):
+        a = g.get_node(e.dst).attrs
+        if a.get("observe") in DRAWN and (strokes := strokes_of(a.get("seen"))):
+            out[str(a.get("id", e.dst))] = strokes
     return out
 
 

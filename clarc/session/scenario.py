@@ -38,12 +38,21 @@ SCENARIOS = package_dir("scenarios")
 CHANNELS = ("voice", "touch", "tablet")
 COMMANDS = ("help", "repeat", "dont_know")
 TOP = {"scenario", "protocol", "lang", "patient", "default", "items", "events", "description",
-       "expect", "clinician", "walk"}
+       "expect", "clinician", "walk", "gait"}
 # A timed Get Up & Go: `walk: 14s` splits the time over the phases in these
 # shares; or give each phase its time (`walk: {standing_up: 2s, ...}`).
 WALK = (("sitting", 0.04), ("standing_up", 0.10), ("walking_away", 0.30), ("turning", 0.10),
         ("walking_back", 0.28), ("sitting_down", 0.18))
-RESPONSE = {"answer", "by", "after", "delay", "silent", "says", "command", "then", "who", "confidence"}
+RESPONSE = {"answer", "by", "after", "delay", "silent", "says", "command", "then", "who", "confidence",
+            "closes_eyes", "does", "draws", "writes"}
+# What the patient does on an item the robot watches (observe: in the protocol).
+OBSERVED_RESPONSES = {"closes_eyes": "eyes", "does": "command", "draws": "copying", "writes": "writing"}
+STAGES = ("take_right", "take_left", "fold", "floor")
+"""The three-stage command as a patient may do it (`does:`), in the order given."""
+DRAWINGS = ("pentagons", "tremor", "one_pentagon", "apart", "squares", "scribble", "nothing")
+"""What a patient may draw when copying the figure (`draws:`; hal.drawing makes the strokes)."""
+GAIT = {"sway", "stops"}
+STOP_S = 1.5  # one stop of `gait: {stops: N}`, taken out of the walking time
 EVENT_KINDS = ("leaves_view", "relative_answers", "relative",  # relative: short for relative_answers
                "falls", "clinician_ack")  # these two take true: a fall, the clinician acknowledging a call
 _MOMENTS = ("falls", "clinician_ack")
@@ -67,10 +76,24 @@ class Response:
     command: str | None = None
     who: str = "patient"  # or "relative"
     confidence: float = 1.0
+    closes_eyes: bool | None = None  # an observed item: what the patient does (see OBSERVED_RESPONSES)
+    does: tuple[str, ...] | None = None
+    draws: str | None = None
+    writes: str | None = None
+
+    @property
+    def observed(self) -> str | None:
+        """The observed item kind this response is for (None: an answer, a silence, a command)."""
+        return next((kind for key, kind in OBSERVED_RESPONSES.items() if getattr(self, key) is not None), None)
 
     def __str__(self) -> str:
         if self.silent:
             return "silent"
+        if self.observed is not None:
+            what = ("closes the eyes" if self.closes_eyes else "keeps the eyes open") if self.closes_eyes is not None \
+                else f"does {', '.join(self.does) or 'nothing'}" if self.does is not None \
+                else f"draws {self.draws}" if self.draws is not None else f"writes {self.writes!r}"
+            return f"{what} after {self.after:g}s"
         what = (f"answer {self.answer}" if self.answer is not None else
                 f"says {self.says!r}" if self.says is not None else f"command {self.command}")
         return f"{what} by {self.by} after {self.after:g}s" + (" (a relative)" if self.who != "patient" else "")
@@ -96,6 +119,7 @@ class Scenario:
     expect: dict[str, Any] = field(default_factory=dict)
     description: str = ""
     walk: tuple[tuple[str, float], ...] = tuple((p, 12.0 * f) for p, f in WALK)  # 12 s
+    sway: float = 0.0  # the walk's side-to-side sway [m] (gait: {sway: ...})
     source: str = "<default>"
     marks: dict[str, Mark] = field(default_factory=dict)  # item id -> where it is written
     protocol_mark: Mark | None = None  # where 'protocol:' is written
@@ -103,9 +127,26 @@ class Scenario:
     def responses(self, item: str) -> tuple[Response, ...]:
         return self.items.get(item, self.default)
 
-    def check_items(self, options: dict[str, int]) -> None:
-        """Refuse items the protocol does not have (with a did-you-mean) and
-        option numbers an item does not have; ``options``: item -> how many."""
+    def check_items(self, options: dict[str, int], observed: dict[str, str] | None = None) -> None:
+        """Refuse items the protocol does not have (with a did-you-mean),
+        option numbers an item does not have (``options``: item -> how many), and
+        responses that do not fit an item the robot watches (``observed``: item -> kind)."""
+        observed = observed or {}
+        for item in self.items:
+            kind = observed.get(item)
+            for r in self.items[item]:
+                if r.observed is not None and r.observed != kind:
+                    key = next(k for k, v in OBSERVED_RESPONSES.items() if v == r.observed)
+                    fit = next((k for k, v in OBSERVED_RESPONSES.items() if v == kind), None)
+                    raise self._error(item, f"item {item!r} " + (f"is watched as {kind!r}" if kind else
+                                      "is answered, not watched") + f": {key!r} does not apply",
+                                      f"give it {{{fit}: ...}}, or answer: best / worst / any, or silent: true"
+                                      if fit else "give it answer: ..., says: ..., or silent: true")
+                if kind is not None and r.observed is None and (isinstance(r.answer, int) or r.says is not None
+                                                                or r.command is not None or r.by != "voice"):
+                    fit = next(k for k, v in OBSERVED_RESPONSES.items() if v == kind)
+                    raise self._error(item, f"item {item!r} is done, not answered: the robot watches it ({kind})",
+                                      f"give it {{{fit}: ...}}, answer: best / worst / any, or silent: true")
         known = list(options)
         for item in self.items:
             if item not in options:
@@ -214,6 +255,8 @@ class _Parser:
             s.expect = dict(self.mapping(raw["expect"], mark_of(raw, "expect", top), "expect"))
         if "walk" in raw:
             s.walk = self.walk(raw["walk"], mark_of(raw, "walk", top))
+        if "gait" in raw:
+            s.walk, s.sway = self.gait(raw["gait"], mark_of(raw, "gait", top), s.walk)
         s.description = str(raw.get("description", ""))
         return s
 
@@ -229,6 +272,36 @@ class _Parser:
             raise self.fail(mark, f"walk: {e}", hint="walk: 14s, or walk: {standing_up: 2s, "
                             "walking_away: 4s, turning: 1s, walking_back: 4s, sitting_down: 2s}") from None
 
+    def gait(self, raw: Any, mark: Mark, walk: tuple[tuple[str, float], ...]
+             ) -> tuple[tuple[tuple[str, float], ...], float]:
+        """``gait: {sway: 0.08, stops: 2}``: the walk with its stops (each STOP_S long, taken out
+        of the walking time, alternately going and coming back) and its sway in metres."""
+        d = self.mapping(raw, mark, "gait")
+        self.keys(d, GAIT, "gait", mark)
+        sway, stops = d.get("sway", 0.0), d.get("stops", 0)
+        if isinstance(sway, bool) or not isinstance(sway, (int, float)) or not 0 <= sway <= 0.5:
+            raise self.fail(mark_of(d, "sway", mark), f"gait: sway is the side-to-side sway in metres, 0 to 0.5; "
+                            f"not {sway!r}", hint="e.g. gait: {sway: 0.08}")
+        if isinstance(stops, bool) or not isinstance(stops, int) or not 0 <= stops <= 6:
+            raise self.fail(mark_of(d, "stops", mark), f"gait: stops is how many times the patient stops "
+                            f"walking, 0 to 6; not {stops!r}", hint="e.g. gait: {stops: 2}")
+        split = {"walking_away": (stops + 1) // 2, "walking_back": stops // 2}
+        out: list[tuple[str, float]] = []
+        for phase, seconds in walk:
+            n = split.get(phase, 0)
+            if n == 0:
+                out.append((phase, seconds))
+                continue
+            moving = seconds - n * STOP_S
+            if moving < 1.0 * (n + 1):
+                raise self.fail(mark_of(d, "stops", mark), f"gait: {stops} stops of {STOP_S:g} s do not fit in "
+                                f"{phase.replace('_', ' ')} of {seconds:.1f} s", hint="a longer walk, or fewer stops")
+            for k in range(n + 1):
+                out.append((phase, moving / (n + 1)))
+                if k < n:
+                    out.append(("pausing", STOP_S))
+        return tuple(out), float(sway)
+
     def chain(self, raw: Any, mark: Mark, what: str, base: Response | None = None) -> tuple[Response, ...]:
         out: list[Response] = []
         while raw is not None:
@@ -243,11 +316,13 @@ class _Parser:
         return tuple(out)
 
     def response(self, d: dict[str, Any], mark: Mark, what: str, base: Response | None) -> Response:
-        kinds = [k for k in ("answer", "silent", "says", "command") if k in d]
+        kinds = [k for k in ("answer", "silent", "says", "command", *OBSERVED_RESPONSES) if k in d]
         if len(kinds) != 1:
-            raise self.fail(mark, f"{what}: give exactly one of answer, silent, says, command"
+            raise self.fail(mark, f"{what}: give exactly one of answer, silent, says, command "
+                            f"(or, on an item the robot watches, {', '.join(OBSERVED_RESPONSES)})"
                             + (f" (got {', '.join(kinds)})" if kinds else ""),
                             hint="e.g. {answer: 2, by: voice, after: 3s} or {silent: true}")
+        observed = self.observed(d, mark, what) if kinds[0] in OBSERVED_RESPONSES else {}
         by = str(d.get("by", "voice"))
         if by not in CHANNELS:
             raise self.fail(mark_of(d, "by", mark), f"{what}: unknown channel {by!r}"
@@ -277,7 +352,33 @@ class _Parser:
             raise self.fail(mark_of(d, "confidence", mark), f"{what}: confidence is a number in 0-1")
         return Response(answer=answer, by=by, after=after, silent=bool(d.get("silent", False)),
                         says=str(d["says"]) if "says" in d else None, command=command, who=who,
-                        confidence=float(confidence))
+                        confidence=float(confidence), **observed)
+
+    def observed(self, d: dict[str, Any], mark: Mark, what: str) -> dict[str, Any]:
+        """What the patient does on an item the robot watches: one of OBSERVED_RESPONSES."""
+        if "by" in d:
+            raise self.fail(mark_of(d, "by", mark), f"{what}: the robot watches this item; 'by' does not apply",
+                            hint="remove 'by:'")
+        if "closes_eyes" in d:
+            if not isinstance(d["closes_eyes"], bool):
+                raise self.fail(mark_of(d, "closes_eyes", mark), f"{what}: closes_eyes takes true or false")
+            return {"closes_eyes": d["closes_eyes"]}
+        if "does" in d:
+            stages = d["does"]
+            if not isinstance(stages, list) or any(not isinstance(x, str) or x not in STAGES for x in stages):
+                raise self.fail(mark_of(d, "does", mark), f"{what}: does lists the stages done, of "
+                                f"{', '.join(STAGES)}", hint="e.g. does: [take_right, fold, floor], or does: []")
+            return {"does": tuple(stages)}
+        if "draws" in d:
+            if d["draws"] not in DRAWINGS:
+                raise self.fail(mark_of(d, "draws", mark), f"{what}: unknown drawing {d['draws']!r}"
+                                + did_you_mean(str(d["draws"]), list(DRAWINGS)), hint=f"draws: {', '.join(DRAWINGS)}")
+            return {"draws": str(d["draws"])}
+        text = d["writes"]
+        if not isinstance(text, str) or not text.strip() or len(text) > 200:
+            raise self.fail(mark_of(d, "writes", mark), f"{what}: writes takes the sentence written (1-200 characters)",
+                            hint="e.g. writes: 'I like the garden in spring.'")
+        return {"writes": text}
 
     def events(self, raw: Any, mark: Mark) -> list[TimedEvent]:
         if not isinstance(raw, list):

@@ -104,9 +104,15 @@ BARTHEL_SCORES: dict[str, tuple[int, ...]] = {
 ScoreLookup = Callable[[str, str], Collection[int] | None]
 
 
+#: The Get Up & Go's: the walking aid (0 none, 1 a stick, 2 a frame) and the
+#: observational grade (Mathias 1986: 1 normal .. 5 severely abnormal).
+GUG_SCORES: dict[str, tuple[int, ...]] = {"walking_aid": (0, 1, 2), "grade": (1, 2, 3, 4, 5)}
+
+
 def known_scores(protocol: str, item: str) -> Collection[int] | None:
-    """The default :data:`ScoreLookup`: the Barthel index's table, nothing else."""
-    return BARTHEL_SCORES.get(item) if protocol == "barthel" else None
+    """The default :data:`ScoreLookup`: the Barthel index's table and the Get Up & Go's."""
+    table = {"barthel": BARTHEL_SCORES, "get_up_and_go": GUG_SCORES}.get(protocol, {})
+    return table.get(item)
 
 
 ITEM_STATUSES = RESOLVED  # the outcomes an item is stored with

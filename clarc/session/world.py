@@ -12,6 +12,7 @@ from typing import Any, Mapping, Sequence
 
 from clarc.dsr.graph import DSRGraph
 from clarc.dsr.ontology import Ontology
+from clarc.session.protocol.model import REVIEWED
 from clarc.session.states import ItemStatus
 
 STATUSES = ("speaking", "answer", "help", "recording", "moving")
@@ -68,7 +69,8 @@ def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, it
                       introduced=False, goodbye=False, stored=False, notified=False, kind=kind,
                       max_total=sum(_max_score(it) for it in items), **timed,
                       **test_attrs)
-        g.insert_node("part", "test_part", text="", kind="idle", spoken="", failed="")
+        g.insert_node("part", "test_part", text="", kind="idle", spoken="", failed="", observe="",
+                      shows="", pictures=[])
         g.insert_or_assign_edge("test", "part", "is_in", text="", kind="idle", item="", options=[])
         g.insert_or_assign_edge("person", "test", "performs")
         g.insert_or_assign_edge("clinician", "test", "supervises")
@@ -87,7 +89,12 @@ def build_world(ontology: Ontology | str | None, *, protocol: str, lang: str, it
                           # an item the clinician scores is not asked by the robot (PELEA sees it done)
                           status=(ItemStatus.PENDING_REVIEW if getattr(it, "review", None) else
                                   ItemStatus.PENDING).value,
-                          tries=0, max_score=_max_score(it), **heard)
+                          tries=0, max_score=_max_score(it), **heard,
+                          # watched, not heard (clarc.session.protocol.model.OBSERVED): what the
+                          # panel shows meanwhile; a drawing the clinician scores (review)
+                          observe=getattr(it, "observe", None) or "", shows=getattr(it, "shows", ""),
+                          pictures=list(getattr(it, "pictures", ())),
+                          review=getattr(it, "observe", None) in REVIEWED)
             g.insert_or_assign_edge("test", it.id, "has")
             for o in it.options:
                 name = f"{it.id}_{o.index}"

@@ -5,7 +5,8 @@ cases:
     expect:
       fires: [show_question]
       actions: [{show: {text: "Do you need help to eat?",
-                        options: ["Unable", "Needs help cutting, spreading butter", "Independent"]}}]
+                        options: ["Unable", "Needs help cutting, spreading butter", "Independent"],
+                        shows: null, pictures: null}}]   # (an item the robot watches sets them)
       after: ["panel -shows-> part {text: 'Do you need help to eat?'}"]
   - name: a touch answers
     given: snapshots/waiting.yaml
@@ -21,5 +22,6 @@ cases:
     given: snapshots/next_question.yaml
     expect:
       fires: [question_changed, show_question]
-      actions: [clear, {show: {text: "Can you bathe alone?", options: ["Dependent", "Independent"]}}]
+      actions: [clear, {show: {text: "Can you bathe alone?", options: ["Dependent", "Independent"],
+                               shows: null, pictures: null}}]
       after: ["panel -shows-> part {text: 'Can you bathe alone?'}"]

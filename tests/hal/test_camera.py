@@ -120,6 +120,29 @@ def test_synthetic_person_shrinks_with_distance_and_moves_right() -> None:
     assert np.array_equal(a.read().image, b.read().image)
 
 
+@pytest.mark.parametrize("face", ["photo", "drawn"])
+@pytest.mark.parametrize("size, distance", [((640, 480), 1.0), ((320, 240), 1.5),
+                                            ((640, 480), 2.5)])
+def test_synthetic_eyes_shut_only_where_the_eyes_are(face: str, size: tuple[int, int],
+                                                      distance: float) -> None:
+    if face == "photo":
+        pytest.importorskip("skimage", reason="the photographed face comes from scikit-image")
+    cam = SyntheticCamera(*size, noise=0, face=face, scene={"distance": distance})
+    open_eyes = cam.read().image.astype(int)
+    cam.set_scene(eyes_closed=True)
+    assert cam.scene == Scene(distance=distance, eyes_closed=True)
+    shut = cam.read().image.astype(int)
+    cx, cy, face_w = cam.project()
+    changed = np.abs(shut - open_eyes).max(axis=2) > 20
+    ys, xs = np.nonzero(changed)
+    assert len(xs) > 0.02 * face_w ** 2  # a visible change at any distance
+    # Only the eyes: one each side of the face's centre, in a band above it.
+    assert np.all(np.abs(xs - cx) < 0.4 * face_w) and np.all((ys > cy - 0.3 * face_w) & (ys < cy))
+    assert (xs < cx).sum() > 0.3 * len(xs) and (xs > cx).sum() > 0.3 * len(xs)
+    # The dark iris gives way to a lid (skin), lighter even with its lash line.
+    assert shut[changed].mean() > open_eyes[changed].mean() + 15
+
+
 # --- VideoRecorder ----------------------------------------------------------
 
 @pytest.mark.parametrize("suffix, codec", [(".avi", "MJPG"), (".mp4", "mp4v")])

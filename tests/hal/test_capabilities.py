@@ -15,7 +15,7 @@ import pytest
 import hal
 from hal.base import REGISTRY, BackendUnavailable, Device, EventSource, HALError, backend_class
 from hal.body import SimBodyTracker
-from hal.capabilities import (CAPABILITIES, Drivable, MissingCapability, Playable, PoseHistory,
+from hal.capabilities import (CAPABILITIES, Drawable, Drivable, MissingCapability, Playable, PoseHistory,
                               Pressable, ScriptableRecognizer, Screen, Voice, declared, has,
                               require)
 from hal.clock import VirtualClock
@@ -89,7 +89,7 @@ def test_every_capability_is_offered_by_some_backend() -> None:
 
 def test_what_a_backend_does_not_declare_it_does_not_offer() -> None:
     panel = SimPanel(clock=VirtualClock())
-    assert declared(panel) == (EventSource, Screen, Pressable)
+    assert declared(panel) == (EventSource, Screen, Pressable, Drawable)
     assert not has(panel, Playable) and not has(SilentTTS(), Pressable)
 
 

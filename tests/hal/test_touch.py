@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 
 from hal.base import Event
+from hal.capabilities import Drawable, has
 from hal.clock import VirtualClock
 from hal.touch import Shown, SimPanel, SimTablet, TouchScreen
 
@@ -173,3 +176,133 @@ def test_render_draws_what_is_shown(cls: type) -> None:
     assert not np.array_equal(touched, shown)  # the touched button is highlighted
     clock.advance(1.0)
     assert np.array_equal(screen.render(), shown)  # ...for a moment only
+
+
+# -- pictures and drawing ---------------------------------------------------------------
+
+def test_pictures_and_a_canvas_are_shown_and_reported() -> None:
+    clock, panel, events = make()
+    panel.show("What is this called?", picture="pencil")
+    panel.show("Copy this drawing.", pictures=["pentagons"], title="Copying")
+    panel.show("Draw here.", canvas=True)
+    panel.show("Feeding?", ["a", "b"])
+    assert panel.shown == Shown("Feeding?", ("a", "b"))
+    assert names(events) == [
+        "panel.shown(text='What is this called?', options=[], title='', pictures=['pencil'])",
+        "panel.shown(text='Copy this drawing.', options=[], title='Copying', "
+        "pictures=['pentagons'])",
+        "panel.shown(text='Draw here.', options=[], title='', canvas=True)",
+        "panel.shown(text='Feeding?', options=['a', 'b'], title='')"]
+    shown = panel.show("Name them.", (), "", ("pencil", "watch"), True)
+    assert (shown.pictures, shown.canvas) == (("pencil", "watch"), True)
+
+
+def test_an_unknown_picture_is_refused() -> None:
+    clock, panel, events = make()
+    with pytest.raises(ValueError, match="unknown picture 'cup'; known: pencil, watch"):
+        panel.show("x", picture=["pencil", "cup"])
+    with pytest.raises(TypeError, match="picture or pictures"):
+        panel.show("x", picture="pencil", pictures="watch")
+    assert events == [] and panel.shown is None
+
+
+def drawings(events: list[Event]) -> list[Event]:
+    return [e for e in events if e.name in ("drawn", "ignored_drawing")]
+
+
+LINE = [[(100.0, 200.0), (400.25, 200.0), (400.0, 500.04)]]
+
+
+def test_a_drawing_is_reported_after_the_latency_with_its_strokes() -> None:
+    clock, tablet, events = make(SimTablet, latency=0.12)
+    assert has(tablet, Drawable) and has(SimPanel(clock=clock), Drawable)
+    tablet.show("Copy the drawing, then press Done.", canvas=True)
+    due = tablet.draw(LINE + [[(640.0, 400.0)]], at=5.0)
+    assert due == pytest.approx(5.12)
+    clock.set(5.1)
+    assert drawings(events) == []  # drawn, not reported yet
+    clock.advance(10.0)  # one move past it: the tablet wakes at 5.12 on its own
+    (ev,) = drawings(events)
+    assert ev.source == "tablet" and ev.time == pytest.approx(5.12)
+    assert ev.args == {"strokes": [[[100.0, 200.0], [400.2, 200.0], [400.0, 500.0]],
+                                   [[640.0, 400.0]]]}
+    assert json.loads(json.dumps(ev.args)) == ev.args
+    assert clock.next_due() is None
+
+
+def test_a_drawing_with_no_canvas_shown_is_ignored() -> None:
+    clock, tablet, events = make(SimTablet)
+    tablet.draw(LINE, at=1.0)  # nothing shown
+    clock.call_at(2.0, lambda: tablet.show("Bathing?", ["Needs help", "Independent"]))
+    tablet.draw(LINE, at=3.0)  # options, no canvas
+    clock.set(5.0)
+    assert [(e.name, e.args, e.time) for e in drawings(events)] == [
+        ("ignored_drawing", {"reason": "nothing shown"}, 1.0),
+        ("ignored_drawing", {"reason": "no canvas shown to draw on"}, 3.0)]
+
+
+def test_a_drawing_is_judged_by_what_was_shown_when_it_was_made() -> None:
+    clock, tablet, events = make(SimTablet, latency=1.5)  # reported after the screen changed
+    tablet.draw(LINE, at=2.0)  # on the canvas shown at 1 s...
+    tablet.draw(LINE, at=4.0)  # ...and on the question shown at 3 s
+    clock.call_at(1.0, lambda: tablet.show("Write a sentence.", canvas=True))
+    clock.call_at(3.0, lambda: tablet.show("Feeding?", ["a", "b"]))
+    clock.set(10.0)
+    assert [(e.name, e.time) for e in drawings(events)] == [("drawn", 3.5),
+                                                           ("ignored_drawing", 5.5)]
+
+
+def test_a_drawing_that_is_not_strokes_is_refused() -> None:
+    clock, tablet, events = make(SimTablet)
+    with pytest.raises(ValueError):
+        tablet.draw([[(1.0, 2.0, 3.0)]])  # type: ignore[list-item]
+    assert clock.next_due() is None
+
+
+def paper(img: np.ndarray) -> tuple[int, int, int, int]:
+    """The white canvas's box (x, y, width, height) in a render."""
+    ys, xs = np.nonzero((img == 255).all(axis=2))
+    return int(xs.min()), int(ys.min()), int(np.ptp(xs)) + 1, int(np.ptp(ys)) + 1
+
+
+def test_render_shows_the_ink_where_the_strokes_are() -> None:
+    clock, tablet, events = make(SimTablet, latency=0.5)
+    tablet.show("Copy the drawing.", canvas=True, title="Copying")
+    empty = tablet.render()
+    x, y, w, h = paper(empty)
+    cw, ch = tablet.canvas_size
+    assert w / h == pytest.approx(cw / ch, rel=0.02)
+    stroke = [(0.2 * cw, 0.25 * ch), (0.4 * cw, 0.25 * ch)]  # a line in the upper left
+    tablet.draw([stroke], at=1.0)
+    clock.set(1.2)  # drawn on the canvas, not reported yet: it shows all the same
+    drawn = tablet.render()
+    ink = (drawn.astype(int) - empty.astype(int)).any(axis=2)
+    ys, xs = np.nonzero(ink)
+    assert ink.sum() > 50
+    assert (xs.min() - x) / w == pytest.approx(0.2, abs=0.02)
+    assert (xs.max() - x) / w == pytest.approx(0.4, abs=0.02)
+    assert (ys.mean() - y) / h == pytest.approx(0.25, abs=0.02)
+    assert (drawn[round(y + 0.25 * h), round(x + 0.3 * w)] < 60).all()  # dark ink on white
+    clock.set(2.0)
+    assert np.array_equal(tablet.render(), drawn)  # reported: still there
+    tablet.show("Copy the drawing.", canvas=True, title="Copying")
+    assert np.array_equal(tablet.render(), empty)  # a new canvas is blank
+
+
+@pytest.mark.parametrize("cls", [SimPanel, SimTablet])
+def test_render_draws_the_pictures_under_the_text(cls: type) -> None:
+    clock, screen, events = make(cls)
+    screen.show("What are these called?")
+    text_only = screen.render()
+    screen.show("What are these called?", picture=["pencil", "watch"])
+    pictures = screen.render()
+    screen.show("What are these called?", ["a pencil", "a watch"], picture=["pencil", "watch"])
+    with_buttons = screen.render()
+    h = screen.size[1]
+    white = (pictures == 255).all(axis=2)
+    rows = np.nonzero(white.any(axis=1))[0]
+    assert not (text_only == 255).all(axis=2).any()  # no white card without pictures
+    assert h * 0.2 < rows.min() and rows.max() > h * 0.6  # the card, under the text
+    card_rows = np.nonzero((with_buttons == 255).all(axis=2).any(axis=1))[0]
+    assert card_rows.max() < h * 0.65  # above the buttons
+    assert not np.array_equal(with_buttons[int(h * 0.7):], pictures[int(h * 0.7):])

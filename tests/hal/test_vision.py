@@ -142,8 +142,10 @@ def test_observe_on_synthetic_frames() -> None:
     cam.set_scene(person_visible=False)
     for _ in range(2):
         assert det.observe(cam.read()) is None
-    assert [e.name for e in events] == ["person_seen", "person_lost"]
+    # The face's eyes are reported with the person (see test_eyes.py).
+    assert [e.name for e in events] == ["person_seen", "eyes", "person_lost"]
     assert events[0].args["distance"] == pytest.approx(1.5, rel=0.2)
+    assert events[1].args == {"closed": False}
 
 
 def test_registered_and_explains_missing_cascades(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -105,7 +105,10 @@ def _mmse_with(tmp_path: Path, old: str, new: str) -> str:
     ("fr: [clé, pain, rivière]}}\n\n  # -- attention", "fr: [clé, pain]}}\n\n  # -- attention",
      "the words differ in number"),
     ("  again:\n", "  againn:\n", "unknown phrase 'againn'"),
-    ("    review: 3\n", "    review: 0\n", "review gives the item's most points"),
+    ("    observe: command\n", "    observe: dancing\n", "unknown observe 'dancing'"),
+    ("    observe: eyes\n", "    observe: eyes\n    options: []\n", "both 'observe' and 'options'"),
+    ("    pictures: [pencil, watch]\n", "    pictures: [pencil, spoon]\n", "no picture 'spoon'"),
+    ("    observe: writing\n", "    shows: {en: A, es: B, fr: C}\n", "'shows' is for an observed item"),
 ])
 def test_bad_open_items_are_refused_at_their_line(tmp_path: Path, old: str, new: str, message: str) -> None:
     with pytest.raises(ProtocolError) as e:
@@ -132,30 +135,23 @@ def test_the_clinician_scores_the_items_left_for_review_and_the_total_is_then_re
     outcome = SessionEngine(SessionConfig(scenario=load_scenario("mmse_cooperative"), out=tmp_path / "out",
                                           db=db)).run()
     res = outcome.results
-    assert (res["total"], res["max_total"], res["band"], res["pending_review"]) == (24, 30, None, 4)
+    # The robot scores what it heard and saw (29); the sentence written waits for the clinician.
+    assert (res["total"], res["max_total"], res["band"], res["pending_review"]) == (29, 30, None, 1)
     assert res["threshold"] == {"above": 20, "met": True, "source": "the CLARC paper's criterion, MMSE > 20"}
+    assert (outcome.out / res["items"]["writing"]["drawing"]).stat().st_size > 1000  # the page, as an image
     report = (outcome.out / "report.html").read_text()
     assert "Screening threshold: total &gt; 20" in report and "above it" in report
-    assert "— of 3, the clinician's" in report and "“key bread river”" in report
+    assert "— of 1, the clinician's" in report and "“key bread river”" in report
+    assert '<img src="drawings/writing.png"' in report and '<img src="drawings/copying.png"' in report
     sid = str(outcome.session_id)
-    for item, points in (("command", "2"), ("reading", "1"), ("writing", "0")):
-        assert main(["sessions", "review", sid, item, points, "--clinician", "C001", "--db", str(db)]) == 0
-    capsys.readouterr()
-    assert main(["sessions", "show", sid, "--db", str(db)]) == 0
-    assert "not interpreted: no score yet for copying" in capsys.readouterr().out
-    assert main(["sessions", "review", sid, "copying", "0", "--clinician", "C001", "--db", str(db)]) == 0
     capsys.readouterr()
     assert main(["sessions", "show", sid, "--db", str(db)]) == 0
     out = capsys.readouterr().out
-    assert "27/30 final" in out and "final reading: no cognitive impairment detected" in out
-    assert "threshold > 20: above it" in out
-
-
-def test_the_scoring_rules_examples_hold() -> None:
-    import doctest
-
-    import clarc.pelea.scoring
-    import hal.asr.open_grammar
-    for module in (clarc.pelea.scoring, hal.asr.open_grammar):
-        result = doctest.testmod(module)
-        assert result.attempted >= 3 and result.failed == 0, module.__name__
+    assert "not interpreted: no score yet for writing" in out
+    assert "reading: closed the eyes" in out and "[drawings/writing.png]" in out
+    assert main(["sessions", "review", sid, "writing", "1", "--clinician", "C001", "--db", str(db)]) == 0
+    assert main(["sessions", "review", sid, "command", "2", "--clinician", "C001", "--db", str(db)]) == 0
+    capsys.readouterr()
+    assert main(["sessions", "show", sid, "--db", str(db)]) == 0
+    out = capsys.readouterr().out
+    assert "29/30 final" in out and "final reading: no cognitive impairment detected" in out

@@ -91,7 +91,10 @@ def test_notify_keeps_the_total_placeholders_and_escapes_the_name():
 
 def test_get_up_and_go_is_timed_with_phases_and_instructions():
     s = session("get_up_and_go", "fr")
-    assert s.kind == "timed" and s.items == () and s.max_total == 0
+    # Its one question comes before the walk: the walking aid, recorded, not added to the time.
+    assert s.kind == "timed" and [i.id for i in s.items] == ["walking_aid"]
+    assert [o.score for o in s.items[0].options] == [0, 1, 2] and "déambulateur" in s.items[0].options[2].text
+    assert s.grades is not None and s.grades.label(5, "fr").startswith("sévèrement") and "Mathias" in s.grades.source
     assert s.phases == ("sitting", "standing_up", "walking_out", "turning", "walking_back", "sitting_down")
     assert "trois mètres" in s.phrases["instructions"] and s.phrases["start"]
 
@@ -323,8 +326,8 @@ BAD = {
                                "ends at 4, but the maximum total is 5"),
     "timed band gap": (TIMED, "{min: 10, label", "{min: 11, label", "min: 11", 5, 1, "leave a gap"),
     "timed open band not last": (TIMED, "{min: 0, max: 10,", "{min: 0,", "{min: 0,", 0, 1, "no 'max'"),
-    "items in a timed protocol": (TIMED, "phases:", "items: []\nphases:", "items", 0, 1,
-                                  "a timed protocol has no 'items'"),
+    "answers in a timed protocol": (TIMED, "phases:", "answers: {}\nphases:", "answers", 0, 1,
+                                    "a timed protocol has no 'answers'"),
     "python tag": (TINY, "name: {en: Tiny", 'name: !!python/object/apply:os.system ["echo hi"]\nx: {en: Tiny',
                    "!!python", 0, 1, "tag .* is not allowed"),
     "yaml syntax": (TINY, "kind: questionnaire", "kind: [questionnaire", "languages", 9, 1,

@@ -238,6 +238,7 @@ def test_a_get_up_and_go_report_shows_the_walk_phase_by_phase_with_what_the_came
     unseen = {p["phase"]: p["out_of_view_s"] for p in phases if p["out_of_view_s"]}
     assert "walking_away" in unseen and unseen["walking_away"] > 1  # lost by the camera mid-walk
     report = (outcome.out / "report.html").read_text()
-    assert "<h2>The walk, phase by phase</h2>" in report and "<h2>Items</h2>" not in report
+    assert "<h2>The walk, phase by phase</h2>" in report and "<h2>Items</h2>" in report  # aid and grade
+    assert "Gait grade <strong>" in report and "Mathias" in report
     assert report.count('<tr class="unseen">') == len(unseen)
     assert ">Walk</text>" in report and "walking away</text>" in report  # its lane on the timeline

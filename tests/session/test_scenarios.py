@@ -53,7 +53,10 @@ def test_scenario_ends_as_expected(path, tmp_path):
     # The invariants of every results.json.
     answered = [i for i in res["items"].values() if i["status"] == "answered"]
     if res.get("walk_s") is not None:  # a timed test: the time is the result
-        assert res["items"] == {} and res["total"] == res["walk_s"] > 0
+        assert res["total"] == res["walk_s"] > 0
+        # its items: the questions asked before the walk, and the gait grade the tracker estimated
+        assert set(res["items"]) == {"walking_aid", "grade"} and res["items"]["grade"]["score"] == res["gait"]["grade"]
+        assert res["gait"]["estimated"] is True and 1 <= res["gait"]["grade"] <= 5
     else:
         assert res["total"] == sum(i["score"] for i in answered)
     assert res["answered"] == len(answered)

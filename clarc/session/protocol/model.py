@@ -25,6 +25,14 @@ from clarc.session.protocol.open import PLACE_CHECKS, SITES, OpenItem, OpenSpec,
 _KEPT = {"notify": frozenset({"total", "max_total"}),
          "notify_incomplete": frozenset({"total", "max_total", "answered", "items"})}
 _PER_ITEM = frozenset({"options", "describe", "again"})  # filled into each Item, not Instance.phrases
+
+#: The items the robot observes instead of hearing (``observe:``), and their most points
+#: (Folstein 1975): reading and obeying "close your eyes" (the camera), the three-stage
+#: command (the body tracker: 1 a stage), copying the pentagons (the tablet's strokes,
+#: scored from them), writing a sentence (the tablet: kept for the clinician's review).
+OBSERVED: dict[str, int] = {"eyes": 1, "command": 3, "copying": 1, "writing": 1}
+REVIEWED = frozenset({"writing"})
+"""Observed items the robot keeps for the clinician to score: nothing is scored by the robot."""
 _FORMATTER = string.Formatter()
 
 Text = dict[str, str]
@@ -77,11 +85,16 @@ class Item:
     check: str | None = None
     open: OpenItem | None = None  # an open question: no options, the words said are scored
     review: int | None = None  # scored by the clinician in review, up to this many points
+    observe: str | None = None  # watched, not heard: a key of OBSERVED
+    shows: str = ""  # what the panel shows instead of the question ("CLOSE YOUR EYES")
+    pictures: tuple[str, ...] = ()  # pictures the panel shows (hal.pictures)
 
     @property
     def max_score(self) -> int:
         if self.review is not None:
             return self.review
+        if self.observe is not None:
+            return OBSERVED[self.observe]
         return self.open.max_score if self.open is not None else max(o.score for o in self.options)
 
     def option(self, number: int) -> Option:
@@ -119,6 +132,17 @@ class Threshold:
 
 
 @dataclass(frozen=True)
+class Grades:
+    """The observational grades of a timed test (Get Up & Go: 1 normal .. 5 severely abnormal)."""
+
+    labels: tuple[Text, ...]  # grade 1 first, in every language
+    source: str
+
+    def label(self, grade: int, lang: str) -> str:
+        return self.labels[grade - 1][lang] if 1 <= grade <= len(self.labels) else f"grade {grade}"
+
+
+@dataclass(frozen=True)
 class Instance:
     """A protocol in one language for one session.
 
@@ -140,6 +164,7 @@ class Instance:
     bands: tuple[Band, ...]
     phases: tuple[str, ...] = ()
     threshold: Threshold | None = None
+    grades: Grades | None = None
 
     @property
     def max_total(self) -> int:
@@ -191,11 +216,16 @@ class ItemSpec:
     mark: Mark
     open: OpenSpec | None = None
     review: int | None = None  # the clinician scores it (up to this), not the robot
+    observe: str | None = None  # a key of OBSERVED: the robot watches the patient do it
+    shows: Text | None = None  # the panel's text while it is done ("CLOSE YOUR EYES")
+    pictures: tuple[str, ...] = ()
 
     @property
     def max_score(self) -> int:
         if self.review is not None:
             return self.review
+        if self.observe is not None:
+            return OBSERVED[self.observe]
         if self.open is not None:
             return self.open.max_score
         return 1 if self.check else self.options[-1].score
@@ -231,6 +261,7 @@ class Protocol:
     bands: tuple[BandSpec, ...]
     reference: str = ""
     threshold: Threshold | None = None
+    grades: Grades | None = None
 
     @property
     def max_total(self) -> int:
@@ -260,13 +291,18 @@ class Protocol:
         bands = tuple(Band(b.low, b.high, b.label[lang], self.kind == "questionnaire", b.source)
                       for b in self.bands)
         return Instance(self.id, self.name[lang], self.kind, lang, patient_name, items, phrases,
-                        bands, self.phases, self.threshold)
+                        bands, self.phases, self.threshold, self.grades)
 
     def _item(self, spec: ItemSpec, order: int, lang: str, values: Mapping[str, str],
               when: datetime, place: str, site: Site) -> Item:
         if spec.review is not None:
             question = _fill(spec.text[lang], values)
             return Item(spec.id, order, question, (), question, question, None, None, spec.review)
+        if spec.observe is not None:  # asked once more alone after a patient missed it
+            question = _fill(spec.text[lang], values)
+            shows = _fill(spec.shows[lang], values) if spec.shows is not None else ""
+            return Item(spec.id, order, question, (), question, question, None, None, None,
+                        spec.observe, shows, spec.pictures)
         if spec.open is not None:
             question = _fill(spec.text[lang], values)
             if spec.open.kind in PLACE_CHECKS and not str(site.get(spec.open.kind, "")).strip():
@@ -276,7 +312,7 @@ class Protocol:
                                     hint=f"give the site's {spec.open.kind} (SessionConfig.site)")
             again = _fill(self.phrases["again"][lang], {**values, "question": question})
             return Item(spec.id, order, question, (), again, again, None,
-                        build_open(spec.open, self.answers, lang, when, site))
+                        build_open(spec.open, self.answers, lang, when, site), pictures=spec.pictures)
         if spec.check:
             if spec.check == "city" and not place.strip():
                 raise ProtocolError(f"item {spec.id!r} asks for the city, but the session has no place",

@@ -19,8 +19,9 @@ from clarc.dsr.source import Mark, PosDict, PosList, load_yaml_text, read_source
 from clarc.resources import package_dir
 from clarc.session.protocol.answers import ANSWER_LISTS, CHECKS, EXACT_LISTS, plain
 from clarc.session.protocol.open import OPEN_CHECKS, OPEN_KINDS, OpenSpec
-from clarc.session.protocol.model import (BandSpec, ItemSpec, OptionSpec, Protocol, ProtocolError, Text,
-                                          Threshold, UnknownProtocolError, suggest)
+from clarc.session.protocol.model import (OBSERVED, BandSpec, Grades, ItemSpec, OptionSpec, Protocol, ProtocolError,
+                                          Text, Threshold, UnknownProtocolError, suggest)
+from hal.pictures import PICTURES
 
 PROTOCOLS_DIR = package_dir("protocols")
 KINDS = ("questionnaire", "timed")
@@ -38,7 +39,9 @@ _COMMON = ("greeting", "intro", "call_back", "goodbye", "notify")
 PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": _COMMON + ("options", "describe"),
                                        "timed": _COMMON + ("instructions", "start")}
 #: Phrases a protocol may leave out (the engine has an English default).
-OPTIONAL_PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": ("notify_incomplete", "again"), "timed": ()}
+OPTIONAL_PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": ("notify_incomplete", "again"),
+                                                # a timed test's questions before it (a walking aid?)
+                                                "timed": ("options", "describe")}
 _SESSION = frozenset({"patient", "protocol"})
 _FIELDS: dict[str, frozenset[str]] = {
     **{p: _SESSION for p in PHRASE_USES},
@@ -50,9 +53,10 @@ _FIELDS: dict[str, frozenset[str]] = {
 _ITEM_FIELDS = frozenset({"patient"})
 
 _TOP_KEYS = ("protocol", "name", "kind", "languages", "reference", "threshold", "phrases", "numbers",
-             "answers", "items", "phases", "bands")
+             "answers", "items", "phases", "bands", "grades")
 _KIND_KEYS = {"questionnaire": (("items", "numbers"), ("phases",)),  # required, not allowed
-              "timed": (("phases",), ("items", "answers"))}
+              "timed": (("phases",), ("answers",))}  # its items: questions asked before the walk
+GRADES = 5  # the observational Get Up & Go's scale, 1 to 5 (Mathias 1986)
 _IDENT = re.compile(r"^[a-z][a-z0-9_]*$")
 _LANG = re.compile(r"^[a-z]{2,3}(-[A-Z]{2})?$")
 _FORMATTER = string.Formatter()
@@ -128,6 +132,12 @@ class _Reader:
             raise self.fail(f"item {opened.id!r} is open, but the file has no phrase 'again'", opened.mark,
                             "add 'again:' to phrases (what the robot says to ask an open question once "
                             "more, with {question}) in " + ", ".join(self.languages))
+        if kind == "timed":
+            self.timed_items(top, items, phrases)
+        asked = next((i for i in items if i.options), None)
+        if asked is not None and "numbers" not in top:
+            raise self.fail(f"item {asked.id!r} has options, but the file has no 'numbers'", asked.mark,
+                            "add 'numbers:' (one: ..., the words the options are read out with)")
         for item in items:
             for lang, words in numbers.items():
                 if len(words) < item.size:
@@ -137,8 +147,40 @@ class _Reader:
         phases = self.phases(top) if "phases" in top else ()
         bands = self.bands(top, kind, sum(i.max_score for i in items))
         threshold = self.threshold(top, sum(i.max_score for i in items)) if "threshold" in top else None
+        grades = self.grades(top, kind) if "grades" in top else None
         return Protocol(pid, name, kind, self.languages, self.file, phrases, numbers, self.answers,
-                        items, phases, bands, reference, threshold)
+                        items, phases, bands, reference, threshold, grades)
+
+    def grades(self, top: PosDict, kind: str) -> Grades:
+        """A timed test's observational grades: ``{source: ..., labels: [5 texts]}`` (grade 1 first)."""
+        if kind != "timed":
+            raise self.fail("'grades' are a timed test's (the walk's observational grade)", top.key_mark("grades"),
+                            "remove 'grades:'")
+        d = self.mapping(top["grades"], top.mark_of("grades"), "'grades'")
+        self.keys(d, "'grades'", ("source", "labels"), ("source", "labels"))
+        source = self.string(d, "source", "grades source")
+        seq = self.sequence(d["labels"], d.mark_of("labels"), "grades labels")
+        if len(seq) != GRADES:
+            raise self.fail(f"'grades' has {len(seq)} labels", seq.mark,
+                            f"give {GRADES}, grade 1 (normal) first (Mathias 1986's scale)")
+        labels = []
+        for i in range(len(seq)):
+            m = self.mapping(seq[i], seq.mark_of(i), f"grade {i + 1}")
+            self.keys(m, f"grade {i + 1}", self.languages, self.languages)
+            labels.append({lang: self.string(m, lang, f"grade {i + 1} ({lang})") for lang in self.languages})
+        return Grades(tuple(labels), source)
+
+    def timed_items(self, top: PosDict, items: tuple[ItemSpec, ...], phrases: dict[str, Text]) -> None:
+        """A timed test's items are questions with options, asked before it starts."""
+        for item in items:
+            if not item.options:
+                raise self.fail(f"item {item.id!r} of a timed protocol has no options", item.mark,
+                                "a timed test asks only questions with options before it starts "
+                                "(do you use a walking aid?)")
+        for key in ("options", "describe"):
+            if items and key not in phrases:
+                raise self.fail(f"a timed protocol with items needs the phrase {key!r}", top.key_mark("phrases"),
+                                f"add '{key}:' to phrases: {PHRASE_USES[key]}")
 
     def threshold(self, top: PosDict, max_total: int) -> Threshold:
         what = "'threshold'"
@@ -308,10 +350,24 @@ class _Reader:
 
     def item(self, raw: Any, mark: Mark, order: int) -> ItemSpec:
         d = self.mapping(raw, mark, f"item {order}")
-        self.keys(d, f"item {order}", ("id", "text", "options", "check", "open", "review"), ("id", "text"))
+        self.keys(d, f"item {order}", ("id", "text", "options", "check", "open", "review", "observe", "shows",
+                                       "pictures"), ("id", "text"))
         iid = self.ident(d, "id", f"item {order}'s id")
         what = f"item {iid!r}"
         text = self.text(d, "text", f"{what} text", _ITEM_FIELDS)
+        pictures = self.pictures(d, what) if "pictures" in d else ()
+        if "observe" in d:
+            for other in ("options", "check", "open", "review"):
+                if other in d:
+                    raise self.fail(f"{what} has both 'observe' and {other!r}", d.key_mark(other),
+                                    "the robot watches an observed item: it has no options, nothing is heard; "
+                                    "remove one")
+            observe = self.choice(d, "observe", OBSERVED, "observe")
+            shows = self.text(d, "shows", f"{what} shows", _ITEM_FIELDS) if "shows" in d else None
+            return ItemSpec(iid, text, (), None, d.mark_of("id"), observe=observe, shows=shows, pictures=pictures)
+        if "shows" in d:
+            raise self.fail(f"{what}: 'shows' is for an observed item", d.key_mark("shows"),
+                            "add 'observe:' (eyes, command, copying, writing), or remove 'shows'")
         if "review" in d:
             for other in ("options", "check", "open"):
                 if other in d:
@@ -326,7 +382,7 @@ class _Reader:
                 if other in d:
                     raise self.fail(f"{what} has both 'open' and {other!r}", d.key_mark(other),
                                     "an open item is asked without options: remove one")
-            return ItemSpec(iid, text, (), None, d.mark_of("id"), self.open_spec(d, what))
+            return ItemSpec(iid, text, (), None, d.mark_of("id"), self.open_spec(d, what), pictures=pictures)
         if "check" in d:
             if "options" in d:
                 raise self.fail(f"{what} has both 'options' and 'check'", d.key_mark("options"),
@@ -354,6 +410,18 @@ class _Reader:
                                 "list the options from the lowest score to the highest: option 1 is the lowest")
             options.append(OptionSpec(score, self.text(o, "text", w, _ITEM_FIELDS)))
         return ItemSpec(iid, text, tuple(options), None, d.mark_of("id"))
+
+    def pictures(self, d: PosDict, what: str) -> tuple[str, ...]:
+        seq = self.sequence(d["pictures"], d.mark_of("pictures"), f"{what} pictures")
+        out = []
+        for i in range(len(seq)):
+            name = self.ident(seq, i, f"{what} picture {i + 1}")
+            if name not in PICTURES:
+                raise self.fail(f"{what}: no picture {name!r}", seq.mark_of(i), suggest(name, PICTURES, "the pictures"))
+            out.append(name)
+        if not out:
+            raise self.fail(f"{what}: 'pictures' is empty", seq.mark, f"name one or more of {', '.join(PICTURES)}")
+        return tuple(out)
 
     def open_spec(self, d: PosDict, what: str) -> OpenSpec:
         raw, mark = d["open"], d.mark_of("open")
