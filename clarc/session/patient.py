@@ -262,8 +262,7 @@ class SimulatedPatient:
             tablet = self.devices.require("tablet", Drawable, "the simulated patient draws on the tablet")
             kind = "text" if r.writes is not None else str(r.draws)
             tablet.draw(sim_strokes(kind, seed=self.seed, text=r.writes or ""))
-        self._log(p.item, str(r))
-        self._delivered(p)
+        self._delivered(p)  # journalled as what the patient did
 
     def _press(self, p: _Pending) -> None:
         if self.pending is not p:
