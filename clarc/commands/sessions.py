@@ -27,7 +27,7 @@ from typing import Any
 from clarc.errors import ClarcError, UsageError
 from clarc.resources import load_resources
 from clarc.session.protocol import load_protocol
-from clarc.session.store import Store
+from clarc.session.store import SITE_KEYS, Store
 
 Row = Sequence[object]
 
@@ -69,9 +69,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     ack.add_argument("id", type=int, metavar="ID")
     ack.set_defaults(_action=_ack)
 
+    room = sub.add_parser("room", parents=[common],
+                          help="say where a room is (the cognitive screening's place questions are "
+                               "judged against it); without options, show it")
+    room.add_argument("room", metavar="ROOM", help="the room's id (sessions run in room1)")
+    for key in SITE_KEYS:
+        room.add_argument(f"--{key}", metavar="NAME", help=f"the {key}, as patients would say it")
+    room.set_defaults(_action=_room)
+
 
 def run(args: argparse.Namespace) -> int:
-    if not Path(args.db).is_file():
+    if args._action is _room and any(getattr(args, k) for k in SITE_KEYS):
+        Path(args.db).parent.mkdir(parents=True, exist_ok=True)  # a clinic sets its rooms up first
+    elif not Path(args.db).is_file():
         raise UsageError(f"no CGAmed store at {args.db}: give its file with --db PATH")
     action: Callable[[Store, argparse.Namespace], int] = args._action
     with Store(args.db) as store:
@@ -164,6 +174,19 @@ def _ack(store: Store, args: argparse.Namespace) -> int:
         store.mark_read(n["id"])
     print(f"session {args.id}: {len(unread)} message(s) acknowledged"
           + ("; a test paused for the clinician goes on" if unread else ""))
+    return 0
+
+
+def _room(store: Store, args: argparse.Namespace) -> int:
+    given = {k: getattr(args, k) for k in SITE_KEYS if getattr(args, k) is not None}
+    site = store.set_site(args.room, given) if given else store.site(args.room)
+    if args.json:
+        return _print_json({"room": args.room, "site": site})
+    if not site:
+        print(f"room {args.room}: no site yet (the protocols' defaults are used); set it with "
+              f"--city, --country, --region, --building, --floor")
+        return 0
+    print(f"room {args.room}: " + ", ".join(f"{k} {site[k]!r}" for k in SITE_KEYS if k in site))
     return 0
 
 

@@ -52,6 +52,7 @@ from clarc.resources import Resources, load_resources
 from clarc.session import resume as resume_mod
 from clarc.session.patient import SimulatedPatient, answered_by
 from clarc.session.protocol import Instance, UnknownProtocolError, load_protocol
+from clarc.session.protocol.open import SITES
 from clarc.session.report import render_report
 from clarc.pelea.observed import canvas_for
 from clarc.session.results import collect, drawings, item_results
@@ -71,6 +72,7 @@ ACK_POLL_S = 2.0  # how often a paused session looks for the clinician's acknowl
 NOTIFY_INCOMPLETE = ("{patient} has finished the {protocol}, incomplete: {answered} of {items} items "
                      "answered; {total} points from the answered items; not interpreted.")
 PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
+ROOM = "room1"  # the store's room a session runs in (its site: `clarc sessions room room1 --city ...`)
 
 
 @dataclass
@@ -140,11 +142,25 @@ class SessionEngine:
             raise
         self.protocol_file = str(Path(protocol.file).resolve())
         self.scenario.protocol = protocol.id  # what check_items names
+        place, site = self._site()
         inst = protocol.for_session(self.lang, self.scenario.patient.get("name", ""), self.started_wall,
-                                    self.config.place, self.config.site)
+                                    place, site)
         self.scenario.check_items({i.id: len(i.options) for i in inst.items},
                                   {i.id: i.observe for i in inst.items if i.observe})
         return inst
+
+    def _site(self) -> tuple[str, dict[str, str] | None]:
+        """Where the session is, for the place questions: the store's room (``clarc sessions
+        room``) over the protocols' defaults; a site the caller gives over both."""
+        place, site = self.config.place, self.config.site
+        if self.config.db is not None and Path(self.config.db).is_file():
+            with Store(self.config.db) as store:
+                room = store.site(ROOM) or {}
+            if room.get("city") and place == PLACE:
+                place = room["city"]
+            if site is None and any(k != "city" for k in room):
+                site = {**SITES.get(self.lang, {}), **{k: v for k, v in room.items() if k != "city"}}
+        return place, site
 
     def _clock(self) -> tuple[Clock, Scheduler]:
         clock: Clock = RealClock(self.t0) if self.config.realtime else VirtualClock(self.t0)
@@ -323,7 +339,7 @@ class SessionEngine:
         p, c = self.scenario.patient, self.scenario.clinician
         self.store.ensure_patient(p.get("id", "P001"), p.get("name"))
         self.store.ensure_clinician(c.get("id", "C001"), c.get("name"))
-        self.store.ensure_room("room1", "Room 1")
+        self.store.ensure_room(ROOM, "Room 1")
         if existing is not None:
             try:
                 row = self.store.session(existing)
@@ -337,7 +353,7 @@ class SessionEngine:
                                  f"({row.get('protocol')}): it cannot be continued from this journal")
             return stored
         self.session_id = self.store.schedule(p.get("id", "P001"), inst.id, clinician=c.get("id"),
-                                              room="room1", lang=self.lang)
+                                              room=ROOM, lang=self.lang)
         self.store.start(self.session_id, self.started_wall.isoformat(timespec="seconds"))
         return False
 

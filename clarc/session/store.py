@@ -35,12 +35,12 @@ from typing import Any, TypeGuard
 from clarc.errors import ClarcError
 from clarc.session.states import RESOLVED, ItemStatus, SessionStatus
 
-SCHEMA_VERSION = 2  # 2: item_results.who
+SCHEMA_VERSION = 3  # 2: item_results.who; 3: rooms.site
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS patients   (id TEXT PRIMARY KEY, name TEXT);
 CREATE TABLE IF NOT EXISTS clinicians (id TEXT PRIMARY KEY, name TEXT);
-CREATE TABLE IF NOT EXISTS rooms      (id TEXT PRIMARY KEY, name TEXT);
+CREATE TABLE IF NOT EXISTS rooms      (id TEXT PRIMARY KEY, name TEXT, site TEXT);
 CREATE TABLE IF NOT EXISTS sessions (
     id INTEGER PRIMARY KEY,
     patient TEXT NOT NULL REFERENCES patients(id),
@@ -116,6 +116,8 @@ def known_scores(protocol: str, item: str) -> Collection[int] | None:
 
 
 ITEM_STATUSES = RESOLVED  # the outcomes an item is stored with
+SITE_KEYS = ("city", "country", "region", "building", "floor")
+"""What a room's site names (:meth:`Store.set_site`)."""
 WHO = ("patient", "relative")  # who answered an item
 
 
@@ -209,6 +211,12 @@ class Store:
                                "CHECK (who IS NULL OR who IN ('patient', 'relative'))")
                     db.execute("PRAGMA user_version = 2")
             version = 2
+        if version == 2:  # where each room is (the MMSE's place orientation): since version 3
+            with self._tx() as db:
+                if db.execute("PRAGMA user_version").fetchone()[0] == 2:
+                    db.execute("ALTER TABLE rooms ADD COLUMN site TEXT")
+                    db.execute("PRAGMA user_version = 3")
+            version = 3
         if version > SCHEMA_VERSION:
             raise StoreError(f"{self.path}: schema version {version} is newer than this clarc "
                              f"knows ({SCHEMA_VERSION}): upgrade clarc")
@@ -263,6 +271,38 @@ class Store:
     def ensure_room(self, id: str, name: str | None = None) -> None:
         """Adds the room if new; sets the name when one is given."""
         self._ensure("rooms", id, name)
+
+    def set_site(self, room: str, site: Mapping[str, str]) -> dict[str, str]:
+        """Says where ``room`` is (:data:`SITE_KEYS`: the city, country, region, the kind
+        of building, the floor), in the language the clinic's patients answer in; the
+        cognitive screening's place items are judged against it. Keys left out keep
+        their value. Returns the room's site.
+
+        Raises:
+            InvalidResultsError: an unknown key, or a value that is not a short text.
+        """
+        for key, value in site.items():
+            if key not in SITE_KEYS:
+                raise InvalidResultsError(f"a site has no {key!r} (it has {', '.join(SITE_KEYS)})")
+            if not isinstance(value, str) or not value.strip() or len(value) > 100 or "\n" in value:
+                raise InvalidResultsError(f"site {key}: a name of 1 to 100 characters on one line, not {value!r}")
+        with self._tx() as db:
+            self.ensure_room(room)
+            merged = {**(self.site(room) or {}), **{k: v.strip() for k, v in site.items()}}
+            db.execute("UPDATE rooms SET site = ? WHERE id = ?", (json.dumps(merged), room))
+        return merged
+
+    def site(self, room: str) -> dict[str, str] | None:
+        """Where ``room`` is (see :meth:`set_site`), or None when nobody said."""
+        row = self._db.execute("SELECT site FROM rooms WHERE id = ?", (room,)).fetchone()
+        if row is None or row[0] is None:
+            return None
+        try:
+            site = json.loads(row[0])
+        except ValueError:
+            return None  # written by something else than set_site: as if nobody said
+        return {k: v for k, v in site.items() if k in SITE_KEYS and isinstance(v, str)} \
+            if isinstance(site, dict) else None
 
     # ---------------------------------------------------------------- lifecycle ---
 

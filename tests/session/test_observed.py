@@ -153,3 +153,27 @@ def test_hostile_results_cannot_put_markup_or_a_link_into_the_report() -> None:
     assert "<script>" not in html and "<img src=x" not in html and "javascript:" not in html
     assert "<img" not in html  # only drawings/<item>.png is ever shown as an image
     assert "&lt;script&gt;" in html
+
+
+def test_the_place_questions_are_judged_against_the_stores_room(tmp_path: Path, capsys) -> None:
+    db = tmp_path / "cga.db"
+    assert main(["sessions", "room", "room1", "--city", "Barcelona", "--region", "Catalonia",
+                 "--floor", "fourth floor", "--db", str(db)]) == 0
+    assert "city 'Barcelona'" in capsys.readouterr().out
+    assert main(["sessions", "room", "room1", "--city", "x\ny", "--db", str(db)]) != 0  # one line only
+    scenario = loads_scenario("scenario: here\nprotocol: mmse\npatient: {id: P2, name: Eva}\n"
+                              "default: {answer: best, after: 3s}\nitems:\n"
+                              "  city: {says: Madrid}\n  region: {says: Catalonia}\n")
+    res = SessionEngine(SessionConfig(scenario=scenario, out=tmp_path / "o", db=db)).run().results
+    items = res["items"]
+    assert (items["city"]["score"], items["city"]["heard"]) == (0, "Madrid")  # the clinic is in Barcelona
+    assert (items["region"]["score"], items["floor"]["score"]) == (1, 1)
+    assert items["floor"]["heard"] == "fourth floor" and items["country"]["heard"] == "Spain"
+
+
+def test_the_scoring_of_what_is_seen_as_its_docstring_says() -> None:
+    import doctest
+
+    import clarc.pelea.observed
+    result = doctest.testmod(clarc.pelea.observed)
+    assert result.attempted >= 2 and result.failed == 0

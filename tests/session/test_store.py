@@ -141,6 +141,7 @@ def test_a_store_of_schema_1_gains_who_answered_and_keeps_its_sessions(tmp_path:
         sid = db.save_results(None, barthel())
     with sqlite3.connect(path) as con:  # the store as version 1 wrote it
         con.execute("ALTER TABLE item_results DROP COLUMN who")
+        con.execute("ALTER TABLE rooms DROP COLUMN site")
         con.execute("PRAGMA user_version = 1")
     with Store(path) as db:
         assert db.session(sid)["items"]["feeding"]["who"] is None  # not recorded then
@@ -152,7 +153,29 @@ def test_a_store_of_schema_1_gains_who_answered_and_keeps_its_sessions(tmp_path:
         with pytest.raises(InvalidResultsError, match="who must be patient or relative"):
             db.save_results(None, results)
     with sqlite3.connect(path) as con:
-        assert con.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 2
+        assert con.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 3
+
+
+def test_a_store_of_schema_2_gains_where_its_rooms_are(tmp_path: Path):
+    path = tmp_path / "clarc.db"
+    with Store(path) as db:
+        sid = db.save_results(None, barthel())
+        db.ensure_room("room1", "Room 1")
+    with sqlite3.connect(path) as con:  # the store as version 2 wrote it
+        con.execute("ALTER TABLE rooms DROP COLUMN site")
+        con.execute("PRAGMA user_version = 2")
+    with Store(path) as db:
+        assert db.session(sid)["final_total"] == 85 and db.site("room1") is None
+        assert db.set_site("room1", {"city": "Lyon", "floor": "first floor"}) == \
+            {"city": "Lyon", "floor": "first floor"}
+        assert db.set_site("room1", {"country": "France"})["city"] == "Lyon"  # the rest is kept
+        with pytest.raises(InvalidResultsError, match="a site has no 'planet'"):
+            db.set_site("room1", {"planet": "Mars"})
+        with pytest.raises(InvalidResultsError, match="1 to 100 characters"):
+            db.set_site("room1", {"city": "x" * 101})
+        assert db.site("room1") == {"city": "Lyon", "floor": "first floor", "country": "France"}
+    with sqlite3.connect(path) as con:
+        assert con.execute("PRAGMA user_version").fetchone()[0] == 3
 
 
 def test_files_that_are_not_this_store_are_refused(tmp_path: Path):
