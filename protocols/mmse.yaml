@@ -71,6 +71,10 @@ phrases:
     en: "{patient} has finished the {protocol}, incomplete: {answered} of {items} items scored; {total} points from those; not interpreted."
     es: "{patient} ha terminado el {protocol}, incompleto: {answered} de {items} ítems puntuados; {total} puntos en ellos; sin interpretar."
     fr: "{patient} a terminé le {protocol}, incomplet : {answered} sur {items} items notés ; {total} points sur ceux-ci ; non interprété."
+  notify_review:
+    en: "{patient} has finished the {protocol}: {total} points from the items the robot scored; {review} item(s) wait for your review before the total is interpreted."
+    es: "{patient} ha terminado el {protocol}: {total} puntos en los ítems que puntuó el robot; {review} ítem(s) esperan su revisión antes de interpretar el total."
+    fr: "{patient} a terminé le {protocol} : {total} points sur les items notés par le robot ; {review} item(s) attendent votre relecture avant que le total soit interprété."
 
 # Up to twelve: the month item reads twelve options.
 numbers:

@@ -71,6 +71,8 @@ ACK_POLL_S = 2.0  # how often a paused session looks for the clinician's acknowl
 # notify_incomplete phrase (a str.format template).
 NOTIFY_INCOMPLETE = ("{patient} has finished the {protocol}, incomplete: {answered} of {items} items "
                      "answered; {total} points from the answered items; not interpreted.")
+NOTIFY_REVIEW = ("{patient} has finished the {protocol}: {total} points from the items the robot scored; "
+                 "{review} item(s) wait for your review before the total is interpreted.")
 PLACE = "Madrid"  # where the clinic is (the cognitive test's "which city are we in")
 ROOM = "room1"  # the store's room a session runs in (its site: `clarc sessions room room1 --city ...`)
 
@@ -634,13 +636,13 @@ class SessionEngine:
         items = item_results(g)
         answered = sum(r["status"] == "answered" for r in items.values())
         review = sum(r["status"] == "pending_review" for r in items.values())
-        # A total of the answered items alone is no result: the clinician reads that first.
+        # A total of the answered items alone is no result: the clinician reads that first. Items
+        # the clinician scores are not a missing answer, but no result yet either.
         template = inst.phrases.get("notify", "") if answered == len(items) else \
+            inst.phrases.get("notify_review", NOTIFY_REVIEW) if answered + review == len(items) else \
             inst.phrases.get("notify_incomplete", NOTIFY_INCOMPLETE)
-        if review:  # items the clinician scores: not a missing answer, but no result yet either
-            template += f" {review} item(s) wait for your review."
         values = {"total": total, "max_total": inst.max_total, "answered": answered, "items": len(items),
-                  "patient": inst.patient, "protocol": inst.name}
+                  "patient": inst.patient, "protocol": inst.name, "review": review}
         message = template.format(**values)  # the protocol's reader allows only these fields
         if self.store is not None and self.session_id is not None:
             self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"), message,

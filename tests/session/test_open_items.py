@@ -139,6 +139,11 @@ def test_the_clinician_scores_the_items_left_for_review_and_the_total_is_then_re
     assert (res["total"], res["max_total"], res["band"], res["pending_review"]) == (29, 30, None, 1)
     assert res["threshold"] == {"above": 20, "met": True, "source": "the CLARC paper's criterion, MMSE > 20"}
     assert (outcome.out / res["items"]["writing"]["drawing"]).stat().st_size > 1000  # the page, as an image
+    from clarc.session.store import Store
+    with Store(db) as store:  # the clinician's message says what waits for them
+        message = store.notifications()[-1]["message"]
+    assert message == ("Teresa has finished the cognitive screening: 29 points from the items the robot "
+                       "scored; 1 item(s) wait for your review before the total is interpreted.")
     report = (outcome.out / "report.html").read_text()
     assert "Screening threshold: total &gt; 20" in report and "above it" in report
     assert "— of 1, the clinician's" in report and "“key bread river”" in report

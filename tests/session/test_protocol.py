@@ -76,7 +76,8 @@ def test_every_protocol_loads_in_every_language_with_no_empty_text(name, lang):
     for item in s.items:
         texts += [item.text, item.repeat, item.describe, *(o.text for o in item.options)]
     assert texts and all(t.strip() for t in texts)
-    assert all("{" not in t for t in texts if t not in (s.phrases["notify"], s.phrases.get("notify_incomplete")))
+    templates = {s.phrases[k] for k in ("notify", "notify_incomplete", "notify_review") if k in s.phrases}
+    assert all("{" not in t for t in texts if t not in templates)
     for key in ("greeting", "call_back"):
         assert "Carlos" in s.phrases[key]
     assert s.phrases["notify"].format(total=12, max_total=s.max_total).count("12") == 1

@@ -23,7 +23,8 @@ from clarc.session.protocol.open import PLACE_CHECKS, SITES, OpenItem, OpenSpec,
 
 # Left in these phrases for the engine to fill.
 _KEPT = {"notify": frozenset({"total", "max_total"}),
-         "notify_incomplete": frozenset({"total", "max_total", "answered", "items"})}
+         "notify_incomplete": frozenset({"total", "max_total", "answered", "items"}),
+         "notify_review": frozenset({"total", "max_total", "review"})}
 _PER_ITEM = frozenset({"options", "describe", "again"})  # filled into each Item, not Instance.phrases
 
 #: The items the robot observes instead of hearing (``observe:``), and their most points

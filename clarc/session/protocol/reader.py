@@ -34,12 +34,13 @@ PHRASE_USES: dict[str, str] = {
     "notify": "tells the clinician the result", "instructions": "explains a timed test",
     "start": "starts the timer",
     "notify_incomplete": "tells the clinician the result of a test with items unanswered",
+    "notify_review": "tells the clinician the result of a test with items left for their review",
     "again": "asks an open question again (after a silence, or when asked for help)"}
 _COMMON = ("greeting", "intro", "call_back", "goodbye", "notify")
 PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": _COMMON + ("options", "describe"),
                                        "timed": _COMMON + ("instructions", "start")}
 #: Phrases a protocol may leave out (the engine has an English default).
-OPTIONAL_PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": ("notify_incomplete", "again"),
+OPTIONAL_PHRASES: dict[str, tuple[str, ...]] = {"questionnaire": ("notify_incomplete", "notify_review", "again"),
                                                 # a timed test's questions before it (a walking aid?)
                                                 "timed": ("options", "describe")}
 _SESSION = frozenset({"patient", "protocol"})
@@ -47,6 +48,7 @@ _FIELDS: dict[str, frozenset[str]] = {
     **{p: _SESSION for p in PHRASE_USES},
     "notify": _SESSION | {"total", "max_total"},
     "notify_incomplete": _SESSION | {"total", "max_total", "answered", "items"},
+    "notify_review": _SESSION | {"total", "max_total", "review"},
     "options": frozenset({"options", "patient"}),
     "describe": frozenset({"question", "options", "patient"}),
     "again": frozenset({"question", "patient"})}
