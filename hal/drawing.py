@@ -102,6 +102,27 @@ def render_strokes(strokes: Sequence[Stroke], size: Size = (1280, 800),
     return img
 
 
+MAX_POINTS = 20_000
+"""The most points a drawing keeps (a finger sampled at 60 Hz for 90 s gives about 5,400):
+a device that reports more is thinned evenly, so one drawing cannot flood the DSR."""
+
+
+def thinned(strokes: PlainStrokes, max_points: int = MAX_POINTS) -> PlainStrokes:
+    """``strokes`` with at most ``max_points`` points, every stroke keeping its ends.
+
+    >>> [len(s) for s in thinned([[[float(i), 0.0] for i in range(10)]] * 3, 12)]
+    [4, 4, 4]
+    """
+    total = sum(len(s) for s in strokes)
+    if total <= max_points:
+        return strokes
+    step = -(-total // max_points)  # ceiling
+    out = [s[::step] + ([s[-1]] if (len(s) - 1) % step else []) for s in strokes]
+    while sum(len(s) for s in out) > max_points and any(len(s) > 2 for s in out):
+        out = [s[::2] + ([s[-1]] if (len(s) - 1) % 2 else []) if len(s) > 2 else s for s in out]
+    return out[:max_points]  # more strokes than points allowed: the first ones
+
+
 def plain_strokes(strokes: Sequence[Sequence[Sequence[float]]],
                   size: Size | None = None) -> PlainStrokes:
     """``strokes`` as plain lists of ``[x, y]`` floats rounded to 0.1 pixel (JSON-friendly).

@@ -45,7 +45,7 @@ import numpy as np
 from hal.base import Device, Event, Sink
 from hal.capabilities import Drawable, Pressable, Screen
 from hal.clock import Alarm, Clock
-from hal.drawing import PlainStrokes, Stroke, plain_strokes
+from hal.drawing import PlainStrokes, Stroke, plain_strokes, thinned
 from hal.pictures import PICTURES, draw_pictures
 
 BGR = tuple[int, int, int]
@@ -213,6 +213,7 @@ class TouchScreen(Device):
             return self.emit_at(t, "ignored_drawing", reason="nothing shown")
         if not screen.canvas:
             return self.emit_at(t, "ignored_drawing", reason="no canvas shown to draw on")
+        strokes = thinned(strokes)
         if screen is self._shown:
             self._ink.extend([(x, y) for x, y in stroke] for stroke in strokes)
         return self.emit_at(t, "drawn", strokes=strokes)

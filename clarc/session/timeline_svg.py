@@ -22,7 +22,10 @@ COLOURS = {ItemStatus.ANSWERED: "#4caf50", ItemStatus.SKIPPED: "#ff9800", ItemSt
 LANES = ("Items", "Speaking", "Waiting", "Patient absent")
 PHASE_COLOURS = {"sitting": "#cfd8dc", "standing_up": "#ffcc80", "walking_away": "#80cbc4",
                  "turning": "#ce93d8", "walking_back": "#4db6ac", "sitting_down": "#ffab91",
-                 "standing": "#fff59d", "fallen": "#e53935", "absent": "#616161"}
+                 "standing": "#fff59d", "fallen": "#e53935", "absent": "#616161",
+                 "pausing": "#ffee58",  # a stop mid-walk (the observational grade counts them)
+                 # the three-stage command's hands (the cognitive screening)
+                 "taking_right": "#a5d6a7", "taking_left": "#ef9a9a", "folding": "#81d4fa", "placing": "#b39ddb"}
 LEGEND = (("answered", "answered"), ("skipped", "skipped"), ("unfinished", "unfinished"),
           ("speaking", "speaking"), ("wait", "waiting"), ("silence", "silence"), ("help", "help"),
           ("absent", "absent"), ("replan", "replan"))

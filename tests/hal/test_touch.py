@@ -10,6 +10,7 @@ import pytest
 from hal.base import Event
 from hal.capabilities import Drawable, has
 from hal.clock import VirtualClock
+from hal.drawing import MAX_POINTS
 from hal.touch import Shown, SimPanel, SimTablet, TouchScreen
 
 
@@ -228,6 +229,19 @@ def test_a_drawing_is_reported_after_the_latency_with_its_strokes() -> None:
                                    [[640.0, 400.0]]]}
     assert json.loads(json.dumps(ev.args)) == ev.args
     assert clock.next_due() is None
+
+
+def test_a_drawing_too_long_for_the_dsr_arrives_thinned_with_its_strokes_ends() -> None:
+    clock, tablet, events = make(SimTablet)
+    tablet.show("Write a sentence.", canvas=True)
+    scrawl = [[(float(i % 1200), float(j)) for i in range(6000)] for j in range(10, 110, 10)]  # 60,000 points
+    tablet.draw(scrawl, at=1.0)
+    clock.set(2.0)
+    (ev,) = drawings(events)
+    strokes = ev.args["strokes"]
+    assert len(strokes) == 10 and sum(len(s) for s in strokes) <= MAX_POINTS
+    assert all(s[0] == [0.0, y] and s[-1] == [float(5999 % 1200), y]
+               for s, y in zip(strokes, range(10, 110, 10)))
 
 
 def test_a_drawing_with_no_canvas_shown_is_ignored() -> None:
