@@ -19,7 +19,7 @@ expect:
   items:
     registration: {score: 3, heard: key bread river}
     attention: {score: 5}
-    naming: {score: 2}
+    naming: {score: 2, pictures: [pencil, watch]}
     command: {score: 3, by: body, seen: "took the paper in the right hand, folded it, put it on the floor"}
     reading: {score: 1, by: camera, seen: closed the eyes}
     copying: {score: 1, by: tablet, drawing: drawings/copying.png}

@@ -169,6 +169,9 @@ _DRAWING = re.compile(r"^drawings/[a-z][a-z0-9_]*\.png$")
 def _answer(r: Mapping[str, Any]) -> str:
     """The option chosen; for an open question the words heard ("" for "I don't know"); for an
     observed item what the robot saw, and a drawing's image (beside the report)."""
+    shown = r.get("pictures")
+    if isinstance(shown, list) and shown and "seen" not in r:  # naming: the pictures on the panel
+        return f"{_answer({k: v for k, v in r.items() if k != 'pictures'})}<br><small>shown: {_e(', '.join(map(str, shown)))}</small>"
     if "seen" in r:
         drawing = r.get("drawing")
         img = (f'<br><img src="{_e(drawing)}" alt="what the patient drew" width="320">'

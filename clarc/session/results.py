@@ -35,6 +35,8 @@ def item_results(g: DSRGraph, test: str = "test") -> dict[str, dict[str, Any]]:
             hears = list(a.get("hears") or [])
             r["heard"] = " ".join(str(hears[i - 1]) for i in a.get("heard") or []
                                   if isinstance(i, int) and 0 < i <= len(hears))
+        if a.get("pictures") and status != ItemStatus.NOT_ASKED:  # what the panel showed (naming, copying)
+            r["pictures"] = [str(p) for p in a["pictures"]]
         kind = a.get("observe")
         if kind and status in (ItemStatus.ANSWERED, ItemStatus.PENDING_REVIEW):
             # What the robot saw (the camera, the body tracker, the tablet), in words; a drawing's image.
