@@ -51,11 +51,11 @@ from clarc.errors import UsageError
 from clarc.resources import load_resources
 from clarc.rete.engine import FiringError
 from hal import profile as hal_profile
-from hal.capabilities import Playable, Pressable, ScriptableRecognizer, Staged, VoiceIncidents
+from hal.capabilities import Drawable, Playable, Pressable, ScriptableRecognizer, Staged, VoiceIncidents
 
 log = logging.getLogger("clarc.dist")
 
-ACTS: dict[str, type] = {"press": Pressable, "set_scene": Staged, "play": Playable}
+ACTS: dict[str, type] = {"press": Pressable, "set_scene": Staged, "play": Playable, "draw": Drawable}
 """What the simulated patient may do to a device, and the capability it needs."""
 
 REQUEST_TIMEOUT = 60.0

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from hal.capabilities import Playable, Pressable, ScriptableRecognizer, Staged
+from hal.capabilities import Drawable, Playable, Pressable, ScriptableRecognizer, Staged
 
 Send = Callable[[str, str, dict[str, Any]], None]
 """``send(role, op, args)``: the act, to every process owning a device of ``role``."""
@@ -76,10 +76,16 @@ class _Stand:
         self.stage._send(self.role, "set_scene", scene)
 
     # Playable
-    def play(self, script: Iterable[Sequence[Any]], at: float | None = None) -> list[Any]:
-        self.stage._send(self.role, "play", {"script": [list(step) for step in script]})
+    def play(self, script: Iterable[Sequence[Any]], at: float | None = None, *,
+             sway: float = 0.0) -> list[Any]:
+        self.stage._send(self.role, "play", {"script": [list(step) for step in script], "sway": float(sway)})
         return []
 
+    # Drawable
+    def draw(self, strokes: Iterable[Sequence[Sequence[float]]], at: float | None = None) -> float:
+        self.stage._send(self.role, "draw", {"strokes": [[[float(x), float(y)] for x, y in s] for s in strokes]})
+        return self.stage._now()
 
-CAPABILITIES = (ScriptableRecognizer, Pressable, Staged, Playable)
+
+CAPABILITIES = (ScriptableRecognizer, Pressable, Staged, Playable, Drawable)
 """What the stand-ins stand in for."""
