@@ -203,8 +203,8 @@ class SimulatedPatient:
         chain = self.scenario.responses(item)
         n = self.used.get(item, 0)
         if n >= len(chain):
-            if chain and chain[-1].silent:
-                n = len(chain) - 1  # silent stays silent
+            if chain and (chain[-1].silent or self.observed(item) is not None):
+                n = len(chain) - 1  # silent stays silent; asked again, a patient does it again
             else:
                 return None
         self.used[item] = n + 1
