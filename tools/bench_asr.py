@@ -11,7 +11,16 @@ each SNR, and recognised by pocketsphinx with its question's grammar, as the
 * the MMSE's open items: each item's right and wrong sample answers
   (``best``, ``worst``) with an :class:`~hal.asr.open_grammar.OpenGrammar` of
   what it hears; right when the phrases recognised are those
-  ``OpenGrammar.interpret`` finds in the clean text.
+  ``OpenGrammar.interpret`` finds in the clean text;
+* the commands, with each Barthel item's grammar: each command's first
+  phrase ("repeat", "help", "i don't know"), as a scenario's patient says it;
+  right when that command is heard;
+* out-of-grammar speech, with each Barthel item's grammar: the scenario
+  library's misheard words ("banana", "potato", "what a lovely day"); right
+  when it is rejected (unrecognised), not taken for an option or a command.
+
+The commands and the out-of-grammar phrases come after the answers: the
+first 90 phrases (and their noise) are the answers alone, as before.
 
 For each SNR it prints the phrases, the accuracy, the share *decoded* right
 (pocketsphinx's hypothesis means the right thing, whether or not its coverage
@@ -28,9 +37,9 @@ phrases are the same on every run; the noise is seeded (``--seed``) per phrase
 and SNR, and each of the ``--jobs`` processes (default: one per core) hears a
 fixed share in a fixed order, so a run repeats exactly. ``-o KEY=VALUE`` passes
 an option to pocketsphinx (``-o silence_db=-30``: its loudness threshold above
-the noise floor). A full run takes 2.5-4 minutes on 2 cores, most of it the
+the noise floor). A full run takes 2-3 minutes on 2 cores, most of it the
 MMSE's year and serial sevens, whose large grammars pocketsphinx decodes
-slowly (15-20 s a phrase at 20 dB, about a minute at 5 dB).
+slowly (4-7 s a phrase at 20 dB, up to half a minute at 5 dB).
 """
 
 from __future__ import annotations
@@ -55,10 +64,14 @@ from _bench_common import machine_info  # noqa: E402
 
 from hal.asr.grammar import Kind, QuestionGrammar, Recognition  # noqa: E402
 from hal.asr.open_grammar import OpenGrammar  # noqa: E402
-from hal.asr.phrases import NUMBERS  # noqa: E402
+from hal.asr.phrases import COMMAND_PHRASES, COMMANDS, NUMBERS  # noqa: E402
 
 WHEN = datetime(2026, 12, 17, 10, 0)
 PLACE = "Madrid"
+#: What the scenarios' patients say that no question's grammar holds (scenarios/misheard.yaml...).
+OUT_OF_GRAMMAR = {"en": ("banana", "potato", "what a lovely day")}
+#: The table's columns of accuracy by kind of phrase.
+KINDS = ("barthel", "mmse", "commands", "rejected")
 
 
 @dataclass(frozen=True)
@@ -74,15 +87,18 @@ class Phrase:
 
 
 def phrases(lang: str = "en", *, quiet: bool = False) -> list[Phrase]:
-    """Every answer phrase of the Barthel's options and of the MMSE's open items."""
+    """Every answer phrase of the Barthel's options and of the MMSE's open items, then the
+    commands and the out-of-grammar words with each Barthel item's grammar."""
     from clarc.session.protocol import load_protocol  # tools may import clarc; hal never does
 
     out: list[Phrase] = []
     barthel = load_protocol("barthel").for_session(lang, "Carlos", WHEN, PLACE)
+    grammars: list[tuple[str, QuestionGrammar]] = []  # the Barthel's, for the commands and the rest
     for item in barthel.items:
         if not item.options:
             continue
         grammar = QuestionGrammar([o.text for o in item.options], lang=lang)
+        grammars.append((item.id, grammar))
         for o in item.options:
             out.append(Phrase("barthel", item.id, grammar.option_text(o.index), grammar,
                               Kind.ANSWER, o.index))
@@ -102,6 +118,13 @@ def phrases(lang: str = "en", *, quiet: bool = False) -> list[Phrase]:
                           file=sys.stderr)
                 continue
             out.append(Phrase("mmse", item.id, said, grammar, meant.kind, meant.value))
+    for item_id, grammar in grammars:
+        for name in COMMANDS:
+            out.append(Phrase("commands", item_id, COMMAND_PHRASES[lang][name][0], grammar,
+                              Kind.COMMAND, name))
+    for item_id, grammar in grammars:
+        for said in OUT_OF_GRAMMAR.get(lang, ()):
+            out.append(Phrase("rejected", item_id, said, grammar, Kind.UNRECOGNISED, None))
     return out
 
 
@@ -119,6 +142,8 @@ def judge(p: Phrase, rec: Recognition) -> tuple[bool, bool]:
     if right:
         return True, True
     meant = p.grammar.interpret(rec.text, exact=True) if rec.text else None
+    if p.kind is Kind.UNRECOGNISED:  # rejected or not, the words meant nothing of the grammar's
+        return False, meant is None
     return False, meant is not None and meant.kind is p.kind and meant.value == p.value
 
 
@@ -219,11 +244,11 @@ def print_table(rows: list[dict[str, Any]], header: str) -> None:
                          for c in row["confusions"]) or "-"
 
     columns = ["SNR", "phrases", "accuracy %", "decoded %", "unrec.", "silence", "wrong",
-               "barthel %", "mmse %", "CPU s", "most frequent confusions (said -> heard)"]
+               *(f"{k} %" for k in KINDS), "CPU s", "most frequent confusions (said -> heard)"]
     cells = [[snr(r["snr_db"]), str(r["phrases"]), f"{r['accuracy']:.1f}", f"{r['decoded']:.1f}",
               str(r["unrecognised"]), str(r["silence"]), str(r["wrong"]),
               *(f"{r['by_protocol'][k]['accuracy']:.1f}" if k in r["by_protocol"] else "-"
-                for k in ("barthel", "mmse")),
+                for k in KINDS),
               f"{r['seconds']:.1f}", confusions(r)] for r in rows]
     try:
         from rich.console import Console

@@ -24,7 +24,7 @@ from __future__ import annotations
 from typing import Callable, Sequence
 
 from hal.asr.grammar import GrammarError, Kind, Recognition, _key, normalize, recognition_of
-from hal.asr.phrases import COMMAND_PHRASES, COMMANDS, LANGUAGES
+from hal.asr.phrases import COMMAND_PHRASES, COMMANDS, LANGUAGES, LINK_WORDS
 
 __all__ = ["OpenGrammar"]
 
@@ -66,19 +66,76 @@ class OpenGrammar:
         return [normalize(p) for p in self.options if normalize(p)] + \
             [normalize(p) for name in COMMANDS for p in COMMAND_PHRASES[self.lang][name]]
 
-    def to_jsgf(self, vocabulary: Callable[[str], bool] | None = None) -> str:
-        """JSGF: a command, or one or more of the vocabulary's phrases in a row."""
-        def known(p: str) -> bool:
-            return bool(p) and (vocabulary is None or all(vocabulary(w) for w in p.split()))
-        words = sorted({normalize(p) for p in self.options if known(normalize(p))})
-        commands = sorted({normalize(p) for name in COMMANDS for p in COMMAND_PHRASES[self.lang][name]
-                           if known(normalize(p))})
+    def to_jsgf(self, vocabulary: Callable[[str], bool] | None = None,
+                garbage: str | None = None) -> str:
+        """JSGF: a command, or one or more of the vocabulary's phrases, each after any
+        number of the language's link words ("key and river").
+
+        Args:
+            vocabulary: whether the recognizer knows a word; phrases with an
+                unknown word are left out.
+            garbage: a word of the recognizer's that stands for any speech
+                (pocketsphinx: a word made of its "+SPN+" filler phone), allowed where a
+                link word is, so a word outside the vocabulary ("a pen and a
+                watch") is not forced onto a phrase ("pencil").
+        """
+        words = self._sentence_words(vocabulary)
         if not words:
             raise GrammarError(f"no phrase of {self!r} can be recognized (unknown words)")
+        commands = sorted({normalize(p) for name in COMMANDS for p in COMMAND_PHRASES[self.lang][name]
+                           if self._known(normalize(p), vocabulary)})
+        links = self._links(vocabulary) + ([garbage] if garbage else [])
+        answer = ("<link>* <phrase> ( <link>* <phrase> )*" if links else "<phrase>+")
         return ("#JSGF V1.0;\n\ngrammar question;\n\npublic <utterance> = <answer>"
                 + (" | <command>" if commands else "") + ";\n"
-                + "<answer> = ( " + " | ".join(words) + " )+;\n"
+                + f"<answer> = {answer};\n"
+                + "<phrase> = " + " | ".join(words) + ";\n"
+                + ("<link> = " + " | ".join(links) + ";\n" if links else "")
                 + ("<command> = " + " | ".join(commands) + ";\n" if commands else ""))
+
+    def is_sentence(self, text: str, vocabulary: Callable[[str], bool] | None = None) -> bool:
+        """Whether ``text`` is a whole sentence of :meth:`to_jsgf` (garbage words taken
+        out): a command, or link words and phrases ending with a phrase. A decoder's
+        best path can stop inside a phrase ("say" of "say that again"), which no one
+        can have said.
+
+        >>> g = OpenGrammar(["key", "bread", "river"])
+        >>> g.is_sentence("key and river"), g.is_sentence("key and"), g.is_sentence("say")
+        (True, False, False)
+        """
+        words = normalize(text).split()
+        if not words:
+            return False
+        if " ".join(words) in {normalize(p) for name in COMMANDS
+                               for p in COMMAND_PHRASES[self.lang][name]}:
+            return True
+        phrases = set(self._sentence_words(vocabulary))
+        links = set(self._links(vocabulary))
+        longest = max(len(p.split()) for p in phrases)
+        ends = [True] + [False] * len(words)  # ends[i]: words[:i] ends after a phrase (or is empty)
+        starts = [True] + [False] * len(words)  # starts[i]: a phrase may start at i
+        for i in range(len(words)):
+            if not starts[i]:
+                continue
+            if words[i] in links:
+                starts[i + 1] = True
+            for j in range(i + 1, min(len(words), i + longest) + 1):
+                if " ".join(words[i:j]) in phrases:
+                    ends[j] = starts[j] = True
+        return ends[-1]
+
+    def _sentence_words(self, vocabulary: Callable[[str], bool] | None) -> list[str]:
+        return sorted({normalize(p) for p in self.options if self._known(normalize(p), vocabulary)})
+
+    def _links(self, vocabulary: Callable[[str], bool] | None) -> list[str]:
+        """The language's link words the vocabulary does not use itself ("and" is part of
+        "two thousand and twenty six": the year's grammar stays as it was)."""
+        used = {w for p in self._sentence_words(vocabulary) for w in p.split()}
+        return [w for w in LINK_WORDS[self.lang] if w not in used and self._known(w, vocabulary)]
+
+    @staticmethod
+    def _known(phrase: str, vocabulary: Callable[[str], bool] | None) -> bool:
+        return bool(phrase) and (vocabulary is None or all(vocabulary(w) for w in phrase.split()))
 
     def interpret(self, text: str, confidence: float = 1.0, *, exact: bool = False) -> Recognition | None:
         """The phrases found in ``text`` (``value``: their indices, in the order said), a

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Mapping
 
-__all__ = ["COMMANDS", "COMMAND_PHRASES", "LANGUAGES", "NUMBERS", "NUMBER_PREFIXES",
+__all__ = ["COMMANDS", "COMMAND_PHRASES", "LANGUAGES", "LINK_WORDS", "NUMBERS", "NUMBER_PREFIXES",
            "ORDINALS", "ORDINAL_FORMS"]
 
 LANGUAGES = ("en", "es", "fr")
@@ -24,7 +24,8 @@ COMMAND_PHRASES: Mapping[str, Mapping[str, tuple[str, ...]]] = {
     "en": {
         "repeat": ("repeat", "repeat please", "say that again", "pardon"),
         "help": ("help", "help me", "i need help", "i don't understand"),
-        "dont_know": ("i don't know", "don't know", "not sure", "no idea"),
+        "dont_know": ("i don't know", "don't know", "i am not sure", "i'm not sure", "not sure",
+                      "no idea"),
     },
     "es": {
         "repeat": ("repite", "repita", "repita por favor", "otra vez", "cómo", "perdón"),
@@ -37,6 +38,16 @@ COMMAND_PHRASES: Mapping[str, Mapping[str, tuple[str, ...]]] = {
         "help": ("aide", "aidez moi", "à l'aide", "j'ai besoin d'aide", "je ne comprends pas"),
         "dont_know": ("je ne sais pas", "je sais pas", "aucune idée", "pas sûr", "pas sûre"),
     },
+}
+
+#: Words said before or between the answers to an open question ("key and river", "a
+#: pencil and a watch"), which a recogniser must hear as words, not as answers: only the
+#: joining word, since every one is a path the decoder can take instead of an answer
+#: ("the", "is", "a" were taken for "thursday" or "spring" at 20 dB SNR).
+LINK_WORDS: Mapping[str, tuple[str, ...]] = {
+    "en": ("and",),
+    "es": ("y",),
+    "fr": ("et",),
 }
 
 #: Spoken option numbers: cardinals (with their variants) and ordinals.

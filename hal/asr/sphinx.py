@@ -2,9 +2,15 @@
 
 Each question's grammar becomes a JSGF search (compiled once, then reused).
 Audio is brought to 16 kHz mono, checked for speech by energy (too little is
-``silence``), padded with 0.3 s and dithered: the acoustic model's
+``silence``), padded with 0.3 s of the recording's own background (its
+quietest frames' level: a noisy recording padded with digital silence starts
+with a step the decoder hears as a "p") and dithered: the acoustic model's
 normalization breaks down on digital silence, which synthesized speech
 (espeak-ng) is full of, and short words are then misheard.
+
+The dictionary is CMUdict plus :data:`hal.asr.lexicon.PRONUNCIATIONS` (and
+the ``words`` option): words it lacks, and variants of how a speaker says a
+word it has.
 
 A JSGF search always finds *some* path through the grammar: speech outside
 it ("what is the weather like today") often comes out as one of its phrases
@@ -12,7 +18,14 @@ it ("what is the weather like today") often comes out as one of its phrases
 the time the recognized words take over the time the recording is loud
 (about 1.0 for a phrase of the grammar); below ``min_coverage`` the result
 is unrecognised. It catches long out-of-grammar speech, not a short word
-that sounds like a phrase ("yes" heard as "two").
+that sounds like a phrase ("yes" heard as "two"). The search may also end
+inside a phrase (no final state reached: "banana" heard as "say that" of
+"say that again"): for an option question, the only out-of-grammar
+rejection pocketsphinx has, and such a result is unrecognised. An open
+question (:class:`~hal.asr.open_grammar.OpenGrammar`) is not a closed choice:
+there the best whole sentence of the lattice's n-best is taken ("Spain",
+not the "say" of "say that again"), and a word outside its vocabulary may
+be heard as the model's speech filler (``+SPN+``) rather than as a phrase.
 """
 
 from __future__ import annotations
@@ -20,14 +33,17 @@ from __future__ import annotations
 import threading
 import time
 from collections import OrderedDict
+from itertools import islice
 from pathlib import Path
-from typing import Any
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
 from hal.asr.audio import open_microphone, read_wav, speech_seconds
 from hal.asr.base import ASR
 from hal.asr.grammar import Kind, QuestionGrammar, Recognition
+from hal.asr.lexicon import PRONUNCIATIONS
+from hal.asr.open_grammar import OpenGrammar
 from hal.base import BackendUnavailable, DeviceError
 from hal.capabilities import WavRecognizer
 from hal.clock import Clock
@@ -35,9 +51,12 @@ from hal.clock import Clock
 __all__ = ["PocketSphinxASR"]
 
 RATE = 16000
-_PAD = 0.3  # seconds of (dithered) silence around a recording
+_PAD = 0.3  # seconds of background around a recording
 _DITHER = 20.0  # noise std in 16-bit units (about -64 dBFS)
+_FLOOR_FRAME = 0.03  # seconds a frame, to find the recording's background level
 _SEARCHES = 32  # compiled grammars kept
+_NBEST = 50  # n-best entries looked through for an open question's whole sentence
+_GARBAGE = "speech_filler_"  # the dictionary word for any speech: the model's +SPN+ filler
 
 
 class PocketSphinxASR(ASR):
@@ -47,6 +66,10 @@ class PocketSphinxASR(ASR):
         lang: the model's language; only "en" unless ``hmm`` and ``dict``
             point to another CMU Sphinx model.
         hmm, dict: acoustic model directory and pronunciation dictionary.
+        words: pronunciations to add, ``{word: "PH O N E S"}`` or a list of them,
+            in the model's phone set: a word the dictionary lacks, or variants
+            of one it has. With the bundled model, :data:`hal.asr.lexicon.PRONUNCIATIONS`
+            are added first.
         silence_db: frames quieter than this (dBFS RMS) are not speech.
         min_speech: seconds of speech below which a recording is silence.
         min_coverage: share of the loud time the words must cover (0 disables).
@@ -62,7 +85,8 @@ class PocketSphinxASR(ASR):
     def __init__(self, *, clock: Clock | None = None, emit: Any = None, lang: str = "en",
                  hmm: str | None = None, dict: str | None = None, silence_db: float = -40.0,
                  min_speech: float = 0.1, min_coverage: float = 0.6,
-                 max_speech: float = 10.0, **options: Any) -> None:
+                 max_speech: float = 10.0,
+                 words: Mapping[str, str | Sequence[str]] | None = None, **options: Any) -> None:
         super().__init__(clock=clock, emit=emit, **options)
         try:  # when a recogniser is made, not when its class is looked up (its capabilities...)
             import pocketsphinx
@@ -91,6 +115,14 @@ class PocketSphinxASR(ASR):
         except (RuntimeError, ValueError) as e:
             raise BackendUnavailable(f"pocketsphinx could not load its model "
                                      f"(hmm={hmm}, dict={dict}): {e}") from e
+        if hmm is None:
+            self._add_words(PRONUNCIATIONS.get(lang, {}))
+        self._add_words(words or {})
+        self._garbage: str | None = _GARBAGE
+        try:  # a model without the +SPN+ filler phone: open questions have no garbage word
+            self._decoder.add_word(_GARBAGE, "+SPN+", False)
+        except RuntimeError:
+            self._garbage = None
         self._searches: OrderedDict[str, str] = OrderedDict()  # jsgf -> search name
         self._count = 0
         self._lock = threading.Lock()  # one utterance at a time per decoder
@@ -98,6 +130,33 @@ class PocketSphinxASR(ASR):
     def knows(self, word: str) -> bool:
         """Whether the pronunciation dictionary has ``word``."""
         return self._decoder.lookup_word(word) is not None
+
+    def _add_words(self, words: Mapping[str, str | Sequence[str]]) -> None:
+        """Add each word's pronunciations the dictionary does not have yet (the
+        first as the word, if it is new; then as its variants ``word(2)``...).
+
+        Raises:
+            ValueError: a pronunciation with a phone the model does not have.
+        """
+        d = self._decoder
+        for word, phones in words.items():
+            word = word.lower()
+            known = []
+            name = word
+            while d.lookup_word(name) is not None:
+                known.append(" ".join(d.lookup_word(name).split()))
+                name = f"{word}({len(known) + 1})"
+            for pron in [phones] if isinstance(phones, str) else list(phones):
+                pron = " ".join(str(pron).upper().split())
+                if pron in known:
+                    continue
+                try:
+                    d.add_word(name, pron, False)
+                except RuntimeError as e:
+                    raise ValueError(f"pocketsphinx cannot add {word!r} as {pron!r}: a phone "
+                                     f"its model does not have?") from e
+                known.append(pron)
+                name = f"{word}({len(known) + 1})"
 
     # -- hooks ---------------------------------------------------------------
 
@@ -109,7 +168,7 @@ class PocketSphinxASR(ASR):
             return Recognition(Kind.SILENCE, after=round(seconds, 3))
         with self._lock:
             self._activate(grammar)
-            text, spoken = self._decode(_condition(samples))
+            text, spoken = self._decode(_condition(samples), grammar)
         return self._outcome(grammar, text, spoken / loud, seconds)
 
     def _listen(self, grammar: QuestionGrammar, timeout: float) -> Recognition:
@@ -134,14 +193,15 @@ class PocketSphinxASR(ASR):
                     break
             samples = np.frombuffer(bytes(heard), dtype=np.int16)
             loud = max(speech_seconds(samples, RATE, self.silence_db), 1e-3)
-            text, spoken = self._decode(_condition(samples))
+            text, spoken = self._decode(_condition(samples), grammar)
         return self._outcome(grammar, text, spoken / loud, time.monotonic() - start)
 
     # -- decoding ------------------------------------------------------------
 
-    def _activate(self, grammar: QuestionGrammar) -> None:
+    def _activate(self, grammar: QuestionGrammar | OpenGrammar) -> None:
         """Make the grammar's JSGF search current (compiled on first use)."""
-        jsgf = grammar.to_jsgf(vocabulary=self.knows)
+        jsgf = (grammar.to_jsgf(vocabulary=self.knows, garbage=self._garbage)
+                if isinstance(grammar, OpenGrammar) else grammar.to_jsgf(vocabulary=self.knows))
         name = self._searches.get(jsgf)
         if name is None:
             self._count += 1
@@ -159,8 +219,10 @@ class PocketSphinxASR(ASR):
             self._searches.move_to_end(jsgf)
         self._decoder.activate_search(name)
 
-    def _decode(self, samples: np.ndarray) -> tuple[str, float]:
-        """The hypothesis and the seconds its words (not fillers) take."""
+    def _decode(self, samples: np.ndarray, grammar: QuestionGrammar | OpenGrammar
+                ) -> tuple[str, float]:
+        """The hypothesis (garbage words taken out) and the seconds its words (not
+        fillers) take; for an open question, the best whole sentence."""
         d = self._decoder
         try:
             d.start_utt()
@@ -173,7 +235,16 @@ class PocketSphinxASR(ASR):
             return "", 0.0
         frames = sum(seg.end_frame - seg.start_frame + 1 for seg in (d.seg() or ())
                      if not seg.word.startswith(("<", "[", "+")))
-        return hyp.hypstr, frames / 100.0  # 100 frames per second
+        text = self._words(hyp.hypstr)
+        if isinstance(grammar, OpenGrammar) and not grammar.is_sentence(text, self.knows):
+            # The n-best has no segmentation: the best path's time stands for the
+            # sentence's (both explain the same speech).
+            text = next((t for t in (self._words(h.hypstr) for h in islice(d.nbest(), _NBEST))
+                         if grammar.is_sentence(t, self.knows)), text)
+        return text, frames / 100.0  # 100 frames per second
+
+    def _words(self, hypothesis: str) -> str:
+        return " ".join(w for w in hypothesis.split() if w != self._garbage)
 
     def _outcome(self, grammar: QuestionGrammar, text: str, coverage: float,
                  after: float) -> Recognition:
@@ -187,8 +258,19 @@ class PocketSphinxASR(ASR):
 
 
 def _condition(samples: np.ndarray) -> np.ndarray:
-    """Pad with silence and add a faint, reproducible noise floor."""
-    pad = np.zeros(int(_PAD * RATE))
-    x = np.concatenate([pad, samples.astype(np.float64), pad])
-    x += np.random.default_rng(0).normal(0.0, _DITHER, len(x))
+    """Pad with the recording's background and add a faint, reproducible noise floor.
+
+    The background is noise at the level of the recording's quietest frames
+    (its 10th percentile): nothing for a clean recording, the room's noise
+    for a noisy one, so the padding does not start or end with a step.
+    """
+    x = np.asarray(samples, dtype=np.float64)
+    n = int(_FLOOR_FRAME * RATE)
+    count = len(x) // n
+    floor = (float(np.percentile(np.sqrt(np.mean(x[:count * n].reshape(count, n) ** 2, axis=1)),
+                                 10)) if count else 0.0)
+    rng = np.random.default_rng(0)
+    pad = int(_PAD * RATE)
+    x = np.concatenate([rng.normal(0.0, 1.0, pad) * floor, x, rng.normal(0.0, 1.0, pad) * floor])
+    x += rng.normal(0.0, _DITHER, len(x))
     return np.clip(np.round(x), -32768, 32767).astype(np.int16)

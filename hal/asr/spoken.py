@@ -29,8 +29,8 @@ delay, so virtual time runs as with the scripted backend. Silence stays
 silence: nothing is synthesised for ``{"silent": true}`` or a response not
 due yet. Synthesis and decoding take wall time, not virtual time: about
 0.1-0.3 s for an option, but seconds for the MMSE's large open grammars
-(15-20 s for the year, 10-15 s for the serial sevens at 20 dB; a minute in
-heavy noise). On a real clock the listen takes the scripted delay plus that.
+(4-5 s for the year, 6-7 s for the serial sevens at 20 dB; up to half a
+minute in heavy noise). On a real clock the listen takes the scripted delay plus that.
 
 pocketsphinx ships an en-US model only: for "es" and "fr" give the
 recogniser a model (``recognizer_options: {lang: es, hmm: ..., dict: ...}``)

@@ -57,6 +57,7 @@ def test_options_their_short_forms_numbers_and_commands_in_english() -> None:
     assert heard(g, "help") == ("command", "help")
     assert heard(g, "I don't know") == ("command", "dont_know")
     assert heard(g, "i dont know") == ("command", "dont_know")  # apostrophes do not matter
+    assert heard(g, "I am not sure") == heard(g, "I'm not sure") == ("command", "dont_know")
     assert heard(g, "banana") is None
     assert g.option_text(2) == "needs help cutting spreading butter etc"
 
@@ -339,6 +340,33 @@ def test_silence_is_silence(sphinx: ASR, tmp_path: Path) -> None:
     hiss = np.random.default_rng(1).normal(0, 30, 16000)  # a quiet room, -60 dBFS
     assert sphinx.recognize_wav(write_wav(tmp_path / "hiss.wav", hiss), g).kind is Kind.SILENCE
     assert [e.name for e in events] == ["silence", "silence"]
+
+
+def test_the_lexicon_adds_pronunciations_and_variants(sphinx: ASR) -> None:
+    from hal.asr.lexicon import PRONUNCIATIONS
+
+    d = sphinx._decoder
+    for word, variants in PRONUNCIATIONS["en"].items():
+        said = {d.lookup_word(word if n == 1 else f"{word}({n})") for n in range(1, 6)}
+        assert set(variants) <= said, word
+    extra = hal.create("asr", "pocketsphinx", words={"zorbly": "Z AO R B L IY",
+                                                     "help": ["HH EH L P", "EH L P"]})
+    assert extra.knows("zorbly") and extra._decoder.lookup_word("help(3)") == "EH L P"
+    assert extra._decoder.lookup_word("help(4)") is None  # HH EH L P was there already
+    with pytest.raises(ValueError, match="cannot add 'x'"):
+        hal.create("asr", "pocketsphinx", words={"x": "QQ"})
+
+
+def test_a_recording_is_padded_with_its_own_background() -> None:
+    from hal.asr.sphinx import _condition
+
+    rng = np.random.default_rng(2)
+    speech = np.concatenate([np.zeros(8000), 3000 * np.sin(np.arange(8000) / 3), np.zeros(8000)])
+    pad = int(0.3 * 16000)
+    for noise in (0.0, 300.0):
+        padded = _condition(speech + rng.normal(0, noise, len(speech)) if noise else speech)
+        assert len(padded) == len(speech) + 2 * pad
+        assert np.std(padded[:pad]) == pytest.approx(np.hypot(noise, 20.0), rel=0.1)  # + dither
 
 
 def test_pocketsphinx_has_only_english(sphinx: ASR, tmp_path: Path) -> None:

@@ -50,11 +50,32 @@ def test_bad_vocabularies_are_refused() -> None:
 def test_the_jsgf_is_valid_for_pocketsphinx() -> None:
     ps = pytest.importorskip("pocketsphinx")
     jsgf = OpenGrammar(WORDS).to_jsgf()
-    assert "( bread | key | river )+" in jsgf
+    assert "<phrase> = bread | key | river;" in jsgf
+    assert "<answer> = <link>* <phrase> ( <link>* <phrase> )*;" in jsgf and "<link> = and;" in jsgf
     ps.Decoder(lm=None, loglevel="FATAL").parse_jsgf(jsgf)
+    with_garbage = OpenGrammar(WORDS).to_jsgf(garbage="speech_filler_")
+    assert "<link> = and | speech_filler_;" in with_garbage
+    ps.Decoder(lm=None, loglevel="FATAL").parse_jsgf(with_garbage)
 
 
-@pytest.mark.parametrize("said, value", [("key bread river", [1, 2, 3]), ("river key", [3, 1])])
+def test_a_link_word_the_vocabulary_says_itself_is_not_a_link() -> None:
+    year = OpenGrammar(["two thousand and twenty six", "twenty twenty six"])
+    assert "<link>" not in year.to_jsgf() and "<answer> = <phrase>+;" in year.to_jsgf()
+    assert OpenGrammar(WORDS, lang="es").to_jsgf().count("<link> = y;") == 1
+
+
+def test_a_sentence_is_a_command_or_phrases_after_link_words() -> None:
+    g = OpenGrammar(["ninety three", "eighty six", "key"])
+    assert g.is_sentence("ninety three eighty six") and g.is_sentence("and key and ninety three")
+    assert g.is_sentence("say that again") and g.is_sentence("I don't know")
+    assert not g.is_sentence("ninety")  # a path that stops inside a phrase
+    assert not g.is_sentence("key and")  # nor after a link word
+    assert not g.is_sentence("say that") and not g.is_sentence("")
+    assert not g.is_sentence("key", vocabulary=lambda w: w != "key")  # unknown to the recogniser
+
+
+@pytest.mark.parametrize("said, value", [("key bread river", [1, 2, 3]), ("river key", [3, 1]),
+                                         ("key and river", [1, 3])])
 def test_espeak_says_the_words_and_pocketsphinx_hears_them(tmp_path: Path, said: str, value: list[int]) -> None:
     pytest.importorskip("pocketsphinx", reason="pocketsphinx is not installed")
     if shutil.which("espeak-ng") is None:

@@ -113,6 +113,34 @@ def test_an_open_question_hears_the_phrases_said(patient: SpokenPatientASR) -> N
 
 
 @needs_voice_and_ear
+@pytest.mark.parametrize("seed", range(3))
+def test_short_words_are_heard_at_20_db(patient: SpokenPatientASR, seed: int) -> None:
+    # "help" was heard as the "no" of "no idea" and "four" as "no", every time. (Whether
+    # words outside the grammar are rejected depends on the grammar's phrases: with these
+    # short ones, "potato" is heard as "unable"; tools/bench_asr.py measures it with the
+    # Barthel's own, and scenarios/misheard.yaml relies on it.)
+    grammar = QuestionGrammar(TRANSFERS)
+    said = {"help": (Kind.COMMAND, "help"), "four": (Kind.ANSWER, 4),
+            "I am not sure": (Kind.COMMAND, "dont_know"), "repeat": (Kind.COMMAND, "repeat")}
+    heard = {text: patient.hear(text, grammar, seed=[seed, n]) for n, text in enumerate(said)}
+    assert {text: (r.kind, r.value) for text, r in heard.items()} == said
+
+
+@needs_voice_and_ear
+@pytest.mark.parametrize("vocabulary, said, value", [
+    (["pencil", "watch"], "a pen and a watch", [2]),  # "pen" is not forced onto "pencil"
+    (["key", "bread", "river"], "key and river", [1, 3]),
+    (["Spain", "France", "Portugal"], "Spain", [1]),  # not the "say" of "say that again"
+])
+def test_an_open_question_hears_its_phrases_among_other_words_at_20_db(
+        patient: SpokenPatientASR, vocabulary: list[str], said: str, value: list[int]) -> None:
+    grammar = OpenGrammar(vocabulary)
+    for seed in range(3):
+        rec = patient.hear(said, grammar, seed=[seed, 7])
+        assert (rec.kind, rec.value) == (Kind.ANSWER, value), (seed, rec)
+
+
+@needs_voice_and_ear
 def test_silence_is_silence_and_nothing_is_said(patient: SpokenPatientASR) -> None:
     before = patient.spoken
     silent, late = listen(patient, QuestionGrammar(FEEDING), {"silent": True},
