@@ -108,6 +108,7 @@ def _mmse_with(tmp_path: Path, old: str, new: str) -> str:
     ("    observe: command\n", "    observe: dancing\n", "unknown observe 'dancing'"),
     ("    observe: eyes\n", "    observe: eyes\n    options: []\n", "both 'observe' and 'options'"),
     ("    pictures: [pencil, watch]\n", "    pictures: [pencil, spoon]\n", "no picture 'spoon'"),
+    ("    pictures: [pencil, watch]\n", "    pictures: [pencil, watch, pencil]\n", "'pencil' is listed twice"),
     ("    observe: writing\n", "    shows: {en: A, es: B, fr: C}\n", "'shows' is for an observed item"),
 ])
 def test_bad_open_items_are_refused_at_their_line(tmp_path: Path, old: str, new: str, message: str) -> None:

@@ -420,6 +420,8 @@ class _Reader:
             name = self.ident(seq, i, f"{what} picture {i + 1}")
             if name not in PICTURES:
                 raise self.fail(f"{what}: no picture {name!r}", seq.mark_of(i), suggest(name, PICTURES, "the pictures"))
+            if name in out:  # the panel shows each picture once (a list cannot grow past PICTURES)
+                raise self.fail(f"{what}: picture {name!r} is listed twice", seq.mark_of(i), "name each once")
             out.append(name)
         if not out:
             raise self.fail(f"{what}: 'pictures' is empty", seq.mark, f"name one or more of {', '.join(PICTURES)}")
