@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from datetime import datetime, timezone
 
 import pytest
 
@@ -19,6 +20,7 @@ from clarc.session.engine import SessionConfig, SessionEngine
 from clarc.session.scenario import SCENARIOS, load_scenario
 from tests.session.test_scenarios import subset
 
+HEARD_ON = datetime(2026, 12, 17, 10, 0, tzinfo=timezone.utc)
 ENGLISH = [f for f in sorted(SCENARIOS.glob("*.yaml")) if load_scenario(f).lang == "en"]
 
 
@@ -48,6 +50,9 @@ def test_the_library_has_english_scenarios_of_every_protocol() -> None:
 def test_every_english_scenario_ends_as_expected_when_heard_for_real(path, tmp_path) -> None:
     needs_voice_and_ear()
     scenario = load_scenario(path)
-    res = SessionEngine(SessionConfig(scenario=scenario, out=tmp_path / "heard", db=None,
-                                      hal="hearing")).run().results
+    engine = SessionEngine(SessionConfig(scenario=scenario, out=tmp_path / "heard", db=None, hal="hearing"))
+    # The day the answers were checked: the date, weekday and year are spoken answers, and
+    # another day's words shift every later utterance against the seeded noise.
+    engine.started_wall = HEARD_ON
+    res = engine.run().results
     assert subset(scenario.expect, res) == [], json.dumps(res["items"], indent=1)
