@@ -4,6 +4,7 @@
 # before it is a point, so one slip costs one point (93, 85, 78, 71, 64: 4).
 scenario: mmse-mistakes
 protocol: mmse
+on: 2026-12-17 10:00  # a Thursday: the day the patient's answers name
 patient: {id: P013, name: Jorge}
 default: {answer: best, by: voice, after: 3s}
 items:

@@ -125,7 +125,8 @@ class SessionEngine:
         self.session_id: int | None = None
         self.store: Store | None = None
         self._calls: list[int] = []  # the store's notifications of this session's calls for the clinician
-        self.started_wall = datetime.now(timezone.utc).astimezone()  # local time: "what day is it?"
+        # Local time: "what day is it?" (a scenario may fix the day its answers name).
+        self.started_wall = self.scenario.on or datetime.now(timezone.utc).astimezone()
         self.t0 = 0.0
         self.origin = 0.0
         self.protocol_file = ""

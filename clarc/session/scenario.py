@@ -24,6 +24,7 @@ refused before the session starts, with file:line:col and what to write.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from datetime import date, datetime, time
 from pathlib import Path
 from typing import Any, Sequence
 
@@ -38,7 +39,7 @@ SCENARIOS = package_dir("scenarios")
 CHANNELS = ("voice", "touch", "tablet")
 COMMANDS = ("help", "repeat", "dont_know")
 TOP = {"scenario", "protocol", "lang", "patient", "default", "items", "events", "description",
-       "expect", "clinician", "walk", "gait"}
+       "expect", "clinician", "walk", "gait", "on"}
 # A timed Get Up & Go: `walk: 14s` splits the time over the phases in these
 # shares; or give each phase its time (`walk: {standing_up: 2s, ...}`).
 WALK = (("sitting", 0.04), ("standing_up", 0.10), ("walking_away", 0.30), ("turning", 0.10),
@@ -120,6 +121,7 @@ class Scenario:
     description: str = ""
     walk: tuple[tuple[str, float], ...] = tuple((p, 12.0 * f) for p, f in WALK)  # 12 s
     sway: float = 0.0  # the walk's side-to-side sway [m] (gait: {sway: ...})
+    on: datetime | None = None  # `on:` the day and hour the session takes place (else: now)
     source: str = "<default>"
     marks: dict[str, Mark] = field(default_factory=dict)  # item id -> where it is written
     protocol_mark: Mark | None = None  # where 'protocol:' is written
@@ -257,8 +259,29 @@ class _Parser:
             s.walk = self.walk(raw["walk"], mark_of(raw, "walk", top))
         if "gait" in raw:
             s.walk, s.sway = self.gait(raw["gait"], mark_of(raw, "gait", top), s.walk)
+        if "on" in raw:
+            s.on = self.when(raw["on"], mark_of(raw, "on", top))
         s.description = str(raw.get("description", ""))
         return s
+
+    def when(self, raw: Any, mark: Mark) -> datetime:
+        """``on: 2026-12-17 10:00``: the robot's clock when the session starts, for a scenario whose
+        answers name the day ("it is a Thursday"). Local time unless an offset is given."""
+        if isinstance(raw, datetime):
+            value = raw
+        elif isinstance(raw, date):
+            value = datetime.combine(raw, time(10, 0))
+        else:
+            try:
+                value = datetime.fromisoformat(str(raw))
+                if len(str(raw).strip()) == 10:  # a day alone: the morning, away from midnight's tolerance
+                    value = datetime.combine(value.date(), time(10, 0))
+            except ValueError:
+                raise self.fail(mark, f"on: {raw!r} is not a date and time",
+                                hint="e.g. on: 2026-12-17 10:00 (or 2026-12-17T10:00+01:00)") from None
+        if not 1900 <= value.year <= 2200:
+            raise self.fail(mark, f"on: the year {value.year} is out of range", hint="a year from 1900 to 2200")
+        return value if value.tzinfo else value.astimezone()
 
     def walk(self, raw: Any, mark: Mark) -> tuple[tuple[str, float], ...]:
         phases = [p for p, _ in WALK]

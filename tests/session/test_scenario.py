@@ -45,6 +45,7 @@ def test_design_md_scenario_reads_as_written():
     ("scenario: x\nitems:\n  feeding: {answer: 2, after: soon}\n", (3, 31), "'after'"),
     ("scenario: x\nevents:\n  - {at: 4m}\n", (3, 5), "needs 'at' and one of"),
     ("scenario: x\nlang: de\n", (2, 7), "unknown language"),
+    ("scenario: x\non: next tuesday\n", (2, 5), "not a date and time"),
     ("scenario: x\npatinet: {id: P1}\n", (2, 1), "did you mean 'patient'"),
     ("scenario: x\nitems: [1, 2\n", (2, 0), ""),
 ])

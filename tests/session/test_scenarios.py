@@ -143,6 +143,18 @@ def test_open_questions_are_checked_against_the_session_clock(tmp_path):
     assert right["total"] == wrong["total"] + 1
 
 
+def test_a_scenario_fixes_the_day_its_answers_name(tmp_path):
+    from clarc.session.scenario import loads_scenario
+
+    text = ("scenario: thursday\nprotocol: mmse\non: 2026-12-17 %s\ndefault: {answer: best, after: 2s}\n"
+            "items:\n  weekday: {says: 'Thursday'}\n  date: {says: 'seventeen'}\n")
+    res = run(loads_scenario(text % "10:00"), tmp_path / "thu").results
+    assert res["started"].startswith("2026-12-17T10:00")
+    assert res["items"]["weekday"]["score"] == 1 and res["items"]["date"]["score"] == 1
+    late = run(loads_scenario(text % "23:59"), tmp_path / "late").results  # past midnight by the weekday
+    assert late["started"].startswith("2026-12-17T23:59") and late["items"]["date"]["score"] == 1
+
+
 def test_calling_the_clinician_leaves_an_urgent_message(tmp_path):
     from clarc.session.store import Store
 
