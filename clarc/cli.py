@@ -33,6 +33,8 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "agent": ("clarc.commands.agent", "run one declared agent against a running session (clarc run --distributed)"),
     "dsr": ("clarc.commands.dsr", "watch or save the DSR of a running session (clarc run --share)"),
     "sessions": ("clarc.commands.sessions", "list, show, compare and review stored sessions (the CGAmed store)"),
+    "clinicians": ("clarc.commands.clinicians", "add, list and disable the clinicians who use the console"),
+    "serve": ("clarc.commands.serve", "the clinician's console in a browser (and the patient's web tablet)"),
 }
 
 

@@ -65,6 +65,8 @@ class VideoRecorder(Device):
         self._size = (0, 0)
         self._frames = 0
         self.codec: str | None = None  # the FOURCC of the current (or last) file
+        # The last frame written, overlays drawn (a live view shows it; replaced, never changed).
+        self.last_frame: np.ndarray | None = None
 
     @property
     def recording(self) -> bool:
@@ -142,6 +144,7 @@ class VideoRecorder(Device):
             image = image.copy()
         annotate(image, overlay, t if self.timestamp else None)
         self._writer.write(image)
+        self.last_frame = image
         self._frames += 1
 
     def _limit(self) -> str | None:

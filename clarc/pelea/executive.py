@@ -16,8 +16,10 @@ much of the old plan as possible, and gives up after a step has failed too
 many times in a row.
 
 While the test is paused (``test {paused: true}``: the Safety agent after a
-fall) nothing is dispatched; once it is not, the executive plans again from
-the observed state.
+fall, or the clinician from the console) nothing is dispatched; once it is
+not, the executive plans again from the observed state. A test the
+clinician stops (``test {stopped: true}``) ends there, failed, with the
+clinician's reason.
 
 The plan, its current step and its status are written into the DSR (a
 ``plan`` node, ``test -follows-> plan``, one ``plan_action`` per step linked
@@ -168,7 +170,8 @@ class Executive:
     def _pause_changed(self, cs: ChangeSet) -> bool:
         for d in cs.deltas:
             if d.kind == "node" and d.key == self.test and d.old is not None and d.new is not None \
-                    and d.old.attrs.get("paused") != d.new.attrs.get("paused"):
+                    and (d.old.attrs.get("paused") != d.new.attrs.get("paused")
+                         or d.old.attrs.get("stopped") != d.new.attrs.get("stopped")):
                 return True
         return False
 
@@ -184,6 +187,9 @@ class Executive:
         if p.status in (PlanStatus.FINISHED, PlanStatus.FAILED) or self.test not in self.graph:
             return
         attrs = self.graph.get_node(self.test).attrs
+        if attrs.get("stopped") is True:  # the clinician stopped the test (the console's Stop)
+            self._end(PlanStatus.FAILED, str(attrs.get("stopped_because") or "stopped by the clinician"))
+            return
         if attrs.get("paused") is True:  # nothing more is asked until the clinician has come
             if not self._paused:
                 self._paused = True

@@ -100,6 +100,11 @@ class SessionConfig:
     announce: Callable[[str], None] | None = None  # told where the shared DSR can be reached
     distributed: bool = False  # every agent in its own process (clarc run --distributed)
     remote: tuple[str, ...] = ()  # distributed: agents started by hand, maybe elsewhere (--remote)
+    session_id: int | None = None  # a session booked in the store (scheduled): run it, not a new one
+    room: str = ROOM  # the store's room the robot is in (its site; the clinician's call names it)
+    # Told the session's DSR, scheduler and devices once they exist (the console's live view
+    # and its Pause / Resume / Stop, which edit the DSR through Scheduler.post).
+    observer: Callable[[DSRGraph, Scheduler, hal_profile.Devices], None] | None = None
 
 
 @dataclass
@@ -158,7 +163,7 @@ class SessionEngine:
         place, site = self.config.place, self.config.site
         if self.config.db is not None and Path(self.config.db).is_file():
             with Store(self.config.db) as store:
-                room = store.site(ROOM) or {}
+                room = store.site(self.config.room) or {}
             if room.get("city") and place == PLACE:
                 place = room["city"]
             if site is None and any(k != "city" for k in room):
@@ -342,7 +347,7 @@ class SessionEngine:
         p, c = self.scenario.patient, self.scenario.clinician
         self.store.ensure_patient(p.get("id", "P001"), p.get("name"))
         self.store.ensure_clinician(c.get("id", "C001"), c.get("name"))
-        self.store.ensure_room(ROOM, "Room 1")
+        self.store.ensure_room(self.config.room, "Room 1" if self.config.room == ROOM else None)
         if existing is not None:
             try:
                 row = self.store.session(existing)
@@ -355,8 +360,16 @@ class SessionEngine:
                 raise UsageError(f"session {existing} in {self.config.db} is {row.get('status')} "
                                  f"({row.get('protocol')}): it cannot be continued from this journal")
             return stored
-        self.session_id = self.store.schedule(p.get("id", "P001"), inst.id, clinician=c.get("id"),
-                                              room=ROOM, lang=self.lang)
+        booked = self.config.session_id
+        if booked is not None:
+            row = self.store.session(booked)  # UnknownSessionError: a clear message
+            if row["status"] != "scheduled" or row["patient"] != p.get("id", "P001") or row["protocol"] != inst.id:
+                raise UsageError(f"session {booked} is {row['status']}, {row['protocol']} for {row['patient']}: "
+                                 f"it cannot be run as {inst.id} for {p.get('id', 'P001')}")
+            self.session_id = booked
+        else:
+            self.session_id = self.store.schedule(p.get("id", "P001"), inst.id, clinician=c.get("id"),
+                                                  room=self.config.room, lang=self.lang)
         self.store.start(self.session_id, self.started_wall.isoformat(timespec="seconds"))
         return False
 
@@ -456,6 +469,8 @@ class SessionEngine:
             if resumed is not None:
                 patient.recall(resumed.records)
         watch = self._watch(g, sched, inst, pelea) if self.config.progress else None
+        if self.config.observer is not None:
+            self.config.observer(g, sched, devices)
         if self.config.speed and not self.config.realtime:
             self._pace(sched, self.config.speed)
         aborted: BaseException | None = None
@@ -687,11 +702,16 @@ class SessionEngine:
 
     def _call(self, reason: str, sched: Scheduler) -> str:
         """An agent calls the clinician: an urgent message in the store."""
-        message = f"CLARC asks for you in Room 1: {reason}."
+        message = f"CLARC asks for you in {self._room_name()}: {reason}."
         if self.store is not None and self.session_id is not None:
             self._calls.append(self.store.notify(self.session_id, self.scenario.clinician.get("id", "C001"),
                                                  message, self._times(sched)[1]))
         return message
+
+    def _room_name(self) -> str:
+        if self.config.room == ROOM:
+            return "Room 1"
+        return self.config.room
 
     def _await_clinician(self, g: DSRGraph, sched: Scheduler, note: Callable[[dict[str, Any]], None],
                          comes: Callable[[], None]) -> Callable[[], None]:

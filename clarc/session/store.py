@@ -25,7 +25,7 @@ from __future__ import annotations
 import json
 import os
 import sqlite3
-from collections.abc import Callable, Collection, Iterator, Mapping
+from collections.abc import Callable, Collection, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from datetime import datetime, timezone
 from pathlib import Path
@@ -35,11 +35,12 @@ from typing import Any, TypeGuard
 from clarc.errors import ClarcError
 from clarc.session.states import RESOLVED, ItemStatus, SessionStatus
 
-SCHEMA_VERSION = 3  # 2: item_results.who; 3: rooms.site
+SCHEMA_VERSION = 4  # 2: item_results.who; 3: rooms.site; 4: the console's accounts, audit, sign-offs
 
 _SCHEMA = """
 CREATE TABLE IF NOT EXISTS patients   (id TEXT PRIMARY KEY, name TEXT);
-CREATE TABLE IF NOT EXISTS clinicians (id TEXT PRIMARY KEY, name TEXT);
+CREATE TABLE IF NOT EXISTS clinicians (id TEXT PRIMARY KEY, name TEXT, password TEXT,
+                                       disabled INTEGER NOT NULL DEFAULT 0);
 CREATE TABLE IF NOT EXISTS rooms      (id TEXT PRIMARY KEY, name TEXT, site TEXT);
 CREATE TABLE IF NOT EXISTS sessions (
     id INTEGER PRIMARY KEY,
@@ -87,7 +88,37 @@ CREATE TABLE IF NOT EXISTS notifications (
     at TEXT NOT NULL,
     read INTEGER NOT NULL DEFAULT 0
 );
+CREATE INDEX IF NOT EXISTS sessions_status ON sessions(status, scheduled_at);
+CREATE TABLE IF NOT EXISTS audit (
+    id INTEGER PRIMARY KEY,
+    at TEXT NOT NULL,
+    clinician TEXT,
+    action TEXT NOT NULL,
+    what TEXT NOT NULL DEFAULT '',
+    session INTEGER,
+    patient TEXT
+);
+CREATE TABLE IF NOT EXISTS logins (
+    id INTEGER PRIMARY KEY,
+    at TEXT NOT NULL,
+    username TEXT NOT NULL,
+    ok INTEGER NOT NULL,
+    address TEXT
+);
+CREATE INDEX IF NOT EXISTS logins_user ON logins(username, at);
+CREATE TABLE IF NOT EXISTS signoffs (
+    id INTEGER PRIMARY KEY,
+    session INTEGER NOT NULL REFERENCES sessions(id) ON DELETE CASCADE,
+    clinician TEXT NOT NULL REFERENCES clinicians(id),
+    note TEXT NOT NULL DEFAULT '',
+    at TEXT NOT NULL
+);
 """
+# Version 4's additions to a version-3 store (the console: clinicians' accounts,
+# the audit log, failed logins, sign-offs).
+_V4 = ("ALTER TABLE clinicians ADD COLUMN password TEXT;"
+       "ALTER TABLE clinicians ADD COLUMN disabled INTEGER NOT NULL DEFAULT 0;"
+       + _SCHEMA[_SCHEMA.index("CREATE INDEX IF NOT EXISTS sessions_status"):])
 
 # The latest review of an item wins (reviews are kept in the order recorded).
 _LATEST_REVIEW = ("(SELECT r.score FROM reviews r WHERE r.session = i.session AND r.item = i.item"
@@ -217,6 +248,13 @@ class Store:
                     db.execute("ALTER TABLE rooms ADD COLUMN site TEXT")
                     db.execute("PRAGMA user_version = 3")
             version = 3
+        if version == 3:
+            with self._tx() as db:
+                if db.execute("PRAGMA user_version").fetchone()[0] == 3:
+                    for stmt in filter(str.strip, _V4.split(";")):
+                        db.execute(stmt)
+                    db.execute("PRAGMA user_version = 4")
+            version = 4
         if version > SCHEMA_VERSION:
             raise StoreError(f"{self.path}: schema version {version} is newer than this clarc "
                              f"knows ({SCHEMA_VERSION}): upgrade clarc")
@@ -230,6 +268,17 @@ class Store:
     def __exit__(self, t: type[BaseException] | None, e: BaseException | None,
                  tb: TracebackType | None) -> None:
         self.close()
+
+    def transaction(self) -> Any:
+        """One transaction for a module beside this one (:mod:`clarc.session.accounts`)."""
+        return self._tx()
+
+    def query(self, sql: str, args: Sequence[object] = ()) -> list[sqlite3.Row]:
+        """Rows of a read-only query (parameters bound, never formatted in)."""
+        try:
+            return self._db.execute(sql, args).fetchall()
+        except sqlite3.Error as e:
+            raise StoreError(f"{self.path}: {e}") from e
 
     @contextmanager
     def _tx(self) -> Iterator[sqlite3.Connection]:

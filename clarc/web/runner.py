@@ -1,0 +1,301 @@
+"""Sessions started from the console: each in a thread of its own, through the
+same session engine as ``clarc run``; what the live view shows; the
+clinician's Pause / Resume / Stop, which edit the DSR like any agent.
+
+One robot per room: a room's robot runs one session at a time, and a
+second Start for it is refused while the first runs.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import re
+import secrets
+import threading
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from clarc.errors import ClarcError, UsageError
+from clarc.session.scenario import Scenario, default_scenario, load_scenario
+from clarc.session.store import Store, StoreError
+from clarc.session.transcript import transcript_lines
+
+log = logging.getLogger("clarc.console")
+CLINICIAN_AGENT = "clinician"  # the console's edits of the DSR: one more agent
+MAX_SPEED = 200.0
+ITEM_OF = re.compile(r"\w+\((\w+)")  # "ask(feeding)" -> feeding
+
+
+class ConsoleError(ClarcError):
+    """A console request that cannot be done now (a busy robot, a session not running)."""
+
+    status = 409
+
+
+@dataclass
+class StartRequest:
+    patient: str
+    protocol: str
+    lang: str = "en"
+    room: str = "room1"
+    scenario: str | None = None  # the simulated patient; None: the default one (answers everything)
+    tablet: str = "sim"  # or "web": a person answers on /tablet/ROOM, no simulated patient
+    distributed: bool = False
+    speed: float = 1.0  # virtual time at most this many times the wall clock
+    session_id: int | None = None  # a booked session (Today's schedule)
+
+
+@dataclass
+class Run:
+    """One session the console started."""
+
+    session_id: int
+    room: str
+    out: Path
+    request: StartRequest
+    code: str = field(default_factory=lambda: f"{secrets.randbelow(10**6):06d}")  # the tablet's pairing code
+    status: str = "starting"  # starting | running | done | interrupted | failed
+    error: str | None = None
+    results: dict[str, Any] | None = None
+    progress: dict[str, Any] = field(default_factory=dict)
+    version: int = 0
+    started: float = field(default_factory=time.time)
+    graph: Any = None
+    scheduler: Any = None
+    devices: Any = None
+    changed: threading.Condition = field(default_factory=threading.Condition)
+    _journal_at: int = 0
+    _records: list[dict[str, Any]] = field(default_factory=list)
+    _lock: threading.Lock = field(default_factory=threading.Lock)
+
+    @property
+    def active(self) -> bool:
+        return self.status in ("starting", "running")
+
+    # --- what the engine tells (its thread) ------------------------------------
+
+    def update(self, snapshot: dict[str, Any]) -> None:
+        with self.changed:
+            self.progress = dict(snapshot)
+            self.version += 1
+            self.changed.notify_all()
+
+    def attach(self, graph: Any, scheduler: Any, devices: Any) -> None:
+        self.graph, self.scheduler, self.devices = graph, scheduler, devices
+        self.status = "running"
+
+    def finish(self, status: str, results: dict[str, Any] | None = None, error: str | None = None) -> None:
+        with self.changed:
+            self.status, self.results, self.error = status, results, error
+            self.version += 1
+            self.changed.notify_all()
+
+    def wait(self, version: int, timeout: float) -> int:
+        """Block until the run's version differs from ``version`` (or ``timeout``); the new version."""
+        with self.changed:
+            if self.version == version and self.active:
+                self.changed.wait(timeout)
+            return self.version
+
+    # --- the clinician: one more agent -----------------------------------------
+
+    def edit(self, action: str, reason: str = "") -> None:
+        """Pause, resume or stop the test by editing the DSR, on the session's own thread."""
+        if not self.active or self.graph is None or self.scheduler is None:
+            raise ConsoleError(f"session {self.session_id} is not running ({self.status})")
+        g = self.graph
+        why = reason.strip()[:200]
+        if action == "pause":
+            attrs = {"paused": True, "paused_because": why or "paused by the clinician", "acknowledged": False}
+        elif action == "resume":
+            attrs = {"acknowledged": True}
+        elif action == "stop":
+            attrs = {"stopped": True, "stopped_because": f"stopped by the clinician{': ' + why if why else ''}"}
+        else:
+            raise UsageError(f"unknown action {action!r} (pause, resume or stop)")
+
+        def apply() -> None:
+            if "test" in g:
+                with g.transaction(agent=CLINICIAN_AGENT):
+                    g.update_node("test", **attrs)
+        self.scheduler.post(apply)
+        self.scheduler.post(lambda: None)  # a real-time scheduler wakes on a post
+
+    # --- what the live view shows (the web's threads) --------------------------
+
+    def records(self) -> list[dict[str, Any]]:
+        """The journal's records but the change sets, read on from where the last call stopped."""
+        path = self.out / "journal.jsonl"
+        with self._lock:
+            try:
+                with path.open("rb") as f:
+                    f.seek(self._journal_at)
+                    data = f.read()
+            except OSError:
+                return list(self._records)
+            end = data.rfind(b"\n") + 1  # a line still being written waits for the next call
+            for line in data[:end].splitlines():
+                if b'"kind": "changeset"' in line[:40]:
+                    continue
+                try:
+                    self._records.append(json.loads(line))
+                except ValueError:
+                    continue
+            self._journal_at += end
+            return list(self._records)
+
+    def transcript(self) -> list[str]:
+        return transcript_lines(self.records())
+
+    def frame_jpeg(self) -> bytes | None:
+        """The camera's latest frame with the recorder's overlays, as JPEG (None: no frame yet,
+        or the camera is in another process)."""
+        import cv2
+
+        rec = self.devices.get("recorder") if self.devices is not None and "recorder" in self.devices else None
+        image = getattr(rec, "last_frame", None)
+        if image is None:
+            return None
+        ok, buf = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, 80])
+        return bytes(buf) if ok else None
+
+    def view(self) -> dict[str, Any]:
+        """The live view's state: progress, status, the last lines of the transcript."""
+        p = self.progress
+        return {"session": self.session_id, "room": self.room, "status": self.status, "error": self.error,
+                "version": self.version, "time": round(float(p.get("time", 0.0)), 1),
+                "item": p.get("item"), "saying": p.get("saying") or "", "speaking": bool(p.get("speaking")),
+                "patient": p.get("patient") or "", "waiting": bool(p.get("waiting")),
+                "done": p.get("done", 0), "items": p.get("items", 0), "plan": p.get("plan") or "",
+                "replans": p.get("replans", 0), "plan_status": str(p.get("status") or ""),
+                "paused": self._paused(), "transcript": self.transcript()[-200:],
+                "total": (self.results or {}).get("total"), "tablet": self.request.tablet}
+
+    def _paused(self) -> bool:
+        g = self.graph
+        try:
+            return bool(g is not None and "test" in g and g.get_node("test").attrs.get("paused") is True)
+        except Exception:  # read while the session's thread edits: the next view tells
+            return False
+
+
+def audio_by_item(records: list[dict[str, Any]]) -> dict[str, list[str]]:
+    """The robot's sentences on each item, as its ``audio/say_NNN.wav`` files: the n-th
+    sentence said is say_n; it belongs to the item of the next step done that names one."""
+    out: dict[str, list[str]] = {}
+    pending: list[str] = []
+    n = 0
+    for r in records:
+        if r.get("kind") == "firing" and r.get("agent") == "speech" and r.get("phase") == "start" \
+                and (r.get("action") or {}).get("name") == "say":
+            n += 1
+            pending.append(f"say_{n:03d}.wav")
+        elif r.get("kind") == "plan" and r.get("event") == "step" and r.get("state") == "done":
+            m = ITEM_OF.match(str(r.get("action") or ""))
+            if m:
+                out.setdefault(m.group(1), []).extend(pending)
+            pending = []
+    return out
+
+
+class Console:
+    """The runs of one console: at most one active per room."""
+
+    def __init__(self, db: Path, runs: Path, *, on_error: Callable[[str], None] | None = None) -> None:
+        self.db, self.runs_dir = db, runs
+        self.runs: dict[int, Run] = {}
+        self._lock = threading.Lock()
+
+    def by_room(self, room: str) -> Run | None:
+        with self._lock:
+            return next((r for r in self.runs.values() if r.room == room and r.active), None)
+
+    def active(self) -> list[Run]:
+        with self._lock:
+            return [r for r in self.runs.values() if r.active]
+
+    def start(self, req: StartRequest, clinician: str) -> Run:
+        """Book (or take the booked) session and start it in the background.
+
+        Raises:
+            ConsoleError: the room's robot is busy.
+            UsageError, StoreError, ScenarioError: a bad request (nothing is written).
+        """
+        if not 0.1 <= req.speed <= MAX_SPEED:
+            raise UsageError(f"speed {req.speed:g}: give 0.1 to {MAX_SPEED:g} (times the wall clock)")
+        if req.tablet not in ("sim", "web"):
+            raise UsageError(f"tablet {req.tablet!r}: sim or web")
+        scenario = self._scenario(req)
+        from clarc.session.engine import SessionConfig, SessionEngine
+        from clarc.session.protocol import load_protocol
+
+        load_protocol(req.protocol)  # an unknown protocol is refused before anything is booked
+        with self._lock:
+            busy = next((r for r in self.runs.values() if r.room == req.room and r.active), None)
+            if busy is not None:
+                raise ConsoleError(f"the robot in {req.room} is running session {busy.session_id}: "
+                                   "stop it, or wait until it ends")
+            with Store(self.db) as store:
+                name = (store.query("SELECT name FROM patients WHERE id = ?", (req.patient,)) or [None])[0]
+                if name is None:
+                    raise UsageError(f"no patient {req.patient!r}: schedule a test for them first")
+                scenario.patient = {"id": req.patient, "name": name["name"] or req.patient}
+                scenario.clinician = {"id": clinician, "name": clinician}
+                if req.session_id is None:
+                    sid = store.schedule(req.patient, req.protocol, clinician=clinician, room=req.room,
+                                         lang=req.lang)
+                else:
+                    row = store.session(req.session_id)
+                    if row["status"] != "scheduled":
+                        raise ConsoleError(f"session {req.session_id} is {row['status']}: only a scheduled "
+                                           "test can be started")
+                    sid = req.session_id
+            run = Run(session_id=sid, room=req.room, out=self._out(sid), request=req)
+            self.runs[sid] = run
+        config = SessionConfig(protocol=req.protocol, scenario=scenario, lang=req.lang, out=run.out, db=self.db,
+                               hal="web" if req.tablet == "web" else "sim", speed=req.speed,
+                               distributed=req.distributed, progress=run.update, session_id=sid,
+                               room=req.room, observer=run.attach)
+        threading.Thread(target=self._run, args=(run, config, SessionEngine), daemon=True,
+                         name=f"session-{sid}").start()
+        return run
+
+    def _out(self, sid: int) -> Path:
+        """A fresh folder for the session's outputs (another store's session of that id may have one)."""
+        out, n = self.runs_dir / f"session-{sid}", 1
+        while out.exists():
+            n += 1
+            out = self.runs_dir / f"session-{sid}-{n}"
+        return out
+
+    def _scenario(self, req: StartRequest) -> Scenario:
+        if req.tablet == "web" or not req.scenario:
+            return default_scenario(req.protocol, req.lang)
+        scenario = load_scenario(req.scenario)
+        if scenario.protocol != req.protocol:
+            raise UsageError(f"scenario {req.scenario} is a {scenario.protocol} patient, not {req.protocol}: "
+                             "pick another scenario or protocol")
+        return scenario
+
+    def _run(self, run: Run, config: Any, engine_class: Any) -> None:
+        try:
+            outcome = engine_class(config).run()
+        except ClarcError as e:
+            log.warning("session %s could not run: %s", run.session_id, e)
+            run.finish("failed", error=str(e))
+            return
+        except Exception as e:  # a bug: logged whole, shown in one line
+            log.exception("session %s stopped by an error", run.session_id)
+            run.finish("failed", error=f"stopped by an error ({type(e).__name__}); see the console's log")
+            return
+        run.finish(str(outcome.results.get("status", "done")), results=outcome.results)
+
+    def stop_all(self) -> None:
+        for run in self.active():
+            try:
+                run.edit("stop", "the console is shutting down")
+            except ClarcError:
+                pass
