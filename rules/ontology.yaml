@@ -43,7 +43,8 @@ types:
             grade: int, gait_speed_m_s: float, gait_stops: int, gait_sway_m: float, gait_turn_s: float,
             gait_rise_s: float, gait_reasons: list, gait_source: str,
             # the test paused (no more questions) until the clinician acknowledges a call
-            paused: bool, paused_because: str, acknowledged: bool}
+            paused: bool, paused_because: str, acknowledged: bool,
+            stopped: bool, stopped_because: str}  # stopped: the clinician's Stop (console)
   test_part:
     description: What the test is doing now (a sentence, a question, its options).
     # open: an open question (no options read out or shown; the patient says the answer)

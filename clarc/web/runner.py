@@ -118,9 +118,13 @@ class Run:
             raise UsageError(f"unknown action {action!r} (pause, resume or stop)")
 
         def apply() -> None:
-            if "test" in g:
-                with g.transaction(agent=CLINICIAN_AGENT):
-                    g.update_node("test", **attrs)
+            try:
+                if "test" in g:
+                    with g.transaction(agent=CLINICIAN_AGENT):
+                        g.update_node("test", **attrs)
+            except ClarcError as e:  # refused by the DSR: the session goes on, the console says why
+                log.warning("session %s: the clinician's %s was refused: %s", self.session_id, action, e)
+                self.error = f"{action} refused: {e}"
         self.scheduler.post(apply)
         self.scheduler.post(lambda: None)  # a real-time scheduler wakes on a post
 

@@ -1,0 +1,224 @@
+"""The console over HTTP (Starlette's TestClient): access, CSRF, hostile input, the
+pages' content, reviews, and Pause / Resume / Stop acting on the DSR."""
+
+from __future__ import annotations
+
+import json
+import re
+import sqlite3
+import time
+from pathlib import Path
+
+import pytest
+
+from clarc.session import accounts
+from clarc.session.store import Store
+from clarc.web.app import create_app
+from tests.web.console_fixtures import HOSTILE, PASSWORD, client_for, csrf, login, make_store
+
+
+@pytest.fixture(scope="module")
+def db(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return make_store(tmp_path_factory.mktemp("console"))
+
+
+@pytest.fixture
+def client(db: Path, tmp_path: Path):
+    c = client_for(db, tmp_path / "runs")
+    assert login(c).status_code == 303
+    yield c
+    c.app.state.console.stop_all()
+
+
+def _routes(app) -> list[tuple[str, str]]:
+    out = []
+    for r in app.routes:
+        path = getattr(r, "path", "")
+        if path.startswith(("/static", "/login", "/tablet")) or path == "/":
+            continue
+        sample = re.sub(r"\{sid:int\}|\{nid:int\}", "1", path)
+        sample = re.sub(r"\{[a-z]+(:str)?\}", "x", sample)
+        for m in sorted(getattr(r, "methods", None) or {"GET"}):
+            if m != "HEAD":
+                out.append((m, sample))
+    return out
+
+
+def test_every_route_but_login_and_assets_needs_a_login(db, tmp_path):
+    c = client_for(db, tmp_path / "runs")
+    routes = _routes(c.app)
+    assert len(routes) >= 20
+    for method, path in routes:
+        r = c.request(method, path, follow_redirects=False)
+        if path.startswith("/api/"):
+            assert r.status_code == 401 and r.json()["error"], (method, path)
+        else:
+            assert r.status_code == 303 and r.headers["location"].startswith("/login?next="), (method, path)
+    assert c.get("/static/console.css").status_code == 200
+    assert c.get("/login").status_code == 200
+
+
+def test_every_state_changing_request_needs_the_csrf_token(client):
+    for method, path in _routes(client.app):
+        if method != "POST":
+            continue
+        for token in ({}, {"csrf_token": "wrong"}):
+            r = client.post(path, data={"patient": "P1", **token}, follow_redirects=False)
+            assert r.status_code == 403, (path, token, r.status_code)
+        r = client.post(path, headers={"x-csrf-token": "wrong"}, follow_redirects=False)
+        assert r.status_code == 403, path
+    with Store(client.app.state.db) as store:  # nothing was written by the refused requests
+        assert not store.query("SELECT * FROM sessions WHERE status = 'scheduled'")
+
+
+def test_a_login_needs_its_csrf_token_and_the_right_password(db, tmp_path):
+    c = client_for(db, tmp_path / "runs")
+    assert c.post("/login", data={"username": "C01", "password": PASSWORD}).status_code == 403
+    r = login(c, password="wrong password")
+    assert r.status_code == 401 and "Wrong username or password" in r.text
+    assert login(c, user="nobody").status_code == 401
+    with Store(db) as store:
+        assert accounts.failures(store, "C01") >= 1
+        assert any(a["action"] == "login failed" for a in accounts.audit_log(store))
+    r = login(c)
+    assert r.status_code == 303
+    cookie = r.headers["set-cookie"]
+    assert "HttpOnly" in cookie and "SameSite=strict" in cookie.replace("Strict", "strict")
+
+
+def test_repeated_failures_are_slowed():
+    assert [accounts.failure_delay(n) for n in (0, 2, 3, 4, 5, 9)] == [0, 0, 1, 2, 4, 8]
+
+
+def test_a_disabled_clinician_cannot_log_in_and_is_logged_out(db, tmp_path):
+    c = client_for(db, tmp_path / "runs")
+    assert login(c, user="C02").status_code == 401
+    with Store(db) as store:
+        accounts.add_clinician(store, "C03", "Dr. Soon Gone", PASSWORD)
+    assert login(c, user="C03").status_code == 303
+    assert c.get("/today").status_code == 200
+    with Store(db) as store:
+        accounts.disable(store, "C03")
+    r = c.get("/today", follow_redirects=False)
+    assert r.status_code == 303 and r.headers["location"].startswith("/login")
+
+
+def test_markup_in_names_spoken_text_and_messages_is_inert_everywhere(client):
+    with Store(client.app.state.db) as store:
+        sid = store.sessions()[0]["id"]
+        other = store.sessions()[1]["id"]
+    pages = ["/today", "/sessions", f"/sessions/{sid}", "/patients/P1", f"/compare?s={sid}&s={other}",
+             "/notifications", "/audit", "/start"]
+    for page in pages:
+        r = client.get(page)
+        assert r.status_code == 200, page
+        assert HOSTILE not in r.text and "<script>alert" not in r.text, page
+        assert "script-src 'self'" in r.headers["content-security-policy"]
+    assert "&lt;script&gt;alert(&#39;x&#39;)&lt;/script&gt;" in client.get(f"/sessions/{sid}").text
+
+
+def test_sql_looking_input_is_data(client):
+    token = csrf(client)
+    r = client.post("/schedule", data={"patient": "P1'; DROP TABLE sessions;--", "protocol": "barthel",
+                                       "csrf_token": token}, follow_redirects=False)
+    assert r.status_code == 400 and "patient id" in r.text
+    r = client.post("/schedule", data={"patient": "P77", "name": "Robert'); DROP TABLE patients;--",
+                                       "protocol": "barthel", "lang": "en", "room": "room1",
+                                       "csrf_token": token}, follow_redirects=False)
+    assert r.status_code == 303
+    assert "Robert&#39;); DROP TABLE patients;--" in client.get("/today?q=Robert").text
+    r = client.get("/today", params={"q": "' OR 1=1 --"})
+    assert r.status_code == 200 and "No patient matches" in r.text
+    with Store(client.app.state.db) as store:
+        assert store.query("SELECT COUNT(*) AS n FROM patients")[0]["n"] >= 2
+
+
+def test_a_review_keeps_the_robots_score_and_a_bad_score_writes_nothing(client):
+    with Store(client.app.state.db) as store:
+        sid = [s for s in store.sessions() if s["status"] == "done"][-1]["id"]
+        robot = store.session(sid)["items"]["feeding"]["score"]
+    new = 0 if robot != 0 else 5
+    token = csrf(client)
+    bad = client.post(f"/sessions/{sid}/review", data={"item": "feeding", "score": "7", "reason": "x",
+                                                       "csrf_token": token}, follow_redirects=False)
+    assert bad.status_code == 400 and "not a possible score" in bad.text and "Traceback" not in bad.text
+    assert client.post(f"/sessions/{sid}/review", data={"item": "feeding", "score": str(new), "reason": "",
+                                                        "csrf_token": token}).status_code == 400
+    r = client.post(f"/sessions/{sid}/review", data={"item": "feeding", "score": str(new),
+                                                     "reason": "watched her eat", "csrf_token": token})
+    assert r.status_code == 200
+    with Store(client.app.state.db) as store:
+        s = store.session(sid)
+        assert s["items"]["feeding"]["score"] == robot and s["items"]["feeding"]["final_score"] == new
+        assert [x["note"] for x in s["items"]["feeding"]["reviews"]] == ["watched her eat"]
+        assert any(a["action"] == "reviewed" and a["session"] == sid for a in accounts.audit_log(store))
+    row = re.search(r'id="item-feeding".*?</tr>', r.text, re.S).group(0)
+    assert f'class="robot">{robot}<' in row and f'class="final">{new}' in row
+
+
+def test_unknown_ids_and_bad_requests_are_messages_not_tracebacks(client):
+    for path, status in [("/sessions/999999", 404), ("/patients/nobody", 404), ("/api/live/999999", 404),
+                         ("/compare?s=1", 400), ("/compare?s=1&s=abc", 400), ("/sessions/1/audio/..%2Fcga.db", 404),
+                         ("/api/sessions/1/dsr?t=nan", 400), ("/nowhere", 404)]:
+        r = client.get(path)
+        assert r.status_code == status, (path, r.status_code)
+        assert "Traceback" not in r.text and "File \"" not in r.text
+    token = csrf(client)
+    r = client.post("/start", data={"patient": "P1", "protocol": "nope", "csrf_token": token})
+    assert r.status_code == 400 and "no protocol" in r.text
+
+
+def test_a_store_from_a_newer_clarc_is_refused_with_a_message(tmp_path):
+    db = tmp_path / "new.db"
+    with sqlite3.connect(db) as con:
+        con.execute("PRAGMA user_version = 99")
+    c = client_for(db, tmp_path / "runs")
+    r = c.get("/login")  # the login page needs no store
+    assert r.status_code == 200
+    page = c.get("/login")
+    token = re.search(r'name="csrf_token" value="([^"]+)"', page.text).group(1)
+    r = c.post("/login", data={"username": "C01", "password": PASSWORD, "csrf_token": token})
+    assert r.status_code == 409 and "newer than this clarc knows" in r.text and "Traceback" not in r.text
+
+
+def _wait(client, sid, until, timeout=60.0):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        v = client.get(f"/api/live/{sid}").json()
+        if until(v):
+            return v
+        time.sleep(0.1)
+    raise AssertionError(f"session {sid}: {v}")
+
+
+def test_pause_resume_and_stop_are_the_clinicians_edits_of_the_dsr(client):
+    token = csrf(client)
+    r = client.post("/start", data={"patient": "P1", "protocol": "barthel", "lang": "en", "room": "room9",
+                                    "tablet": "sim", "speed": "20", "csrf_token": token}, follow_redirects=False)
+    assert r.status_code == 303
+    sid = int(r.headers["location"].rsplit("/", 1)[1])
+    again = client.post("/start", data={"patient": "P1", "protocol": "barthel", "room": "room9",
+                                        "csrf_token": token})
+    assert again.status_code == 409 and "is running session" in again.text
+    _wait(client, sid, lambda v: v["status"] == "running" and v["time"] > 5)
+    h = {"x-csrf-token": token}
+    assert client.post(f"/api/live/{sid}/pause", data={"reason": "a phone call"}, headers=h).json()["ok"]
+    v = _wait(client, sid, lambda v: v["paused"])
+    done = v["done"]
+    time.sleep(1.5)  # 30 s of session time: nothing is asked while paused
+    assert client.get(f"/api/live/{sid}").json()["done"] == done
+    client.post(f"/api/live/{sid}/resume", headers=h)
+    _wait(client, sid, lambda v: not v["paused"] and v["done"] > done)
+    client.post(f"/api/live/{sid}/stop", data={"reason": "the patient is tired"}, headers=h)
+    v = _wait(client, sid, lambda v: v["status"] not in ("starting", "running"))
+    assert v["status"] == "interrupted"
+    run = client.app.state.console.runs[sid]
+    res = json.loads((run.out / "results.json").read_text())
+    assert "the patient is tired" in (res.get("reason") or "")
+    edits = [json.loads(line) for line in (run.out / "journal.jsonl").open()
+             if '"agent": "clinician"' in line]
+    attrs = [op["attrs"] for e in edits for op in e["ops"]]
+    assert [a.get("paused") or a.get("acknowledged") or a.get("stopped") for a in attrs] == [True, True, True]
+    with Store(client.app.state.db) as store:
+        actions = [a["action"] for a in accounts.audit_log(store) if a["session"] == sid]
+        assert {"started", "pause", "resume", "stop"} <= set(actions)
