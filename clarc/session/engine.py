@@ -93,6 +93,7 @@ class SessionConfig:
     site: dict[str, str] | None = None  # country, region, building, floor (default: protocol.open.SITES)
     speed: float | None = None  # virtual time at most this many times the wall clock (to watch it)
     progress: Callable[[dict[str, Any]], None] | None = None
+    progress_interval: float = 0.1  # wall seconds between progress calls (0: after every change set)
     resources: Resources | None = None  # default: the package's data, a project's overrides first
     agents: tuple[Path, ...] = ()  # grammar-only agents added for this run (clarc run --agent)
     share: str | None = None  # publish the DSR as this session key (clarc run --share KEY)
@@ -777,11 +778,11 @@ class SessionEngine:
                     "patient": ("with the robot" if g.get_edge("robot", "person", "is_with") else "out of view"),
                     "waiting": g.get_edge("person", "answer", "waiting") is not None,
                     "done": sum(a.get("status") in ("answered", "skipped") for a in items),
-                    "items": len(items), **_plan_progress(g, pelea)}
+                    "items": len(items), "stamp": time.time(), **_plan_progress(g, pelea)}
 
         def changed(cs: Any) -> None:
             now = time.perf_counter()
-            if now - last[0] >= 0.1:
+            if now - last[0] >= self.config.progress_interval:
                 last[0] = now
                 show(snapshot())
         unsubscribe = g.subscribe(changed)

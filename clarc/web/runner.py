@@ -70,6 +70,7 @@ class Run:
     _journal_at: int = 0
     _records: list[dict[str, Any]] = field(default_factory=list)
     _lock: threading.Lock = field(default_factory=threading.Lock)
+    _transcript: tuple[int, list[str]] = (-1, [])
 
     @property
     def active(self) -> bool:
@@ -152,7 +153,10 @@ class Run:
             return list(self._records)
 
     def transcript(self) -> list[str]:
-        return transcript_lines(self.records())
+        records = self.records()
+        if self._transcript[0] != len(records):  # only when the journal grew
+            self._transcript = (len(records), transcript_lines(records))
+        return self._transcript[1]
 
     def frame_jpeg(self) -> bytes | None:
         """The camera's latest frame with the recorder's overlays, as JPEG (None: no frame yet,
@@ -176,7 +180,8 @@ class Run:
                 "done": p.get("done", 0), "items": p.get("items", 0), "plan": p.get("plan") or "",
                 "replans": p.get("replans", 0), "plan_status": str(p.get("status") or ""),
                 "paused": self._paused(), "transcript": self.transcript()[-200:],
-                "total": (self.results or {}).get("total"), "tablet": self.request.tablet}
+                "total": (self.results or {}).get("total"), "tablet": self.request.tablet,
+                "stamp": p.get("stamp")}  # when the DSR changed (wall clock): the live view's delay
 
     def _paused(self) -> bool:
         g = self.graph
@@ -261,7 +266,8 @@ class Console:
             self.runs[sid] = run
         config = SessionConfig(protocol=req.protocol, scenario=scenario, lang=req.lang, out=run.out, db=self.db,
                                hal="web" if req.tablet == "web" else "sim", speed=req.speed,
-                               distributed=req.distributed, progress=run.update, session_id=sid,
+                               distributed=req.distributed, progress=run.update, progress_interval=0.0,
+                               session_id=sid,
                                room=req.room, observer=run.attach)
         threading.Thread(target=self._run, args=(run, config, SessionEngine), daemon=True,
                          name=f"session-{sid}").start()

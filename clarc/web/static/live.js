@@ -38,8 +38,14 @@
     if (v.error) { $("error").textContent = v.error; $("error").hidden = false; }
     if (over && source) { source.close(); source = null; }
   }
+  // How long each change took from the DSR to this page (ms; tools/bench_console.py reads it).
+  window.clarcDelays = [];
   let source = new EventSource("/api/live/" + sid + "/events");
-  source.onmessage = (e) => render(JSON.parse(e.data));
+  source.onmessage = (e) => {
+    const v = JSON.parse(e.data);
+    render(v);
+    if (v.stamp) window.clarcDelays.push(Date.now() - v.stamp * 1000);
+  };
   source.onerror = () => { /* EventSource reconnects by itself */ };
   for (const b of document.querySelectorAll("button[data-action]")) {
     b.addEventListener("click", async () => {
