@@ -2,14 +2,14 @@
 agent: tablet
 rules:
   - name: offer_options
-    description: light up the options of the question being asked
+    description: light up the options of the question being asked, under the question
     match:
-      nodes: {tablet: {type: device, attrs: {kind: tablet}}, test: test,
+      nodes: {tablet: {type: device, attrs: {kind: tablet}}, test: test, item: item,
               part: {type: test_part, attrs: {kind: question}}}
-      edges: ["test -is_in-> part {options: $options}"]
+      edges: ["test -is_in-> part {options: $options}", "test -current-> item"]
       where: "len($options) > 0"
     before: ["!tablet -shows-> part"]
-    action: offer(options=$options)
+    action: offer(options=$options, text=$item.text)
     after: ["tablet -shows-> part {options: $options}"]
 
   - name: options_changed
@@ -57,6 +57,16 @@ rules:
     before: ["person -waiting-> answer"]  # noqa: C401 (answers: voice, touch, tablet)
     for: 90s   # within PELEA's 120 s for asking (clarc.pelea.executive.TIMEOUTS)
     after: ["person -got-> answer {value: [], by: 'tablet'}"]  # noqa: C401
+
+  - name: pressed_while_asking
+    description: a button pressed while the robot still reads the question or its options is the answer
+    on: touched(option=$option)
+    match:
+      nodes: {person: person, answer: {type: status, name: answer}, test: test,
+              part: {type: test_part, attrs: {kind: question}}}
+      edges: ["test -is_in-> part"]
+      not: ["person -waiting-> answer", "person -got-> answer", "person -none-> answer"]  # noqa: C401
+    after: ["person -got-> answer {value: $option, by: 'tablet'}"]  # noqa: C401
 
   - name: pressed_button
     description: a pressed button is the patient's answer

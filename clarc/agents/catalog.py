@@ -71,7 +71,7 @@ CATALOG: dict[str, AgentCatalog] = {
     ),
     "tablet": AgentCatalog(
         "tablet",
-        actions=_sigs(Signature("offer", {"options": "list"}, "light up the answer buttons"),
+        actions=_sigs(Signature("offer", {"options": "list", "text?": "str"}, "light up the answer buttons, under the question"),
                       Signature("canvas", {"text": "str"}, "a blank page to draw or write on, and a Done button"),
                       Signature("clear", {}, "switch the buttons off")),
         events=_sigs(Signature("touched", {"option": "int"}, "a button was pressed (1-based)"),

@@ -35,8 +35,8 @@ def make_panel(grammar: Grammar, panel: Screen) -> Agent:
 
 
 def make_tablet(grammar: Grammar, tablet: Screen) -> Agent:
-    def offer(ctx: ActionContext, options: list[Any]) -> Done:
-        tablet.show("", [str(o) for o in options])
+    def offer(ctx: ActionContext, options: list[Any], text: str = "") -> Done:
+        tablet.show(str(text or ""), [str(o) for o in options])
         return Done()
 
     def canvas(ctx: ActionContext, text: str) -> Done:

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import asyncio
 import logging
+import secrets
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
@@ -21,7 +22,7 @@ from starlette.applications import Starlette
 from starlette.concurrency import run_in_threadpool
 from starlette.exceptions import HTTPException
 from starlette.requests import Request
-from starlette.responses import HTMLResponse, JSONResponse, RedirectResponse, Response
+from starlette.responses import JSONResponse, RedirectResponse, Response
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 from starlette.templating import Jinja2Templates
@@ -30,7 +31,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from clarc.errors import ClarcError, UsageError
 from clarc.session import accounts
 from clarc.session.store import Store, StoreError, UnknownSessionError
-from clarc.web import auth, pages
+from clarc.web import auth, pages, tablet
 from clarc.web.runner import Console, ConsoleError
 
 log = logging.getLogger("clarc.console")
@@ -86,7 +87,8 @@ def create_app(db: Path, *, runs: Path = Path("runs/console")) -> Starlette:
             return accounts.is_active(store, clinician)
 
     guard = auth.logged_in(active)
-    console = Console(db, runs)
+    pairings = tablet.Pairings()
+    console = Console(db, runs, paired=pairings.paired)
     routes = [
         Route("/", lambda r: RedirectResponse("/today", status_code=303)),
         Route("/login", login_page, methods=["GET"]),
@@ -95,11 +97,7 @@ def create_app(db: Path, *, runs: Path = Path("runs/console")) -> Starlette:
         *pages.routes(guard),
         Mount("/static", StaticFiles(directory=HERE / "static"), name="static"),
     ]
-    try:
-        from clarc.web import tablet
-        routes[-1:-1] = tablet.routes(lambda robot: pages.tablet_slot(console, robot))
-    except ImportError:  # pragma: no cover - the tablet page ships with the console
-        pass
+    routes[-1:-1] = tablet.routes(lambda robot: pages.tablet_slot(console, robot), pairings=pairings)
     app = Starlette(routes=routes, middleware=[], exception_handlers={
         HTTPException: http_error, ClarcError: clarc_error, Exception: server_error})
     app.state.db = db
@@ -122,7 +120,7 @@ def _next(target: str | None) -> str:
 
 
 async def login_page(request: Request, message: str = "", status: int = 200, username: str = "") -> Response:
-    token = request.cookies.get(auth.LOGIN_COOKIE) or __import__("secrets").token_urlsafe(24)
+    token = request.cookies.get(auth.LOGIN_COOKIE) or secrets.token_urlsafe(24)
     response = request.app.state.templates.TemplateResponse(
         request, "login.html", {"csrf_token": token, "message": message, "username": username,
                                 "next": _next(request.query_params.get("next"))}, status_code=status)

@@ -24,9 +24,11 @@ from clarc.errors import UsageError
 from clarc.session import accounts
 from clarc.session.protocol import list_protocols, load_protocol
 from clarc.session.scenario import SCENARIOS
-from clarc.session.store import Store, StoreError, UnknownSessionError
+from clarc.session.store import Store, UnknownSessionError
 from clarc.web import queries
-from clarc.web.runner import Console, ConsoleError, StartRequest, audio_by_item
+from clarc.web.dsrview import JournalView
+from clarc.web.runner import Console, StartRequest, audio_by_item
+from clarc.web.tablet import TabletSlot
 
 LANGS = {"en": "English", "es": "Español", "fr": "Français"}
 ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,39}")
@@ -109,12 +111,11 @@ def _out_dir(store: Store, sid: int) -> Path:
 
 def tablet_slot(console: Console, robot: str) -> Any:
     """The web tablet of the session a room's robot is running (for /tablet/ROOM)."""
-    from clarc.web.tablet import TabletSlot
-
     run = console.by_room(robot)
-    if run is None or run.request.tablet != "web" or run.devices is None or "tablet" not in run.devices:
+    if run is None or run.request.tablet != "web":
         return None
-    return TabletSlot(device=run.devices["tablet"], code=run.code, lang=run.request.lang)
+    device = run.devices["tablet"] if run.devices is not None and "tablet" in run.devices else run.waiting_tablet
+    return TabletSlot(device=device, code=run.code, lang=run.request.lang)
 
 
 # -------------------------------------------------------------------- today ---
@@ -393,8 +394,6 @@ def drawing(request: Request) -> Response:
 
 
 def _journal_view(request: Request, sid: int) -> Any:
-    from clarc.web.dsrview import JournalView
-
     cache: dict[int, Any] = request.app.state.__dict__.setdefault("journals", {})
     view = cache.get(sid)
     if view is None:

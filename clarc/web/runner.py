@@ -18,14 +18,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
 
+import cv2
+
 from clarc.errors import ClarcError, UsageError
+from clarc.session.engine import SessionConfig, SessionEngine
+from clarc.session.protocol import load_protocol
 from clarc.session.scenario import Scenario, default_scenario, load_scenario
-from clarc.session.store import Store, StoreError
+from clarc.session.store import Store
 from clarc.session.transcript import transcript_lines
+from hal.webtablet import WebTablet
 
 log = logging.getLogger("clarc.console")
 CLINICIAN_AGENT = "clinician"  # the console's edits of the DSR: one more agent
 MAX_SPEED = 200.0
+PAIR_WAIT_S = 15 * 60.0  # a web-tablet session waits this long for its tablet to be paired
 ITEM_OF = re.compile(r"\w+\((\w+)")  # "ask(feeding)" -> feeding
 
 
@@ -57,7 +63,7 @@ class Run:
     out: Path
     request: StartRequest
     code: str = field(default_factory=lambda: f"{secrets.randbelow(10**6):06d}")  # the tablet's pairing code
-    status: str = "starting"  # starting | running | done | interrupted | failed
+    status: str = "starting"  # starting | pairing | running | done | interrupted | failed | cancelled
     error: str | None = None
     results: dict[str, Any] | None = None
     progress: dict[str, Any] = field(default_factory=dict)
@@ -72,9 +78,13 @@ class Run:
     _lock: threading.Lock = field(default_factory=threading.Lock)
     _transcript: tuple[int, list[str]] = (-1, [])
 
+    # A web tablet's page before the session's own tablet exists: "waiting for the robot".
+    waiting_tablet: WebTablet = field(default_factory=WebTablet)
+    cancelled: threading.Event = field(default_factory=threading.Event)
+
     @property
     def active(self) -> bool:
-        return self.status in ("starting", "running")
+        return self.status in ("starting", "pairing", "running")
 
     # --- what the engine tells (its thread) ------------------------------------
 
@@ -87,6 +97,7 @@ class Run:
     def attach(self, graph: Any, scheduler: Any, devices: Any) -> None:
         self.graph, self.scheduler, self.devices = graph, scheduler, devices
         self.status = "running"
+        self.waiting_tablet.show("")  # wakes the tablet page's poll: the session's own tablet now
 
     def finish(self, status: str, results: dict[str, Any] | None = None, error: str | None = None) -> None:
         with self.changed:
@@ -105,6 +116,9 @@ class Run:
 
     def edit(self, action: str, reason: str = "") -> None:
         """Pause, resume or stop the test by editing the DSR, on the session's own thread."""
+        if action == "stop" and self.status == "pairing":  # nothing has run: the booking stays
+            self.cancelled.set()
+            return
         if not self.active or self.graph is None or self.scheduler is None:
             raise ConsoleError(f"session {self.session_id} is not running ({self.status})")
         g = self.graph
@@ -161,8 +175,6 @@ class Run:
     def frame_jpeg(self) -> bytes | None:
         """The camera's latest frame with the recorder's overlays, as JPEG (None: no frame yet,
         or the camera is in another process)."""
-        import cv2
-
         rec = self.devices.get("recorder") if self.devices is not None and "recorder" in self.devices else None
         image = getattr(rec, "last_frame", None)
         if image is None:
@@ -213,8 +225,11 @@ def audio_by_item(records: list[dict[str, Any]]) -> dict[str, list[str]]:
 class Console:
     """The runs of one console: at most one active per room."""
 
-    def __init__(self, db: Path, runs: Path, *, on_error: Callable[[str], None] | None = None) -> None:
+    def __init__(self, db: Path, runs: Path, *, paired: Callable[[str, str], bool] | None = None) -> None:
+        """``paired(room, code)``: whether the room's web tablet is paired (a web-tablet
+        session starts once it is; None: at once)."""
         self.db, self.runs_dir = db, runs
+        self.paired = paired
         self.runs: dict[int, Run] = {}
         self._lock = threading.Lock()
 
@@ -238,9 +253,6 @@ class Console:
         if req.tablet not in ("sim", "web"):
             raise UsageError(f"tablet {req.tablet!r}: sim or web")
         scenario = self._scenario(req)
-        from clarc.session.engine import SessionConfig, SessionEngine
-        from clarc.session.protocol import load_protocol
-
         load_protocol(req.protocol)  # an unknown protocol is refused before anything is booked
         with self._lock:
             busy = next((r for r in self.runs.values() if r.room == req.room and r.active), None)
@@ -264,8 +276,12 @@ class Console:
                     sid = req.session_id
             run = Run(session_id=sid, room=req.room, out=self._out(sid), request=req)
             self.runs[sid] = run
+        # A person on the web tablet at speed 1 hears the robot: the wall clock, the voice on the
+        # speakers; faster, the session is paced virtual time (the sentences are written, not played).
+        realtime = req.tablet == "web" and req.speed == 1.0
         config = SessionConfig(protocol=req.protocol, scenario=scenario, lang=req.lang, out=run.out, db=self.db,
-                               hal="web" if req.tablet == "web" else "sim", speed=req.speed,
+                               hal="web" if req.tablet == "web" else "sim", realtime=realtime,
+                               speed=None if realtime else req.speed,
                                distributed=req.distributed, progress=run.update, progress_interval=0.0,
                                session_id=sid,
                                room=req.room, observer=run.attach)
@@ -291,6 +307,15 @@ class Console:
         return scenario
 
     def _run(self, run: Run, config: Any, engine_class: Any) -> None:
+        if run.request.tablet == "web" and self.paired is not None:
+            run.status = "pairing"  # the robot waits for the patient's tablet before it starts
+            deadline = time.monotonic() + PAIR_WAIT_S
+            while not self.paired(run.room, run.code):
+                if run.cancelled.wait(0.2) or time.monotonic() > deadline:
+                    run.finish("cancelled", error="stopped before the tablet was paired" if run.cancelled.is_set()
+                               else f"the tablet was not paired within {PAIR_WAIT_S / 60:g} minutes")
+                    return
+            run.status = "starting"
         try:
             outcome = engine_class(config).run()
         except ClarcError as e:

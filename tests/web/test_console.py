@@ -13,7 +13,6 @@ import pytest
 
 from clarc.session import accounts
 from clarc.session.store import Store
-from clarc.web.app import create_app
 from tests.web.console_fixtures import HOSTILE, PASSWORD, client_for, csrf, login, make_store
 
 

@@ -32,7 +32,7 @@
     }
     if (v.transcript.length > shown) list.scrollTop = list.scrollHeight;
     shown = v.transcript.length;
-    const over = !(v.status === "running" || v.status === "starting");
+    const over = !(v.status === "running" || v.status === "starting" || v.status === "pairing");
     for (const b of ["pause", "resume", "stop"]) $(b).disabled = over;
     $("results").hidden = !over;
     if (v.error) { $("error").textContent = v.error; $("error").hidden = false; }

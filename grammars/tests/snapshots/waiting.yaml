@@ -13,6 +13,7 @@ nodes:
   tablet: {type: device, attrs: {kind: "tablet"}}
   test: {type: test, attrs: {protocol: "barthel", state: "running"}}
   part: {type: test_part, attrs: {item: "feeding", kind: "question", spoken: "Do you need help to eat?"}}
+  feeding:  {type: item, attrs: {id: "feeding", text: "Do you need help to eat?", status: "asking"}}
   room1: {type: place, attrs: {name: "Room 1"}}
 edges:
   - 'world -RT-> robot {translation: [0, 0, 0], rotation: [0, 0, 0]}'
@@ -24,6 +25,7 @@ edges:
   - robot -uses-> panel
   - robot -uses-> tablet
   - 'test -is_in-> part {text: "Do you need help to eat?", item: "feeding", kind: "question", options: ["Unable", "Needs help cutting, spreading butter", "Independent"]}'
+  - test -current-> feeding
   - robot -finish-> speaking
   - person -waiting-> answer
   - 'panel -shows-> part {text: "Do you need help to eat?", options: ["Unable", "Needs help cutting, spreading butter", "Independent"]}'
