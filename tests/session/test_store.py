@@ -12,6 +12,7 @@ import pytest
 
 from clarc.cli import main
 from clarc.errors import ClarcError
+from clarc.session import accounts
 from clarc.session.store import (SCHEMA_VERSION, InvalidResultsError, Store, StoreError,
                                  UnknownSessionError)
 
@@ -135,11 +136,40 @@ def test_reopening_the_file_keeps_everything(tmp_path: Path):
         assert con.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION
 
 
+def _back_to_3(con: sqlite3.Connection) -> None:
+    """Undo version 4 (the console's accounts, audit log, logins and sign-offs)."""
+    for table in ("audit", "logins", "signoffs"):
+        con.execute(f"DROP TABLE {table}")
+    con.execute("DROP INDEX sessions_status")
+    con.execute("ALTER TABLE clinicians DROP COLUMN password")
+    con.execute("ALTER TABLE clinicians DROP COLUMN disabled")
+    con.execute("PRAGMA user_version = 3")
+
+
+def test_a_store_of_schema_3_gains_accounts_and_keeps_its_clinicians(tmp_path: Path):
+    path = tmp_path / "clarc.db"
+    with Store(path) as db:
+        sid = db.save_results(None, barthel())
+        db.ensure_clinician("C01", "Dr. Old")
+    with sqlite3.connect(path) as con:
+        _back_to_3(con)
+    with Store(path) as db:
+        assert db.session(sid)["final_total"] == 85
+        assert accounts.clinicians(db) == [{"id": "C01", "name": "Dr. Old", "account": False, "disabled": False}]
+        accounts.add_clinician(db, "C01", "Dr. Old", "long enough")
+        assert accounts.authenticate(db, "C01", "long enough") == {"id": "C01", "name": "Dr. Old"}
+        accounts.sign_off(db, sid, "C01")
+        assert [x["clinician"] for x in accounts.signoffs(db, sid)] == ["C01"]
+    with sqlite3.connect(path) as con:
+        assert con.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 4
+
+
 def test_a_store_of_schema_1_gains_who_answered_and_keeps_its_sessions(tmp_path: Path):
     path = tmp_path / "clarc.db"
     with Store(path) as db:
         sid = db.save_results(None, barthel())
     with sqlite3.connect(path) as con:  # the store as version 1 wrote it
+        _back_to_3(con)
         con.execute("ALTER TABLE item_results DROP COLUMN who")
         con.execute("ALTER TABLE rooms DROP COLUMN site")
         con.execute("PRAGMA user_version = 1")
@@ -153,7 +183,7 @@ def test_a_store_of_schema_1_gains_who_answered_and_keeps_its_sessions(tmp_path:
         with pytest.raises(InvalidResultsError, match="who must be patient or relative"):
             db.save_results(None, results)
     with sqlite3.connect(path) as con:
-        assert con.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 3
+        assert con.execute("PRAGMA user_version").fetchone()[0] == SCHEMA_VERSION == 4
 
 
 def test_a_store_of_schema_2_gains_where_its_rooms_are(tmp_path: Path):
@@ -162,6 +192,7 @@ def test_a_store_of_schema_2_gains_where_its_rooms_are(tmp_path: Path):
         sid = db.save_results(None, barthel())
         db.ensure_room("room1", "Room 1")
     with sqlite3.connect(path) as con:  # the store as version 2 wrote it
+        _back_to_3(con)
         con.execute("ALTER TABLE rooms DROP COLUMN site")
         con.execute("PRAGMA user_version = 2")
     with Store(path) as db:
@@ -175,7 +206,7 @@ def test_a_store_of_schema_2_gains_where_its_rooms_are(tmp_path: Path):
             db.set_site("room1", {"city": "x" * 101})
         assert db.site("room1") == {"city": "Lyon", "floor": "first floor", "country": "France"}
     with sqlite3.connect(path) as con:
-        assert con.execute("PRAGMA user_version").fetchone()[0] == 3
+        assert con.execute("PRAGMA user_version").fetchone()[0] == 4
 
 
 def test_files_that_are_not_this_store_are_refused(tmp_path: Path):
