@@ -35,11 +35,19 @@ def run(args: argparse.Namespace) -> int:
 
     if not 0 <= args.port < 65536:
         raise UsageError(f"--port {args.port}: a port is 0 to 65535")
-    Path(args.db).parent.mkdir(parents=True, exist_ok=True)
-    with Store(args.db):  # a store that cannot be opened is refused now, with its reason
+    db = Path(args.db)
+    if not db.parent.is_dir():
+        raise UsageError(f"--db {args.db}: no folder {db.parent} (a typo? give the store's file)")
+    if not db.exists():
+        print(f"a new, empty CGAmed store at {db} (add clinicians with: clarc clinicians add ID --name NAME "
+              f"--db {db})", file=sys.stderr)
+    with Store(db):  # a store that cannot be opened is refused now, with its reason
         pass
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(message)s")
-    app = create_app(Path(args.db), runs=Path(args.runs))
+    # Requests must name this server (a page of another site resolving to it is refused);
+    # on every address, any name.
+    hosts = ("*",) if args.host in ("0.0.0.0", "::") else (args.host, "127.0.0.1", "localhost")
+    app = create_app(db, runs=Path(args.runs), hosts=hosts)
     config = uvicorn.Config(app, host=args.host, port=args.port, log_level="warning", access_log=False)
     server = uvicorn.Server(config)
     _announce(server, args.host)

@@ -130,8 +130,8 @@ def authenticate(store: Store, username: str, password: str, address: str = "") 
     """The clinician whose account, not disabled, has this password; else None. Every
     attempt is recorded (``logins``) and audited."""
     rows = store.query("SELECT id, name, password, disabled FROM clinicians WHERE id = ?", (username[:100],))
-    # A wrong username costs as much as a wrong password: no timing tells which it was.
-    stored = rows[0]["password"] if rows else hash_password("not-an-account")
+    # A wrong username costs as much as a wrong password (one scrypt): no timing tells which it was.
+    stored = rows[0]["password"] if rows else _dummy()
     good = verify_password(password, stored) and bool(rows) and not rows[0]["disabled"]
     with store.transaction() as db:
         db.execute("INSERT INTO logins(at, username, ok, address) VALUES (?, ?, ?, ?)",
@@ -171,6 +171,9 @@ def sign_off(store: Store, session: int, clinician: str, note: str = "") -> None
                and it.get("reviewed_score") is None]
     if waiting:
         raise StoreError(f"session {session}: score {', '.join(waiting)} first (they wait for your review)")
+    if (s.get("status") != "done" or s.get("band_note")) and not note.strip():
+        why = s.get("band_note") or f"the session is {s.get('status')}"
+        raise StoreError(f"session {session}: {why}; say in the note why you sign it off as it is")
     with store.transaction() as db:
         db.execute("INSERT INTO signoffs(session, clinician, note, at) VALUES (?, ?, ?, ?)",
                    (session, clinician, note[:500], _now()))
@@ -180,6 +183,23 @@ def signoffs(store: Store, session: int) -> list[dict[str, Any]]:
     return [dict(r) for r in store.query(
         "SELECT s.clinician, c.name, s.note, s.at FROM signoffs s JOIN clinicians c ON c.id = s.clinician "
         "WHERE s.session = ? ORDER BY s.id", (session,))]
+
+
+_DUMMY: list[str] = []
+
+
+def _dummy() -> str:
+    """A hash no password matches, made once (an unknown username costs one scrypt, as a known one)."""
+    if not _DUMMY:
+        _DUMMY.append(hash_password(secrets.token_urlsafe(16)))
+    return _DUMMY[0]
+
+
+def failures_from(store: Store, address: str, now: datetime | None = None) -> int:
+    """Failed logins from ``address`` (any username) in the last FAIL_WINDOW."""
+    since = ((now or datetime.now(timezone.utc)) - FAIL_WINDOW).isoformat(timespec="seconds")
+    return int(store.query("SELECT COUNT(*) AS n FROM logins WHERE address = ? AND at >= ? AND ok = 0",
+                           (address[:100], since))[0]["n"])
 
 
 def _now() -> str:

@@ -371,7 +371,8 @@ class SessionEngine:
         else:
             self.session_id = self.store.schedule(p.get("id", "P001"), inst.id, clinician=c.get("id"),
                                                   room=self.config.room, lang=self.lang)
-        self.store.start(self.session_id, self.started_wall.isoformat(timespec="seconds"))
+        self.store.start(self.session_id, self.started_wall.isoformat(timespec="seconds"),
+                         out_dir=str(self.out.resolve()))
         return False
 
     def _rebuild(self, state: Any, inst: Instance) -> SessionOutcome:

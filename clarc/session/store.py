@@ -392,9 +392,11 @@ class Store:
             db.execute(f"UPDATE sessions SET status = ?{sets} WHERE id = ?",
                        (to.value, *fields.values(), session_id))
 
-    def start(self, session_id: int, started: str) -> None:
-        """A scheduled session begins: it is *running* from ``started`` (ISO time)."""
-        self._move(session_id, SessionStatus.RUNNING, (SessionStatus.SCHEDULED,), started=started)
+    def start(self, session_id: int, started: str, out_dir: str | None = None) -> None:
+        """A scheduled session begins: it is *running* from ``started`` (ISO time), writing
+        its outputs (journal, results) in ``out_dir``."""
+        self._move(session_id, SessionStatus.RUNNING, (SessionStatus.SCHEDULED,), started=started,
+                   out_dir=out_dir)
 
     def mark_interrupted(self, session_id: int) -> None:
         """A scheduled or running session stopped before its results were saved (again,

@@ -14,7 +14,7 @@ import asyncio
 import logging
 import secrets
 from pathlib import Path
-from typing import Any
+from typing import Any, Sequence
 from urllib.parse import urlsplit
 
 from jinja2 import Environment, FileSystemLoader, select_autoescape
@@ -23,6 +23,8 @@ from starlette.concurrency import run_in_threadpool
 from starlette.exceptions import HTTPException
 from starlette.requests import Request
 from starlette.responses import JSONResponse, RedirectResponse, Response
+from starlette.convertors import Convertor, register_url_convertor
+from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 from starlette.templating import Jinja2Templates
@@ -35,6 +37,7 @@ from clarc.web import auth, pages, tablet
 from clarc.web.runner import Console, ConsoleError
 
 log = logging.getLogger("clarc.console")
+FREE_PER_ADDRESS = 7  # failed logins from one address (any username) before its tries are paced too
 HERE = Path(__file__).parent
 HEADERS = [  # every response: no framing, no sniffing, scripts and styles only from here
     (b"content-security-policy", b"default-src 'self'; script-src 'self'; style-src 'self'; "
@@ -61,8 +64,9 @@ class SecurityHeaders:
 
         async def send_with(message: Message) -> None:
             if message["type"] == "http.response.start":
-                headers = [h for h in message.get("headers", []) if h[0] not in dict(HEADERS)]
-                headers += HEADERS
+                headers = list(message.get("headers", []))
+                have = {k.lower() for k, _ in headers}
+                headers += [h for h in HEADERS if h[0] not in have]  # a route's own policy (the report's) stays
                 if not static:
                     headers.append((b"cache-control", b"no-store"))
                 message["headers"] = headers
@@ -78,8 +82,25 @@ def templates() -> Jinja2Templates:
     return Jinja2Templates(env=env)
 
 
-def create_app(db: Path, *, runs: Path = Path("runs/console")) -> Starlette:
-    """The console over the store ``db``; sessions it starts write under ``runs``."""
+class IdConvertor(Convertor[int]):
+    """``{sid:id}``: a store id, a whole number SQLite can hold (longer is no route: 404)."""
+
+    regex = "[0-9]{1,18}"
+
+    def convert(self, value: str) -> int:
+        return int(value)
+
+    def to_string(self, value: int) -> str:
+        return str(int(value))
+
+
+register_url_convertor("id", IdConvertor())
+
+
+def create_app(db: Path, *, runs: Path = Path("runs/console"),
+               hosts: Sequence[str] = ("127.0.0.1", "localhost", "testserver")) -> Starlette:
+    """The console over the store ``db``; sessions it starts write under ``runs``. Requests
+    naming another host than ``hosts`` are refused (DNS rebinding); ``("*",)`` allows any."""
     db = Path(db)
 
     def active(request: Request, clinician: str) -> bool:
@@ -102,9 +123,11 @@ def create_app(db: Path, *, runs: Path = Path("runs/console")) -> Starlette:
         HTTPException: http_error, ClarcError: clarc_error, Exception: server_error})
     app.state.db = db
     app.state.logins = auth.Logins()
+    app.state.login_locks = auth.KeyedLocks()
     app.state.console = console
     app.state.templates = templates()
     app.add_middleware(SecurityHeaders)
+    app.add_middleware(TrustedHostMiddleware, allowed_hosts=list(hosts))
     return app
 
 
@@ -138,20 +161,24 @@ async def login(request: Request) -> Response:
     address = request.client.host if request.client else ""
     db = request.app.state.db
 
-    def check() -> tuple[dict[str, Any] | None, int]:
+    def attempts() -> int:
         with Store(db) as store:
-            n = accounts.failures(store, username)
-            return None, n
-    _, failed = await run_in_threadpool(check)
-    delay = accounts.failure_delay(failed)
-    if delay:
-        log.warning("login for %r from %s: %d failures in a row, answering in %g s", username, address, failed, delay)
-        await asyncio.sleep(delay)
+            return max(accounts.failures(store, username),
+                       accounts.failures_from(store, address) - FREE_PER_ADDRESS)
 
     def attempt() -> dict[str, Any] | None:
         with Store(db) as store:
             return accounts.authenticate(store, username, password, address)
-    who = await run_in_threadpool(attempt) if username and password else None
+
+    # One attempt at a time per username: parallel guesses queue, and each sees the failures
+    # before it (so twenty at once are paced as twenty in a row).
+    async with request.app.state.login_locks.hold(username.lower()):
+        failed = await run_in_threadpool(attempts)
+        delay = accounts.failure_delay(failed)
+        if delay:
+            log.warning("login for %r from %s: %d failures, answering in %g s", username, address, failed, delay)
+            await asyncio.sleep(delay)
+        who = await run_in_threadpool(attempt) if username and password else None
     if who is None:
         log.warning("failed login for %r from %s", username, address)
         return await login_page(request, "Wrong username or password, or the account is disabled.", 401, username)

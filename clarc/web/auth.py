@@ -12,6 +12,8 @@ call gets 401.
 
 from __future__ import annotations
 
+import asyncio
+import contextlib
 import hmac
 import inspect
 import secrets
@@ -19,7 +21,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 from functools import wraps
-from typing import Any, Awaitable, Callable
+from typing import Any, AsyncIterator, Awaitable, Callable
 from urllib.parse import quote
 
 from starlette.concurrency import run_in_threadpool
@@ -75,6 +77,27 @@ class Logins:
         with self._lock:
             for t in [t for t, v in self._by_token.items() if v.clinician == clinician]:
                 del self._by_token[t]
+
+
+class KeyedLocks:
+    """An asyncio lock per key (a username), dropped when nobody holds or waits for it."""
+
+    def __init__(self) -> None:
+        self._locks: dict[str, tuple[asyncio.Lock, int]] = {}
+
+    @contextlib.asynccontextmanager
+    async def hold(self, key: str) -> AsyncIterator[None]:
+        lock, users = self._locks.get(key, (asyncio.Lock(), 0))
+        self._locks[key] = (lock, users + 1)
+        try:
+            async with lock:
+                yield
+        finally:
+            lock, users = self._locks[key]
+            if users <= 1:
+                del self._locks[key]
+            else:
+                self._locks[key] = (lock, users - 1)
 
 
 def same(a: str | None, b: str | None) -> bool:

@@ -9,6 +9,7 @@ message on the page (or a JSON error), never a stack trace.
 
 from __future__ import annotations
 
+import asyncio
 import json
 import re
 from datetime import datetime
@@ -32,6 +33,9 @@ from clarc.web.tablet import TabletSlot
 
 LANGS = {"en": "English", "es": "Español", "fr": "Français"}
 ID = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,39}")
+NUMBER = re.compile(r"[0-9]{1,18}")  # a store id ("²".isdigit() is True; int() of it is not)
+# Control characters and the bidirectional overrides (a name that displays as another).
+UNPRINTABLE = re.compile("[\x00-\x1f\x7f\u202a-\u202e\u2066-\u2069]")
 AUDIO = re.compile(r"say_\d{3}\.wav")
 ITEM = re.compile(r"[a-z][a-z0-9_]{0,40}")
 PAGE = 50
@@ -43,24 +47,24 @@ def routes(guard: Callable[[Any], Any]) -> list[Route]:
         Route("/schedule", guard(schedule), methods=["POST"]),
         Route("/start", guard(start_page), methods=["GET"]),
         Route("/start", guard(start), methods=["POST"]),
-        Route("/live/{sid:int}", guard(live)),
-        Route("/api/live/{sid:int}", guard(live_state)),
-        Route("/api/live/{sid:int}/events", guard(live_events)),
-        Route("/api/live/{sid:int}/frame.jpg", guard(live_frame)),
-        Route("/api/live/{sid:int}/{action:str}", guard(live_action), methods=["POST"]),
+        Route("/live/{sid:id}", guard(live)),
+        Route("/api/live/{sid:id}", guard(live_state)),
+        Route("/api/live/{sid:id}/events", guard(live_events)),
+        Route("/api/live/{sid:id}/frame.jpg", guard(live_frame)),
+        Route("/api/live/{sid:id}/{action:str}", guard(live_action), methods=["POST"]),
         Route("/sessions", guard(sessions)),
-        Route("/sessions/{sid:int}", guard(results)),
-        Route("/sessions/{sid:int}/review", guard(review), methods=["POST"]),
-        Route("/sessions/{sid:int}/signoff", guard(signoff), methods=["POST"]),
-        Route("/sessions/{sid:int}/report", guard(report)),
-        Route("/sessions/{sid:int}/audio/{name:str}", guard(audio)),
-        Route("/sessions/{sid:int}/drawings/{name:str}", guard(drawing)),
-        Route("/sessions/{sid:int}/dsr", guard(dsr_page)),
-        Route("/api/sessions/{sid:int}/dsr", guard(dsr_api)),
+        Route("/sessions/{sid:id}", guard(results)),
+        Route("/sessions/{sid:id}/review", guard(review), methods=["POST"]),
+        Route("/sessions/{sid:id}/signoff", guard(signoff), methods=["POST"]),
+        Route("/sessions/{sid:id}/report", guard(report)),
+        Route("/sessions/{sid:id}/audio/{name:str}", guard(audio)),
+        Route("/sessions/{sid:id}/drawings/{name:str}", guard(drawing)),
+        Route("/sessions/{sid:id}/dsr", guard(dsr_page)),
+        Route("/api/sessions/{sid:id}/dsr", guard(dsr_api)),
         Route("/patients/{pid:str}", guard(patient)),
         Route("/compare", guard(compare)),
         Route("/notifications", guard(notifications)),
-        Route("/notifications/{nid:int}/read", guard(mark_read), methods=["POST"]),
+        Route("/notifications/{nid:id}/read", guard(mark_read), methods=["POST"]),
         Route("/api/notifications", guard(notification_count)),
         Route("/audit", guard(audit_page)),
     ]
@@ -147,8 +151,8 @@ def schedule(request: Request) -> Response:
             at = datetime.fromisoformat(at).isoformat(timespec="minutes")
         except ValueError:
             raise UsageError(f"when {at[:30]!r}: a date and time, e.g. 2026-12-18T10:30") from None
-    if "\n" in name or "\r" in name:
-        raise UsageError("a patient's name is one line")
+    if UNPRINTABLE.search(name):
+        raise UsageError("a patient's name is one line of printable text (no control or direction characters)")
     with _store(request) as store:
         with store.transaction():
             store.ensure_patient(patient, name or None)
@@ -170,11 +174,12 @@ def start_page(request: Request) -> Response:
     sid = request.query_params.get("session")
     with _store(request) as store:
         if sid:
-            if not sid.isdigit():
+            if not NUMBER.fullmatch(sid):
                 raise UnknownSessionError(f"no session {sid[:20]!r}")
             booked = store.session(int(sid))
         patients = queries.patients(store, limit=500)
         rooms = queries.rooms(store)
+        accounts.audit(store, _who(request), "viewed start", "the patients' list")
     return _render(request, "start.html", booked=booked, patients=patients, rooms=rooms or [{"id": "room1"}],
                    protocols=list_protocols(), scenarios=_scenarios())
 
@@ -191,7 +196,7 @@ def start(request: Request) -> Response:
                        scenario=_form(request, "scenario", "") or None,
                        tablet=_form(request, "tablet", "sim"),
                        distributed=_form(request, "mode", "in-process") == "distributed",
-                       speed=speed, session_id=int(sid) if sid.isdigit() else None)
+                       speed=speed, session_id=int(sid) if NUMBER.fullmatch(sid) else None)
     if req.protocol not in list_protocols():
         raise UsageError(f"no protocol {req.protocol[:40]!r}")
     if req.lang not in LANGS:
@@ -235,15 +240,21 @@ async def live_events(request: Request) -> Response:
     run = _run(request, request.path_params["sid"])
 
     async def stream() -> Any:
-        version = -1
-        while True:
-            version = await run_in_threadpool(run.wait, version, 10.0)
-            view = await run_in_threadpool(run.view)
-            yield f"data: {json.dumps(view)}\n\n"
-            if not run.active:
-                return
-            if await request.is_disconnected():
-                return
+        changed = run.watch()  # no worker thread is held while the stream waits
+        try:
+            while True:
+                changed.clear()
+                view = await run_in_threadpool(run.view)
+                yield f"data: {json.dumps(view)}\n\n"
+                if not run.active or await request.is_disconnected():
+                    return
+                await asyncio.sleep(0.01)  # changes closer together than this go out as one
+                try:
+                    await asyncio.wait_for(changed.wait(), timeout=10.0)
+                except asyncio.TimeoutError:
+                    yield ": still here\n\n"  # a comment keeps proxies from closing the stream
+        finally:
+            run.unwatch(changed)
     return StreamingResponse(stream(), media_type="text/event-stream",
                              headers={"cache-control": "no-store", "x-accel-buffering": "no"})
 
@@ -276,8 +287,8 @@ def live_action(request: Request) -> Response:
 
 
 def sessions(request: Request) -> Response:
-    page = max(1, int(request.query_params.get("page", "1"))) if request.query_params.get(
-        "page", "1").isdigit() else 1
+    raw = request.query_params.get("page", "1")
+    page = max(1, int(raw)) if re.fullmatch(r"[0-9]{1,6}", raw) else 1
     with _store(request) as store:
         rows, total = queries.session_page(store, page, PAGE)
         accounts.audit(store, _who(request), "viewed sessions", f"page {page}")
@@ -298,6 +309,12 @@ def results(request: Request, status: int = 200, message: str = "") -> Response:
         records = run.records() if run is not None else _records(out / "journal.jsonl")
     audio = {k: [f for f in v if out is not None and (out / "audio" / f).is_file()]
              for k, v in audio_by_item(records).items()}
+    if not s["has_results"] and out is not None and (out / "results.json").is_file():
+        try:  # an interrupted session the store keeps resumable: why it stopped, from its outputs
+            written = json.loads((out / "results.json").read_text(encoding="utf-8"))
+            s = {**s, "reason": written.get("reason"), "band_note": written.get("band_note"), "resumable": True}
+        except (OSError, ValueError):
+            pass
     return _render(request, "results.html", status=status, s=s, scores=scores, signed=signed, audio=audio,
                    message=message, running=sid in {r.session_id for r in _console(request).active()})
 
@@ -446,7 +463,7 @@ def patient(request: Request) -> Response:
 
 def compare(request: Request) -> Response:
     ids = request.query_params.getlist("s")
-    if len(ids) < 2 or not all(i.isdigit() for i in ids) or len(ids) > 20:
+    if len(ids) < 2 or not all(NUMBER.fullmatch(i) for i in ids) or len(ids) > 20:
         raise UsageError("pick two to twenty sessions of one patient to compare")
     with _store(request) as store:
         data = queries.compare(store, [int(i) for i in ids])
@@ -483,4 +500,5 @@ def notification_count(request: Request) -> Response:
 def audit_page(request: Request) -> Response:
     with _store(request) as store:
         rows = accounts.audit_log(store, limit=300)
+        accounts.audit(store, _who(request), "viewed audit log")
     return _render(request, "audit.html", rows=rows)

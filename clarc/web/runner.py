@@ -8,6 +8,7 @@ second Start for it is refused while the first runs.
 
 from __future__ import annotations
 
+import asyncio
 import json
 import logging
 import re
@@ -77,6 +78,7 @@ class Run:
     _records: list[dict[str, Any]] = field(default_factory=list)
     _lock: threading.Lock = field(default_factory=threading.Lock)
     _transcript: tuple[int, list[str]] = (-1, [])
+    _watchers: list[tuple[asyncio.AbstractEventLoop, asyncio.Event]] = field(default_factory=list)
 
     # A web tablet's page before the session's own tablet exists: "waiting for the robot".
     waiting_tablet: WebTablet = field(default_factory=WebTablet)
@@ -93,6 +95,28 @@ class Run:
             self.progress = dict(snapshot)
             self.version += 1
             self.changed.notify_all()
+        self._wake()
+
+    def watch(self) -> asyncio.Event:
+        """An event set (on its own loop) at every change: a live stream waits on it without
+        holding a worker thread. Give it back with :meth:`unwatch`."""
+        event = asyncio.Event()
+        with self._lock:
+            self._watchers.append((asyncio.get_running_loop(), event))
+        return event
+
+    def unwatch(self, event: asyncio.Event) -> None:
+        with self._lock:
+            self._watchers = [(lp, e) for lp, e in self._watchers if e is not event]
+
+    def _wake(self) -> None:
+        with self._lock:
+            watchers = list(self._watchers)
+        for loop, event in watchers:
+            try:
+                loop.call_soon_threadsafe(event.set)
+            except RuntimeError:  # that loop is closed: its stream is gone
+                self.unwatch(event)
 
     def attach(self, graph: Any, scheduler: Any, devices: Any) -> None:
         self.graph, self.scheduler, self.devices = graph, scheduler, devices
@@ -104,6 +128,7 @@ class Run:
             self.status, self.results, self.error = status, results, error
             self.version += 1
             self.changed.notify_all()
+        self._wake()
 
     def wait(self, version: int, timeout: float) -> int:
         """Block until the run's version differs from ``version`` (or ``timeout``); the new version."""
@@ -264,7 +289,8 @@ class Console:
                 if name is None:
                     raise UsageError(f"no patient {req.patient!r}: schedule a test for them first")
                 scenario.patient = {"id": req.patient, "name": name["name"] or req.patient}
-                scenario.clinician = {"id": clinician, "name": clinician}
+                known = store.query("SELECT name FROM clinicians WHERE id = ?", (clinician,))
+                scenario.clinician = {"id": clinician, "name": (known[0]["name"] if known else None) or clinician}
                 if req.session_id is None:
                     sid = store.schedule(req.patient, req.protocol, clinician=clinician, room=req.room,
                                          lang=req.lang)
@@ -273,6 +299,10 @@ class Console:
                     if row["status"] != "scheduled":
                         raise ConsoleError(f"session {req.session_id} is {row['status']}: only a scheduled "
                                            "test can be started")
+                    if (row["patient"], row["protocol"]) != (req.patient, req.protocol):
+                        raise UsageError(f"session {req.session_id} is booked as {row['protocol']} for "
+                                         f"{row['patient']}, not {req.protocol} for {req.patient}: start it as "
+                                         "booked, or start a new test")
                     sid = req.session_id
             run = Run(session_id=sid, room=req.room, out=self._out(sid), request=req)
             self.runs[sid] = run
@@ -312,6 +342,7 @@ class Console:
             deadline = time.monotonic() + PAIR_WAIT_S
             while not self.paired(run.room, run.code):
                 if run.cancelled.wait(0.2) or time.monotonic() > deadline:
+                    self._unbook(run)
                     run.finish("cancelled", error="stopped before the tablet was paired" if run.cancelled.is_set()
                                else f"the tablet was not paired within {PAIR_WAIT_S / 60:g} minutes")
                     return
@@ -327,6 +358,17 @@ class Console:
             run.finish("failed", error=f"stopped by an error ({type(e).__name__}); see the console's log")
             return
         run.finish(str(outcome.results.get("status", "done")), results=outcome.results)
+
+    def _unbook(self, run: Run) -> None:
+        """A test booked by Start that never ran leaves no session behind (a booking from
+        Today's schedule stays booked)."""
+        if run.request.session_id is not None:
+            return
+        try:
+            with Store(self.db) as store, store.transaction() as db:
+                db.execute("DELETE FROM sessions WHERE id = ? AND status = 'scheduled'", (run.session_id,))
+        except StoreError as e:
+            log.warning("session %s: its booking stays (%s)", run.session_id, e)
 
     def stop_all(self) -> None:
         for run in self.active():

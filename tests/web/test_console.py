@@ -35,7 +35,7 @@ def _routes(app) -> list[tuple[str, str]]:
         path = getattr(r, "path", "")
         if path.startswith(("/static", "/login", "/tablet")) or path == "/":
             continue
-        sample = re.sub(r"\{sid:int\}|\{nid:int\}", "1", path)
+        sample = re.sub(r"\{sid:id\}|\{nid:id\}", "1", path)
         sample = re.sub(r"\{[a-z]+(:str)?\}", "x", sample)
         for m in sorted(getattr(r, "methods", None) or {"GET"}):
             if m != "HEAD":
@@ -221,3 +221,87 @@ def test_pause_resume_and_stop_are_the_clinicians_edits_of_the_dsr(client):
     with Store(client.app.state.db) as store:
         actions = [a["action"] for a in accounts.audit_log(store) if a["session"] == sid]
         assert {"started", "pause", "resume", "stop"} <= set(actions)
+
+
+def test_guesses_sent_at_once_are_paced_as_guesses_in_a_row(db, tmp_path):
+    import concurrent.futures
+
+    c = client_for(db, tmp_path / "runs").__enter__()  # one event loop for all, as under uvicorn
+    page = c.get("/login")
+    token = re.search(r'name="csrf_token" value="([^"]+)"', page.text).group(1)
+    with Store(db) as store:
+        accounts.add_clinician(store, "C09", "Dr. Target", PASSWORD)
+
+    def guess(k: int) -> float:
+        t0 = time.monotonic()
+        r = c.post("/login", data={"username": "C09", "password": f"guess {k}", "csrf_token": token})
+        assert r.status_code == 401
+        return time.monotonic() - t0
+    t0 = time.monotonic()
+    with concurrent.futures.ThreadPoolExecutor(4) as pool:
+        list(pool.map(guess, range(4)))
+    assert time.monotonic() - t0 >= 1.0  # the fourth waited for the three before it: 1 s
+    c.__exit__(None, None, None)
+    with Store(db) as store:
+        assert accounts.failures(store, "C09") == 4
+
+
+def test_ids_too_big_or_not_ascii_digits_are_not_found_not_errors(client):
+    for path in ["/sessions/99999999999999999999/report", "/api/sessions/99999999999999999999/dsr",
+                 "/sessions/99999999999999999999", "/sessions/1²"]:
+        assert client.get(path).status_code == 404, path
+    assert client.get("/sessions?page=99999999999999999999999").status_code == 200
+    for path in ["/start?session=²", "/compare?s=²&s=1"]:
+        r = client.get(path)
+        assert r.status_code in (400, 404) and "internal error" not in r.text, path
+    r = client.post("/notifications/99999999999999999999/read", data={"csrf_token": csrf(client)})
+    assert r.status_code == 404
+
+
+def test_the_report_keeps_its_sandbox_and_another_host_is_refused(client):
+    with Store(client.app.state.db) as store:
+        sid = [s for s in store.sessions() if s["status"] == "done"][0]["id"]
+    policy = client.get(f"/sessions/{sid}/report").headers["content-security-policy"]
+    assert policy.startswith("sandbox") and "script-src" not in policy
+    assert client.get("/today", headers={"host": "evil.example"}).status_code == 400
+
+
+def test_an_incomplete_session_says_so_and_is_signed_off_only_with_a_note(client, db, tmp_path):
+    from clarc.session.engine import SessionConfig, SessionEngine
+    from clarc.session.scenario import load_scenario
+
+    scenario = load_scenario("long_absence")
+    scenario.patient = {"id": "P1", "name": "Ana"}
+    SessionEngine(SessionConfig(scenario=scenario, out=tmp_path / "absent", db=db)).run()
+    with Store(db) as store:
+        sid = store.sessions()[-1]["id"]
+        assert store.session(sid)["status"] == "interrupted"
+    page = client.get(f"/sessions/{sid}").text
+    assert 'id="reason"' in page and "did not come back" in page and "clarc run --resume" in page
+    scenario = load_scenario("two_skipped_calls_clinician")
+    scenario.patient = {"id": "P1", "name": "Ana"}
+    SessionEngine(SessionConfig(scenario=scenario, out=tmp_path / "skipped", db=db)).run()
+    with Store(db) as store:
+        sid = store.sessions()[-1]["id"]
+    page = client.get(f"/sessions/{sid}").text
+    assert 'id="band-note"' in page and "not interpreted" in page
+    token = csrf(client)
+    r = client.post(f"/sessions/{sid}/signoff", data={"note": "", "csrf_token": token})
+    assert r.status_code == 409 and "say in the note why" in r.text
+    r = client.post(f"/sessions/{sid}/signoff", data={"note": "patient left; retest next week", "csrf_token": token})
+    assert r.status_code == 200 and "Signed off by Dr. Vega" in r.text  # the console never renames a clinician
+
+
+def test_a_booked_test_starts_only_as_it_was_booked(client):
+    token = csrf(client)
+    client.post("/schedule", data={"patient": "P55", "name": "Booked", "protocol": "barthel", "lang": "en",
+                                   "room": "room5", "csrf_token": token})
+    with Store(client.app.state.db) as store:
+        sid = store.query("SELECT id FROM sessions WHERE patient = 'P55'")[0]["id"]
+    r = client.post("/start", data={"session": str(sid), "patient": "P1", "protocol": "mmse", "room": "room5",
+                                    "csrf_token": token})
+    assert r.status_code == 400 and "booked as barthel for P55" in r.text
+    with Store(client.app.state.db) as store:
+        assert store.session(sid)["status"] == "scheduled"
+    assert not any(a["action"] == "started" and a["session"] == sid
+                   for a in accounts.audit_log(Store(client.app.state.db)))
