@@ -36,7 +36,6 @@ from __future__ import annotations
 import importlib
 import importlib.metadata
 import re
-import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType

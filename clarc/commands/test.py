@@ -13,7 +13,6 @@ import argparse
 import json
 import re
 import sys
-from pathlib import Path
 
 from clarc.dsr import Ontology
 from clarc.errors import ClarcError, UsageError

@@ -455,7 +455,7 @@ def load_yaml_text(text: str, file: str = "<string>", *, empty_ok: bool = True) 
     except yaml.YAMLError as e:
         raise YAMLSourceError(f"YAML error: {type(e).__name__}", file=file) from e
     except RecursionError:  # cannot happen under MAX_DEPTH; kept so that no input gives a traceback
-        raise YAMLSourceError(f"values nested too deeply", file=file,
+        raise YAMLSourceError("values nested too deeply", file=file,
                               hint=f"at most {limits.MAX_DEPTH} levels") from None
     if root is None:
         if not empty_ok:

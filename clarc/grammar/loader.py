@@ -175,7 +175,7 @@ class GrammarLoader:
         for key in ("on_fail", "on_cancel"):
             if action is None and states[key] is not None:
                 self.error(mark_of(raw, key, mark), f"'{key}' without an 'action'",
-                           hint=f"only a running action can fail or be cancelled")
+                           hint="only a running action can fail or be cancelled")
         event_vars = {t.name for t in on.args.values() if isinstance(t, Var)} if on else set()
         self.check_bound(match, states, action, bound, node_vars, event_vars, raw, mark)
         self.check_states(match, states, raw, mark)

@@ -23,7 +23,7 @@ import functools
 import operator
 from typing import Any, Callable, Iterable
 
-from clarc.dsr.changes import Edge, Node
+from clarc.dsr.changes import Node
 
 WME = Any  # Node | Edge
 Key = Any  # node name | edge key

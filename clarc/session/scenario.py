@@ -30,7 +30,7 @@ from typing import Any, Sequence
 
 from clarc.dsr.errors import SourceError
 from clarc.dsr.ontology import did_you_mean
-from clarc.dsr.source import Mark, PosDict, key_mark_of, load_yaml, load_yaml_text, mark_of
+from clarc.dsr.source import Mark, key_mark_of, load_yaml, load_yaml_text, mark_of
 from clarc.grammar.durations import parse_duration
 from clarc.resources import package_dir
 

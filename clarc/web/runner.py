@@ -25,7 +25,7 @@ from clarc.errors import ClarcError, UsageError
 from clarc.session.engine import SessionConfig, SessionEngine
 from clarc.session.protocol import load_protocol
 from clarc.session.scenario import Scenario, default_scenario, load_scenario
-from clarc.session.store import Store
+from clarc.session.store import Store, StoreError
 from clarc.session.transcript import transcript_lines
 from hal.webtablet import WebTablet
 

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 from typing import Any, Iterator
 
-import pytest
 
 from clarc.dsr import DSRGraph, loads_snapshot
 from clarc.grammar.loader import loads_grammar

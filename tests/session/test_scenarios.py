@@ -9,7 +9,6 @@ simulated patient acting through the recogniser, the panel and the tablet.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import pytest
 

@@ -29,7 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from datetime import date, datetime, timedelta
-from typing import Any, Mapping, Sequence
+from typing import Mapping, Sequence
 
 from num2words import num2words
 
