@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
+import http.client
 import sqlite3
 import subprocess
 import sys
 import time
 from pathlib import Path
-
-import httpx
+from urllib.parse import urlsplit
 
 from clarc.cli import main
 from clarc.session import accounts
@@ -69,9 +69,15 @@ def test_serve_listens_on_loopback_and_asks_for_a_login(tmp_path: Path) -> None:
             if "clarc console on" in line:
                 url = line.split()[3]
         assert url is not None and url.startswith("http://127.0.0.1:"), "the console did not say where it listens"
-        r = httpx.get(url + "today", follow_redirects=False, timeout=10)
-        assert r.status_code == 303 and r.headers["location"].startswith("/login")
-        assert httpx.get(url + "api/notifications", timeout=10).status_code == 401
+        where = urlsplit(url)
+        con = http.client.HTTPConnection(where.hostname, where.port, timeout=10)
+        con.request("GET", "/today")
+        r = con.getresponse()
+        assert r.status == 303 and r.getheader("location").startswith("/login")
+        r.read()
+        con.request("GET", "/api/notifications")
+        assert con.getresponse().status == 401
+        con.close()
     finally:
         proc.terminate()
         proc.wait(15)
