@@ -11,10 +11,11 @@ served from ``clarc/web/static`` (no CDN: a hospital network may be closed).
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import logging
 import secrets
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, AsyncIterator, Sequence
 from urllib.parse import urlsplit
 
 from jinja2 import Environment, FileSystemLoader, select_autoescape
@@ -119,7 +120,13 @@ def create_app(db: Path, *, runs: Path = Path("runs/console"),
         Mount("/static", StaticFiles(directory=HERE / "static"), name="static"),
     ]
     routes[-1:-1] = tablet.routes(lambda robot: pages.tablet_slot(console, robot), pairings=pairings)
-    app = Starlette(routes=routes, middleware=[], exception_handlers={
+    @contextlib.asynccontextmanager
+    async def lifespan(app: Starlette) -> AsyncIterator[None]:
+        yield
+        # The server stops: the sessions it runs end as interrupted (resumable), not cut mid-write.
+        await run_in_threadpool(console.stop_all, 30.0)
+
+    app = Starlette(routes=routes, middleware=[], lifespan=lifespan, exception_handlers={
         HTTPException: http_error, ClarcError: clarc_error, Exception: server_error})
     app.state.db = db
     app.state.logins = auth.Logins()

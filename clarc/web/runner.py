@@ -83,6 +83,7 @@ class Run:
     # A web tablet's page before the session's own tablet exists: "waiting for the robot".
     waiting_tablet: WebTablet = field(default_factory=WebTablet)
     cancelled: threading.Event = field(default_factory=threading.Event)
+    thread: threading.Thread | None = None
 
     @property
     def active(self) -> bool:
@@ -157,10 +158,14 @@ class Run:
         else:
             raise UsageError(f"unknown action {action!r} (pause, resume or stop)")
 
+        # Distributed, the edit goes out on the session process's stream: the agents' replicas
+        # take it as the session's (a sub-author), as they take PELEA's ``pelea.plan``.
+        agent = f"session.{CLINICIAN_AGENT}" if self.request.distributed else CLINICIAN_AGENT
+
         def apply() -> None:
             try:
                 if "test" in g:
-                    with g.transaction(agent=CLINICIAN_AGENT):
+                    with g.transaction(agent=agent):
                         g.update_node("test", **attrs)
             except ClarcError as e:  # refused by the DSR: the session goes on, the console says why
                 log.warning("session %s: the clinician's %s was refused: %s", self.session_id, action, e)
@@ -315,8 +320,9 @@ class Console:
                                distributed=req.distributed, progress=run.update, progress_interval=0.0,
                                session_id=sid,
                                room=req.room, observer=run.attach)
-        threading.Thread(target=self._run, args=(run, config, SessionEngine), daemon=True,
-                         name=f"session-{sid}").start()
+        run.thread = threading.Thread(target=self._run, args=(run, config, SessionEngine), daemon=True,
+                                      name=f"session-{sid}")
+        run.thread.start()
         return run
 
     def _out(self, sid: int) -> Path:
@@ -370,9 +376,16 @@ class Console:
         except StoreError as e:
             log.warning("session %s: its booking stays (%s)", run.session_id, e)
 
-    def stop_all(self) -> None:
-        for run in self.active():
+    def stop_all(self, wait: float = 0.0) -> None:
+        """Stop every running session (the console is shutting down); wait up to ``wait``
+        seconds for them to end."""
+        runs = self.active()
+        for run in runs:
             try:
                 run.edit("stop", "the console is shutting down")
             except ClarcError:
                 pass
+        deadline = time.monotonic() + wait
+        for run in runs:
+            if run.thread is not None:
+                run.thread.join(max(0.0, deadline - time.monotonic()))

@@ -85,6 +85,6 @@ class LiveServer:
         self.url = f"http://127.0.0.1:{self.port}"
 
     def close(self) -> None:
-        self.app.state.console.stop_all()
+        self.app.state.console.stop_all(wait=60)
         self.server.should_exit = True
         self.thread.join(15)

@@ -26,7 +26,7 @@ def client(db: Path, tmp_path: Path):
     c = client_for(db, tmp_path / "runs")
     assert login(c).status_code == 303
     yield c
-    c.app.state.console.stop_all()
+    c.app.state.console.stop_all(wait=60)
 
 
 def _routes(app) -> list[tuple[str, str]]:
@@ -305,3 +305,19 @@ def test_a_booked_test_starts_only_as_it_was_booked(client):
         assert store.session(sid)["status"] == "scheduled"
     assert not any(a["action"] == "started" and a["session"] == sid
                    for a in accounts.audit_log(Store(client.app.state.db)))
+
+
+def test_distributed_the_clinicians_pause_reaches_the_agents_processes(client):
+    token = csrf(client)
+    r = client.post("/start", data={"patient": "P1", "protocol": "barthel", "room": "room8", "mode": "distributed",
+                                    "speed": "100", "csrf_token": token}, follow_redirects=False)
+    sid = int(r.headers["location"].rsplit("/", 1)[1])
+    h = {"x-csrf-token": token}
+    _wait(client, sid, lambda v: v["status"] == "running" and v["done"] >= 1, timeout=120)
+    client.post(f"/api/live/{sid}/pause", headers=h)
+    v = _wait(client, sid, lambda v: v["paused"], timeout=60)
+    time.sleep(1.0)  # 100 s of session time: PELEA, in its own process, asks nothing more
+    assert client.get(f"/api/live/{sid}").json()["done"] <= v["done"] + 1
+    client.post(f"/api/live/{sid}/stop", data={"reason": "end of the check"}, headers=h)
+    v = _wait(client, sid, lambda v: v["status"] not in ("starting", "running"), timeout=120)
+    assert v["status"] == "interrupted" and v["done"] < v["items"]
