@@ -46,8 +46,10 @@ from clarc.dsr.changes import ChangeSet, Op
 from clarc.dsr.errors import DSRError, JournalError, excerpt
 from clarc.dsr.geometry import RT
 from clarc.dsr.graph import DSRGraph
+
 # The journal's own bounded line parser: the same limits and messages as read_records.
-from clarc.dsr.journal import CHANGESET, _parse as parse_line, content_ops
+from clarc.dsr.journal import CHANGESET, content_ops
+from clarc.dsr.journal import _parse as parse_line
 from clarc.errors import UsageError
 
 WALL_CLOCK = 1e6

@@ -18,13 +18,19 @@ from typing import Any, Callable
 
 from starlette.concurrency import run_in_threadpool
 from starlette.requests import Request
-from starlette.responses import FileResponse, JSONResponse, RedirectResponse, Response, StreamingResponse
+from starlette.responses import (
+    FileResponse,
+    JSONResponse,
+    RedirectResponse,
+    Response,
+    StreamingResponse,
+)
 from starlette.routing import Route
 
 from clarc.errors import UsageError
+from clarc.resources import load_resources
 from clarc.session import accounts
 from clarc.session.protocol import list_protocols, load_protocol
-from clarc.session.scenario import SCENARIOS
 from clarc.session.store import Store, UnknownSessionError
 from clarc.web import queries
 from clarc.web.dsrview import JournalView
@@ -165,8 +171,9 @@ def schedule(request: Request) -> Response:
 # -------------------------------------------------------------------- start ---
 
 
-def _scenarios(protocol: str | None = None) -> list[str]:
-    return sorted(p.stem for p in SCENARIOS.glob("*.yaml"))
+def _scenarios() -> list[str]:
+    """The scenarios a simulated patient may play: a project's first, then the package's."""
+    return sorted({p.stem for folder in load_resources().folders("scenarios") for p in folder.glob("*.yaml")})
 
 
 def start_page(request: Request) -> Response:

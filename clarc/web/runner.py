@@ -22,6 +22,7 @@ from typing import Any, Callable
 import cv2
 
 from clarc.errors import ClarcError, UsageError
+from clarc.resources import load_resources
 from clarc.session.engine import SessionConfig, SessionEngine
 from clarc.session.protocol import load_protocol
 from clarc.session.scenario import Scenario, default_scenario, load_scenario
@@ -336,7 +337,7 @@ class Console:
     def _scenario(self, req: StartRequest) -> Scenario:
         if req.tablet == "web" or not req.scenario:
             return default_scenario(req.protocol, req.lang)
-        scenario = load_scenario(req.scenario)
+        scenario = load_scenario(req.scenario, load_resources().folders("scenarios"))
         if scenario.protocol != req.protocol:
             raise UsageError(f"scenario {req.scenario} is a {scenario.protocol} patient, not {req.protocol}: "
                              "pick another scenario or protocol")
