@@ -63,4 +63,27 @@ one, many = ({k: v for k, v in json.load(open(p)).items() if k not in ("started"
 assert one == many, [k for k in one if one[k] != many.get(k)]
 print("distributed: the same results as in one process")
 EOF
-say "ok: the installed wheel runs a session, lints and tests, runs a project's own agent, distributed too"
+say "the console from the wheel: its templates and static files are in the package"
+printf 'a console password\n' > "$work/pw.txt"
+"$clarc" clinicians add C01 --name "Dr. Wheel" --password-file "$work/pw.txt" --db "$work/cga.db"
+"$work/venv/bin/python" - "$clarc" "$work" <<'EOF'
+import re, subprocess, sys, time, urllib.request
+clarc, work = sys.argv[1:]
+proc = subprocess.Popen([clarc, "serve", "--db", f"{work}/cga.db", "--port", "0", "--runs", f"{work}/runs"],
+                        stderr=subprocess.PIPE, text=True)
+try:
+    deadline, url = time.monotonic() + 60, None
+    while url is None and time.monotonic() < deadline:
+        m = re.search(r"(http://127\.0\.0\.1:\d+/)", proc.stderr.readline())
+        url = m.group(1) if m else None
+    assert url, "clarc serve did not say where it listens"
+    page = urllib.request.urlopen(url + "login", timeout=10).read().decode()
+    assert 'name="csrf_token"' in page and 'name="username"' in page, page[:300]
+    for asset in ("console.css", "console.js", "live.js", "dsr.js", "tablet.js"):
+        assert urllib.request.urlopen(url + "static/" + asset, timeout=10).status == 200, asset
+    print("console: the login page and every asset, served from the installed package")
+finally:
+    proc.terminate()
+    proc.wait(20)
+EOF
+say "ok: the installed wheel runs a session, lints and tests, runs a project's own agent, distributed too, serves the console"
