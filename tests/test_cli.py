@@ -68,6 +68,10 @@ def test_replay_rebuilds_a_session_at_an_instant(tmp_path, capsys):
     assert main(["replay", str(journal), "-o", str(out), "--no-ontology"]) == 0
     assert load_snapshot(out).get_edge("robot", "speaking", "is") is not None
     assert main(["replay", str(journal), "--at", "soon"]) == 2
+    assert main(["replay", str(journal), "--at", "90", "--no-ontology"]) == 0  # the last change, exactly
+    capsys.readouterr()
+    assert main(["replay", str(journal), "--at", "2m", "--no-ontology"]) == 2  # not quietly the final state
+    assert "past the end of the session, whose DSR last changed at 90.0 s (1m30.0s)" in capsys.readouterr().err
     assert main(["replay", str(tmp_path / "none.jsonl")]) == 2
 
 

@@ -42,7 +42,12 @@ def run(args: argparse.Namespace) -> int:
             until = parse_duration(float(args.at) if args.at.replace(".", "", 1).isdigit() else args.at)
         except ValueError as e:
             raise UsageError(f"--at: {e}") from e
-        if first.time > 1e6:  # wall-clock stamps: --at counts from the start
+        wall = first.time > 1e6  # wall-clock stamps: --at counts from the first change set
+        length = max((cs.time for cs in read_journal(path)), default=first.time) - (first.time if wall else 0.0)
+        if until > length + 1e-9:  # not quietly the final state: say how long the session is
+            raise UsageError(f"--at {args.at}: past the end of the session, whose DSR last changed at "
+                             f"{length:.1f} s ({int(length // 60)}m{length % 60:04.1f}s)")
+        if wall:
             until += first.time
     g = replay(path, until, ontology=resolve_ontology(args, path))
     if not args.output:

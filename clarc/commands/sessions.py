@@ -228,7 +228,8 @@ def _review(store: Store, args: argparse.Namespace) -> int:
     if args.json:
         return _print_json({"session": s["id"], "item": args.item, **it,
                             "final_total": s["final_total"]})
-    print(f"session {s['id']}, {args.item}: robot {it['score']}, reviewed {it['final_score']} "
+    robot = it["score"] if it["score"] is not None else f"did not score it ({it['status'].replace('_', ' ')})"
+    print(f"session {s['id']}, {args.item}: robot {robot}, reviewed {it['final_score']} "
           f"by {args.clinician}; final total {_of(s['final_total'], s['max_total'])}")
     return 0
 

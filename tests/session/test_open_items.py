@@ -156,6 +156,8 @@ def test_the_clinician_scores_the_items_left_for_review_and_the_total_is_then_re
     assert "not interpreted: no score yet for writing" in out
     assert "reading: closed the eyes" in out and "[drawings/writing.png]" in out
     assert main(["sessions", "review", sid, "writing", "1", "--clinician", "C001", "--db", str(db)]) == 0
+    said = capsys.readouterr().out
+    assert "robot did not score it (pending review), reviewed 1" in said and "None" not in said
     assert main(["sessions", "review", sid, "command", "2", "--clinician", "C001", "--db", str(db)]) == 0
     capsys.readouterr()
     assert main(["sessions", "show", sid, "--db", str(db)]) == 0
