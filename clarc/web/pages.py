@@ -34,7 +34,7 @@ from clarc.session.protocol import list_protocols, load_protocol
 from clarc.session.store import Store, UnknownSessionError
 from clarc.web import queries
 from clarc.web.dsrview import JournalView
-from clarc.web.runner import Console, StartRequest, audio_by_item
+from clarc.web.runner import Console, StartRequest, audio_by_item, plain_records
 from clarc.web.tablet import TabletSlot
 
 LANGS = {"en": "English", "es": "Español", "fr": "Français"}
@@ -327,16 +327,8 @@ def results(request: Request, status: int = 200, message: str = "") -> Response:
 
 
 def _records(path: Path) -> list[dict[str, Any]]:
-    out = []
     with path.open("rb") as f:
-        for line in f:
-            if b'"kind": "changeset"' in line[:40]:
-                continue
-            try:
-                out.append(json.loads(line))
-            except ValueError:
-                continue
-    return out
+        return plain_records(f)
 
 
 def _possible(store: Store, s: dict[str, Any], item: str, it: dict[str, Any]) -> list[int]:

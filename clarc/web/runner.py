@@ -74,7 +74,6 @@ class Run:
     graph: Any = None
     scheduler: Any = None
     devices: Any = None
-    changed: threading.Condition = field(default_factory=threading.Condition)
     _journal_at: int = 0
     _records: list[dict[str, Any]] = field(default_factory=list)
     _lock: threading.Lock = field(default_factory=threading.Lock)
@@ -93,10 +92,9 @@ class Run:
     # --- what the engine tells (its thread) ------------------------------------
 
     def update(self, snapshot: dict[str, Any]) -> None:
-        with self.changed:
+        with self._lock:
             self.progress = dict(snapshot)
             self.version += 1
-            self.changed.notify_all()
         self._wake()
 
     def watch(self) -> asyncio.Event:
@@ -126,18 +124,10 @@ class Run:
         self.waiting_tablet.show("")  # wakes the tablet page's poll: the session's own tablet now
 
     def finish(self, status: str, results: dict[str, Any] | None = None, error: str | None = None) -> None:
-        with self.changed:
+        with self._lock:
             self.status, self.results, self.error = status, results, error
             self.version += 1
-            self.changed.notify_all()
         self._wake()
-
-    def wait(self, version: int, timeout: float) -> int:
-        """Block until the run's version differs from ``version`` (or ``timeout``); the new version."""
-        with self.changed:
-            if self.version == version and self.active:
-                self.changed.wait(timeout)
-            return self.version
 
     # --- the clinician: one more agent -----------------------------------------
 
@@ -187,13 +177,7 @@ class Run:
             except OSError:
                 return list(self._records)
             end = data.rfind(b"\n") + 1  # a line still being written waits for the next call
-            for line in data[:end].splitlines():
-                if b'"kind": "changeset"' in line[:40]:
-                    continue
-                try:
-                    self._records.append(json.loads(line))
-                except ValueError:
-                    continue
+            self._records += plain_records(data[:end].splitlines())
             self._journal_at += end
             return list(self._records)
 
@@ -232,6 +216,20 @@ class Run:
             return bool(g is not None and "test" in g and g.get_node("test").attrs.get("paused") is True)
         except Exception:  # read while the session's thread edits: the next view tells
             return False
+
+
+def plain_records(lines: Any) -> list[dict[str, Any]]:
+    """The journal lines' records but the change sets (what a transcript and the audio need);
+    a line that is not JSON is passed over."""
+    out = []
+    for line in lines:
+        if b'"kind": "changeset"' in line[:40]:
+            continue
+        try:
+            out.append(json.loads(line))
+        except ValueError:
+            continue
+    return out
 
 
 def audio_by_item(records: list[dict[str, Any]]) -> dict[str, list[str]]:
