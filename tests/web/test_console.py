@@ -307,6 +307,7 @@ def test_a_booked_test_starts_only_as_it_was_booked(client):
                    for a in accounts.audit_log(Store(client.app.state.db)))
 
 
+@pytest.mark.slow  # a distributed session: one agent process per agent
 def test_distributed_the_clinicians_pause_reaches_the_agents_processes(client):
     token = csrf(client)
     r = client.post("/start", data={"patient": "P1", "protocol": "barthel", "room": "room8", "mode": "distributed",
