@@ -2,8 +2,13 @@
 
 For a rule that does not match, every element of its pattern is listed with
 how many partial matches reached it and got through; the first that none
-got through is why not. With --watch JOURNAL, the journal of a session is
-replayed and every change of the rules' matches is printed as JSON Lines.
+got through is why not, with what it saw instead (the guard's values, the
+edges that exist instead, the attribute that differs, the element a negation
+found). With --watch JOURNAL, the journal of a session is
+replayed and every change of the rules' matches is printed as JSON Lines,
+stamped with the journal's time; a ``for:`` rule's lines say when its match
+is due (``due``) and, when it vanished, how long it held (``held``,
+``remaining``).
 """
 
 from __future__ import annotations
@@ -16,12 +21,13 @@ from typing import Any
 
 from clarc.commands.common import add_ontology_arguments, read_snapshot, resolve_ontology
 from clarc.dsr import DSRGraph, values
+from clarc.dsr.changes import ChangeSet
 from clarc.dsr.errors import DSRError, JournalError, excerpt
 from clarc.dsr.journal import read_journal_lines
 from clarc.errors import UsageError
 from clarc.grammar.loader import load_grammar
 from clarc.grammar.model import Rule
-from clarc.rete.matcher import Matcher
+from clarc.rete.matcher import APPEARED, DISAPPEARED, Matcher
 from clarc.testing.explain import explain
 
 
@@ -80,6 +86,8 @@ def run(args: argparse.Namespace) -> int:
             mark = f"{s.mark.line}:{s.mark.column}" if s.mark else "-"
             flag = "  <- why not" if s is ex.failed else ""
             print(f"    {mark:>7}  {s.what}: {s.reached} -> {s.passed}{flag}")
+            for line in s.saw:
+                print(f"    {'':>7}    {line}")
     return 0
 
 
@@ -91,19 +99,48 @@ def _watch(args: argparse.Namespace, rules: list[Rule]) -> int:
     m = Matcher(rules, running=False)
     m.attach(g)
     out = sys.stdout
+    # What is printed is the journal's: its change sets' seq, time and author, not the replay's.
+    current: list[ChangeSet | None] = [None]
+    since: dict[tuple[int, Any], float] = {}  # (rule, match) of a for: rule -> when it appeared
+    closed = [False]  # the reader went away (| head): the graph's subscriber must not raise
 
-    def show(changes: Any, cs: Any) -> None:
+    def show(changes: Any, _replayed: Any) -> None:
+        cs = current[0]
+        t = round(cs.time, 6) if cs else None
         for ch in changes:
-            out.write(json.dumps({"seq": cs.seq if cs else 0, "time": cs.time if cs else None,
-                                  "agent": cs.agent if cs else None, "change": ch.kind,
-                                  "rule": ch.rule.name, "bindings": _plain(ch.match.names())})
-                      + "\n")
+            if closed[0]:
+                return
+            rec: dict[str, Any] = {"seq": cs.seq if cs else 0, "time": t,
+                                   "agent": cs.agent if cs else None, "change": ch.kind,
+                                   "rule": ch.rule.name, "bindings": _plain(ch.match.names())}
+            if ch.rule.for_ is not None and t is not None:
+                _timer(rec, ch, t, since)
+            try:
+                out.write(json.dumps(rec) + "\n")
+            except BrokenPipeError:
+                closed[0] = True
 
     m.subscribe(show)
     for lineno, cs in read_journal_lines(path):
+        current[0] = cs
         try:
             g.apply(cs)
         except DSRError as e:
             raise JournalError(f"change set #{cs.seq} cannot be replayed: {e}", file=str(path),
                                line=lineno, column=1) from e
+        if closed[0]:
+            raise BrokenPipeError  # the CLI ends quietly
     return 0
+
+
+def _timer(rec: dict[str, Any], ch: Any, t: float, since: dict[tuple[int, Any], float]) -> None:
+    """A ``for:`` rule's timer: when an appeared match is due; how long a vanished one held."""
+    key = (ch.match.rule_index, ch.match.key)
+    hold = float(ch.rule.for_)
+    if ch.kind == APPEARED:
+        since[key] = t
+        rec["due"] = round(t + hold, 6)
+    elif ch.kind == DISAPPEARED and key in since:
+        held = t - since.pop(key)
+        rec["held"] = round(held, 6)
+        rec["remaining"] = round(max(0.0, hold - held), 6)

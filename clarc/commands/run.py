@@ -10,12 +10,15 @@ report.html (and the audio) in --out, and stores the results in --db.
   clarc run mmse --scenario mmse_cooperative
   clarc run get_up_and_go --scenario get_up_and_go   # the timed walking test
   clarc run --resume runs/session            # continue an interrupted session
+  clarc run --watch rules,changes            # trace each firing and change set as it happens
+  clarc run --watch all --watch-rule 'speech.*' | less   # ... of the speech agent's rules only
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import re
 import sys
 from datetime import datetime
@@ -56,6 +59,14 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--remote", action="append", metavar="AGENT", default=[],
                    help="with --distributed: do not start AGENT's process, wait for it to join "
                    "(clarc agent AGENT ... on this or another machine); repeatable")
+    p.add_argument("--watch", action="append", metavar="KINDS", default=[],
+                   help="trace the session as it runs, one line per event, on stdout (stderr with "
+                   "--json); KINDS: rules, activations, changes, plan or all, a comma list or "
+                   "repeated; implies no live view")
+    p.add_argument("--watch-rule", action="append", metavar="NAME", default=[],
+                   help="trace only this rule's firings, activations and change sets (agent.rule or "
+                   "rule, wildcards allowed: 'speech.*'); repeatable; alone, it watches rules")
+    p.add_argument("--watch-file", metavar="FILE", help="write the trace to FILE instead")
     p.add_argument("--quiet", action="store_true", help="no live view, only the summary")
     p.add_argument("--json", action="store_true", help="print results.json instead of the summary")
 
@@ -73,7 +84,6 @@ def _positive(text: str) -> float:
 
 def run(args: argparse.Namespace) -> int:
     from clarc.resources import load_resources
-    from clarc.session.engine import SessionConfig, SessionEngine
     from clarc.session.scenario import load_scenario
 
     res = load_resources()
@@ -88,9 +98,23 @@ def run(args: argparse.Namespace) -> int:
     for f in args.agent:
         if not Path(f).is_file():
             raise UsageError(f"--agent {f}: no such file (give the grammar of the agent to add)")
+    if args.listen and not (args.share or args.distributed):
+        raise UsageError("--listen goes with --share KEY or --distributed (where observers and agents connect)")
     out = Path(args.resume or args.out or _default_out(scenario.name if scenario else "default-patient"))
+    tracer = _tracer(args, res, out)  # the last check: it opens --watch-file
+    try:
+        return _session(args, res, scenario, out, tracer)
+    finally:
+        if tracer is not None and tracer.out not in (sys.stdout, sys.stderr):
+            tracer.out.close()
+
+
+def _session(args: argparse.Namespace, res: Any, scenario: Any, out: Path, tracer: Any) -> int:
+    from clarc.session.engine import SessionConfig, SessionEngine
+    from clarc.session.trace import TraceClosed
+
     db = None if args.db == "none" else Path(args.db or "clarc.db")
-    live = None if (args.quiet or args.json) else _LiveView()
+    live = None if (args.quiet or args.json or tracer) else _LiveView()  # a trace is the live view
     config = SessionConfig(protocol=args.protocol, scenario=scenario, lang=args.lang, out=out, db=db,
                            hal=args.hal, realtime=args.realtime, seed=args.seed,
                            max_duration=args.max_minutes * 60.0, speed=args.speed,
@@ -99,9 +123,7 @@ def run(args: argparse.Namespace) -> int:
                            agents=tuple(Path(f).resolve() for f in args.agent),
                            share=args.share, listen=tuple(args.listen),
                            distributed=args.distributed or bool(args.remote), remote=tuple(args.remote),
-                           announce=lambda text: print(text, file=sys.stderr, flush=True))
-    if args.listen and not (args.share or args.distributed):
-        raise UsageError("--listen goes with --share KEY or --distributed (where observers and agents connect)")
+                           announce=lambda text: print(text, file=sys.stderr, flush=True), trace=tracer)
     if args.resume:
         config.db = db if args.db else None  # by default the journal says which store
     engine = SessionEngine(config)
@@ -111,6 +133,8 @@ def run(args: argparse.Namespace) -> int:
         if live:
             live.start()
         outcome = engine.resume() if args.resume else engine.run()
+    except TraceClosed:
+        return _reader_left(tracer, out)
     finally:
         if live:
             live.stop()
@@ -120,6 +144,68 @@ def run(args: argparse.Namespace) -> int:
     else:
         _summary(outcome)
     return 0 if outcome.results.get("status") == "done" else 1
+
+
+def _tracer(args: argparse.Namespace, res: Any, out: Path) -> Any:
+    """The ``--watch`` tracer (None without one), every option checked before the session starts."""
+    import clarc.session.trace as trace
+    kinds = trace.parse_kinds(args.watch)
+    if args.watch_rule and not kinds:
+        kinds = frozenset({"rules"})
+    if not kinds:
+        if args.watch_file:
+            raise UsageError("--watch-file FILE is where --watch writes: give --watch KINDS too")
+        return None
+    if args.watch_rule:
+        rules = trace.RuleFilter(tuple(args.watch_rule))
+        rules.check(a.grammar for a in _session_agents(args, res, out))
+    if args.distributed or args.remote:
+        if "activations" in kinds:
+            print("clarc run: note: --watch activations: each agent's agenda is in its own process in a "
+                  "distributed run: activations are not traced (rules, changes and plan are)", file=sys.stderr)
+        if args.watch_rule and "changes" in kinds:
+            print("clarc run: note: --watch-rule: in a distributed run a change set cannot be tied to "
+                  "the rule that made it: every change set is traced", file=sys.stderr)
+    stream: Any = sys.stderr if args.json else sys.stdout  # with --json, stdout is the results
+    if stream is None and not args.watch_file:  # started with it closed (>&-)
+        raise UsageError(f"--watch: {'stderr' if args.json else 'stdout'} is closed: nothing to write the "
+                         "trace to; give --watch-file FILE")
+    if args.watch_file:
+        try:  # the trace holds what the patient said: the owner's only, like the session's files
+            fd = os.open(args.watch_file, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+            stream = os.fdopen(fd, "w", encoding="utf-8")
+        except OSError as e:
+            raise UsageError(f"--watch-file {args.watch_file}: cannot write it: {e.strerror or e}") from e
+    return trace.Tracer(kinds, stream, args.watch_rule)
+
+
+def _session_agents(args: argparse.Namespace, res: Any, out: Path) -> list[Any]:
+    """The agents the session will run (their grammars), as the session engine resolves them."""
+    from clarc.agents.declared import declared, resolve
+    from clarc.resources import load_resources
+    extra = list(args.agent)
+    if args.resume:
+        from clarc.session.resume import header
+        head = header(out)
+        extra = list(head.get("agents") or [])
+        if head.get("project"):
+            res = load_resources(Path(head["project"]).parent)
+    start = res.project.parent if res.project else Path.cwd()
+    return resolve(declared(start, extra=extra), res.folders("grammars"))
+
+
+def _reader_left(tracer: Any, out: Path) -> int:
+    """The reader of the trace went away (``| head``): the session was stopped and is
+    resumable; stdout is gone, so one line on stderr, and no error."""
+    if tracer.out is sys.stdout:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # so the interpreter's final flush does not complain
+    try:
+        print(f"clarc run: {tracer.closed}; the session is stopped after {tracer.lines} lines of trace, "
+              f"interrupted: continue it with clarc run --resume {out}", file=sys.stderr)
+    except OSError:
+        pass
+    return 0
 
 
 def _default_out(name: str) -> str:

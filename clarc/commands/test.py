@@ -1,10 +1,13 @@
 """Run rule tests (*.test.yaml) against snapshot graphs.
 
-Each case loads its snapshot, fires the grammar's rules until no activation
-is left (actions are recorded and complete at once), delivers its events,
-advances virtual time, and checks what fired, the actions and the DSR
-during and after. A failing case shows expected against actual and, for a
-rule that did not fire, why not.
+Each case loads its snapshot, lets its agents (one grammar, several, or the
+project's declared agents: one engine each over one DSR and one virtual
+clock, as in a session) fire until no activation is left (actions are
+recorded and end at once, fail, or stay running to be cut off), delivers its
+events, advances virtual time, and checks what fired, what was cancelled, the
+actions and the DSR during and after. A failing case shows expected against
+actual and, for a rule that did not fire, why not, with the values the
+element that stopped it saw.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ import re
 import sys
 
 from clarc.dsr import Ontology
-from clarc.errors import ClarcError, UsageError
+from clarc.errors import UsageError
 from clarc.testing.runner import CaseResult, Runner, coverage, find_test_files
 
 
@@ -48,13 +51,9 @@ def run(args: argparse.Namespace) -> int:
     elif args.ontology:
         ontology = Ontology.load(args.ontology)
     runner = Runner(ontology)
-    results: list[CaseResult] = []
-    broken: list[str] = []
-    for f in files:
-        try:
-            results += runner.run_file(f, args.select)
-        except ClarcError as e:  # a malformed test file, grammar or snapshot
-            broken.append(str(e))
+    report = runner.run_files(files, args.select)
+    results: list[CaseResult] = report.results
+    broken = [b.message for b in report.broken]
     cov = None
     if args.coverage or args.fail_under is not None:
         cov = coverage(runner, [f for f in files])

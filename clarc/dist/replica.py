@@ -101,7 +101,7 @@ class Replica:
                  on_conflict: Callable[[Conflict], None] | None = None,
                  on_problem: Callable[[str], None] | None = None,
                  dispatch: Callable[[Callable[[], None]], None] | None = None,
-                 query_timeout: float = 2.0) -> None:
+                 query_timeout: float = 2.0, author_time: bool = False) -> None:
         self.session = keys.check_chunk(session, "session key")
         self.agent = keys.check_chunk(agent, "agent")
         self.graph = graph
@@ -112,6 +112,9 @@ class Replica:
         self.on_problem = on_problem
         self.dispatch = dispatch or _inline
         self.query_timeout = query_timeout
+        # A follower (clarc dsr watch) stamps a remote change set with its author's time,
+        # so what it shows is on the session's clock, not the watcher's.
+        self.author_time = author_time
         self.state = State()
         self.lamport = 0
         self.conflicts: collections.deque[Conflict] = collections.deque(maxlen=MAX_RECORDS)
@@ -492,11 +495,15 @@ class Replica:
         g = self.graph
         seq = g.seq + 1
         self._own.add(seq)
+        clock = g.clock
+        if self.author_time:
+            g.clock = lambda: m.time
         try:
             g.apply(m.ops, agent=m.by)
         except DSRError:
             return False
         finally:
+            g.clock = clock
             if g.seq < seq:
                 self._own.discard(seq)
         self.stats["direct"] += 1
@@ -553,7 +560,7 @@ class Replica:
                     for other in group.labels:
                         if other in state.pairs.get((src, dst), {}):
                             affected[(src, dst, other)] = None
-        self._show(view, nodes, affected, m.by, set(edges) | set(nodes))
+        self._show(view, nodes, affected, m.by, set(edges) | set(nodes), m.time)
 
     def _show_all(self, author: str) -> None:
         nodes = dict.fromkeys([*self.state.nodes, *self.graph.nodes])
@@ -577,7 +584,7 @@ class Replica:
         return True
 
     def _show(self, view: View, nodes: Iterable[str], edges: Iterable[EdgeKey], author: str,
-              written: set[Any]) -> None:
+              written: set[Any], time: float | None = None) -> None:
         """Make the graph show ``view`` for these elements, in one transaction."""
         g = self.graph
         drop_edges: list[Op] = []
@@ -626,6 +633,9 @@ class Replica:
             return
         seq = g.seq + 1
         self._own.add(seq)
+        clock = g.clock
+        if self.author_time and time is not None:
+            g.clock = lambda: time
         try:
             g.apply(ops, agent=author)
         except DSRError as e:
@@ -633,6 +643,7 @@ class Replica:
             self._problem(f"the merged graph was refused by the DSR (a bug of the conflict "
                           f"rule; the replica shows the state before): {e}")
         finally:
+            g.clock = clock
             if g.seq < seq:
                 self._own.discard(seq)
 

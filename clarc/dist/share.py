@@ -56,7 +56,8 @@ def follow(key: str, connect: list[str], ontology: Ontology | None = None, *,
             raise TransportError(f"no session {key!r} runs at {', '.join(connect)} (waited {timeout:g} s); "
                                  "start one with: clarc run --share KEY --listen ENDPOINT")
         graph = DSRGraph(ontology=ontology, agent=f"watch_{os.getpid()}")
-        replica = Replica(key, graph.agent, graph, transport, on_problem=on_problem).join()
+        replica = Replica(key, graph.agent, graph, transport, on_problem=on_problem,
+                          author_time=True).join()
         ended = threading.Event()
         transport.watch_alive(keys.alive(key, SESSION_AGENT),
                               lambda _key, alive: None if alive else ended.set())

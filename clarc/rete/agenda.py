@@ -11,7 +11,7 @@ from __future__ import annotations
 import heapq
 import itertools
 from dataclasses import dataclass, field
-from typing import Any, Mapping
+from typing import Any, Callable, Mapping
 
 from clarc.grammar.model import Rule
 from clarc.rete.matcher import MatchInstance
@@ -45,8 +45,14 @@ class Activation:
         return f"Activation({self.rule.name}, {self.match.names()}{extra})"
 
 
+AgendaListener = Callable[[str, Activation], None]
+"""``listener(event, activation)``: event ``added``, or ``removed`` (withdrawn before it fired)."""
+
+
 class Agenda:
     def __init__(self) -> None:
+        # Told every activation added or withdrawn (clarc run --watch activations); unset it costs a check.
+        self.listener: AgendaListener | None = None
         self._ready: list[tuple[tuple[int, int, int], int, Activation]] = []
         self._waiting: list[tuple[float, int, Activation]] = []
         self._by_key: dict[tuple[int, Any], Activation] = {}
@@ -67,6 +73,8 @@ class Agenda:
             heapq.heappush(self._waiting, (act.due, next(self._seq), act))
         else:
             heapq.heappush(self._ready, (act.sort_key(), next(self._seq), act))
+        if self.listener is not None:
+            self.listener("added", act)
 
     def get(self, rule_id: int, key: Any) -> Activation | None:
         return self._by_key.get((rule_id, key))
@@ -76,6 +84,8 @@ class Agenda:
         if act is not None and not act.withdrawn:
             act.withdrawn = True
             self._live -= 1
+            if self.listener is not None:
+                self.listener("removed", act)
         return act
 
     def withdraw_rule_events(self, rule_id: int, key: Any) -> None:
@@ -84,6 +94,8 @@ class Agenda:
             if not act.withdrawn:
                 act.withdrawn = True
                 self._live -= 1
+                if self.listener is not None:
+                    self.listener("removed", act)
 
     def _promote(self, now: float | None) -> None:
         while self._waiting and (now is None or self._waiting[0][0] <= now):

@@ -13,7 +13,8 @@ running action to an :class:`Executor` (the agent runtime's runs handlers
 on the scheduler, the rule-test runner's records the action and ends it at
 once), and repeat until nothing is ready. Listeners hear every phase
 (:meth:`Engine.on_firing`) and every rejected edit (:meth:`Engine.on_error`):
-the journal is one of them.
+the journal is one of them. A tracer (``clarc run --watch``) may also be told
+each firing just before its state is published (:attr:`Engine.before_state`).
 
 Refraction: a match instance fires once, and again only after it
 disappeared and matched anew. Pre-emption: while an action runs, the
@@ -131,6 +132,8 @@ class Firing:
         self.result = result
         self.engine._running.pop(id(self), None)
         self.status = status
+        if self.engine.before_state is not None:
+            self.engine.before_state(self, status.value)
         try:
             self.engine._apply(self.rule, status.value, script, bindings)
         except FiringError as e:
@@ -214,6 +217,9 @@ class Engine:
         self._firing_listeners: list[FiringListener] = []
         self._error_listeners: list[ErrorListener] = []
         self._preempt_listeners: list[Callable[[Firing], None]] = []
+        # Told (firing, phase) just before a state is published (phase during/after from fire,
+        # done/failed/cancelled when it ends): clarc run --watch ties the change set to the rule.
+        self.before_state: FiringListener | None = None
         self.matcher.subscribe(self._on_changes)
         self.matcher.attach(graph)
 
@@ -318,6 +324,8 @@ class Engine:
         phase = "during" if act.rule.action is not None else "after"
         if act.rule.action is not None:
             self._running[id(firing)] = firing
+        if self.before_state is not None:
+            self.before_state(firing, phase)
         try:
             self._apply(act.rule, phase, scripts.start, firing.bindings)
         except FiringError as e:

@@ -106,6 +106,9 @@ class SessionConfig:
     # Told the session's DSR, scheduler and devices once they exist (the console's live view
     # and its Pause / Resume / Stop, which edit the DSR through Scheduler.post).
     observer: Callable[[DSRGraph, Scheduler, hal_profile.Devices], None] | None = None
+    # Told the session's DSR, scheduler and runtime (its agents, or the distributed Supervisor)
+    # before it runs; returns its detach (clarc run --watch: clarc.session.trace.Tracer).
+    trace: Callable[[DSRGraph, Scheduler, Any], Callable[[], None]] | None = None
 
 
 @dataclass
@@ -471,6 +474,7 @@ class SessionEngine:
             if resumed is not None:
                 patient.recall(resumed.records)
         watch = self._watch(g, sched, inst, pelea) if self.config.progress else None
+        untrace = self.config.trace(g, sched, runtime) if self.config.trace is not None else None
         if self.config.observer is not None:
             self.config.observer(g, sched, devices)
         if self.config.speed and not self.config.realtime:
@@ -490,9 +494,11 @@ class SessionEngine:
                 _journal_voice(devices, runtime)
             if watch:
                 watch()
-            if aborted is not None:
-                why = "interrupted (Ctrl-C)" if isinstance(aborted, KeyboardInterrupt) else \
-                    f"stopped by an error: {aborted!r}"
+            if untrace:
+                untrace()
+            if aborted is not None:  # an interrupt may say why (the reader of a --watch went away)
+                why = f"interrupted ({aborted.args[0] if aborted.args else 'Ctrl-C'})" \
+                    if isinstance(aborted, KeyboardInterrupt) else f"stopped by an error: {aborted!r}"
                 runtime.note({"kind": "session", "event": "abort", "reason": why})
                 self._report(g, inst, sched, None, patient, why, resumable=True)
             elif status is not None and status.status == "failed" and not _present(g):

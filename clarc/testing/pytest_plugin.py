@@ -14,9 +14,10 @@ import pytest
 
 from clarc.errors import ClarcError
 from clarc.testing.cases import Case, RuleTestFile, load_rule_tests
-from clarc.testing.runner import CaseResult, Runner
+from clarc.testing.runner import CaseResult, Runner, Suite
 
 _RUNNER_KEY = pytest.StashKey[Runner]()
+_SUITES_KEY = pytest.StashKey[dict[Path, Suite]]()  # each file prepared once, for all its cases
 
 
 class RuleTestFailed(Exception):
@@ -43,15 +44,22 @@ class RuleTestItem(pytest.Item):
 
     def runtest(self) -> None:
         runner = self.config.stash.setdefault(_RUNNER_KEY, Runner())
+        suites = self.config.stash.setdefault(_SUITES_KEY, {})
+        if self.tf.path not in suites:
+            try:
+                suites[self.tf.path] = runner.prepare(self.tf)
+            except ClarcError as e:
+                raise RuleTestError(str(e)) from e
+        suite = suites[self.tf.path]
+        case = next(c for c in suite.tf.cases if c.name == self.case.name)
         try:
-            grammars = runner.grammars(self.tf)
-        except ClarcError as e:
+            result = runner.run_case(suite, case)
+        except ClarcError as e:  # its snapshot does not load
             raise RuleTestError(str(e)) from e
-        result = runner.run_case(self.tf, self.case, grammars, runner.ontology_for(self.tf.path))
         if not result.passed:
             raise RuleTestFailed(result)
 
-    def repr_failure(self, excinfo: pytest.ExceptionInfo[BaseException], style: Any = None) -> str:
+    def repr_failure(self, excinfo: pytest.ExceptionInfo[BaseException], style: Any = None) -> Any:
         if isinstance(excinfo.value, RuleTestFailed):
             r = excinfo.value.result
             return "\n".join([f"rule test failed: {r.id}"] + [f"  {p}" for p in r.problems])
