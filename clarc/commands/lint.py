@@ -4,6 +4,14 @@ Each problem is reported as file:line:col: CODE severity: message, with a
 hint. Exit 0 when clean, 1 on errors (or on warnings with --strict), 2 on a
 usage or I/O error. `clarc lint --list` shows the checks, `--explain CODE`
 one check's documentation.
+
+Configuration: [tool.clarc.lint] in the nearest pyproject.toml with
+[tool.clarc] (select, ignore, severity, per-file-ignores); --select and
+--ignore apply on top of it. In a file, `# clarc: disable=CODE` turns checks
+off on its line, `# clarc: disable-next-line=CODE` on the next one,
+`# clarc: disable-file=CODE` in the whole file (`# noqa: CODE` is the same
+as disable). --format sarif writes SARIF 2.1.0 for code-scanning services;
+--output FILE writes the report to FILE, whole or not at all.
 """
 
 from __future__ import annotations
@@ -13,17 +21,28 @@ import sys
 from pathlib import Path
 
 from clarc.errors import UsageError
-from clarc.lint.checks import REGISTRY, find
-from clarc.lint.diagnostics import ERROR, FORMATS
-from clarc.lint.linter import lint, selected
-from clarc.lint.project import build_context
+from clarc.lint.checks import REGISTRY
+from clarc.lint.diagnostics import ERROR
+from clarc.lint.linter import Linter
+from clarc.lint.output import FORMATS, write_atomic
+from clarc.lint.project import build_context, collect
+from clarc.lint.sarif import format_sarif, source_root
+from clarc.lint.selection import find, is_known, unknown_message
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("paths", nargs="*", metavar="PATH", help="files or folders to lint")
-    p.add_argument("--format", choices=sorted(FORMATS), default="text")
-    p.add_argument("--select", action="append", metavar="CODE", help="only these checks (code or name)")
-    p.add_argument("--ignore", action="append", metavar="CODE", help="skip these checks")
+    p.add_argument("--format", choices=sorted(FORMATS), default="text",
+                   help="text (default), json, github (workflow annotations) or sarif (SARIF 2.1.0)")
+    p.add_argument("-o", "--output", metavar="FILE",
+                   help="write the report to FILE (whole or not at all) instead of standard output")
+    p.add_argument("--select", action="append", metavar="CODE",
+                   help="only these checks (codes, names or code prefixes, comma-separated); "
+                        "replaces the configuration's select and ignore")
+    p.add_argument("--ignore", action="append", metavar="CODE",
+                   help="skip these checks, on top of the configuration's")
+    p.add_argument("--no-config", action="store_true",
+                   help="ignore [tool.clarc.lint] of pyproject.toml (disable comments still apply)")
     p.add_argument("--strict", action="store_true", help="warnings fail too")
     p.add_argument("--list", action="store_true", help="list the checks and exit")
     p.add_argument("--explain", metavar="CODE", help="show a check's documentation and exit")
@@ -56,21 +75,36 @@ def run(args: argparse.Namespace) -> int:
     for p in [*args.paths, *args.agent]:
         if not Path(p).exists():
             raise UsageError(f"no such file or folder: {p}")
-    for name in (_split(args.select) or []) + (_split(args.ignore) or []):
-        if find(name) is None and not any(c.code.startswith(name) for c in REGISTRY):
-            raise UsageError(f"no check {name!r}: see clarc lint --list")
+    for option, values in (("--select", args.select), ("--ignore", args.ignore)):
+        if values and not _split(values):
+            raise UsageError(f"{option} names no check: give codes, names or prefixes, e.g. {option} C102,C4")
+        for name in _split(values) or []:
+            if not is_known(name):
+                raise UsageError(f"{option}: {unknown_message(name)}: see clarc lint --list")
     if args.ontology and not Path(args.ontology).is_file():
         raise UsageError(f"ontology file not found: {args.ontology}")
+    linter = Linter(_split(args.select), _split(args.ignore), use_config=not args.no_config)
+    files = collect([*args.paths, *args.agent])
+    for f in files:  # a broken [tool.clarc.lint] is reported before anything is linted
+        linter.config_for(f)
     ctx = build_context(args.paths, args.ontology, args.no_ontology, agent_files=args.agent)
     if ctx.ontology is None and not args.no_ontology and ctx.ontology_error is None:
         print("note: no [tool.clarc] ontology configured: ontology checks are off", file=sys.stderr)
-    diags = lint(ctx, selected(_split(args.select), _split(args.ignore)))
-    sys.stdout.write(FORMATS[args.format](diags))
+    diags = linter.run(ctx)
+    if args.format == "sarif":
+        project = linter.config_for(files[0]).root if files else None
+        report = format_sarif(diags, source_root(project or Path.cwd()))
+    else:
+        report = FORMATS[args.format](diags)
+    if args.output:
+        write_atomic(args.output, report)
+    else:
+        sys.stdout.write(report)
     errors = sum(d.severity == ERROR for d in diags)
     warnings = len(diags) - errors
     if args.format == "text":
-        files = len(ctx.files)
-        print(f"{files} file{'s' if files != 1 else ''} checked: {errors} error(s), "
+        n = len(ctx.files)
+        print(f"{n} file{'s' if n != 1 else ''} checked: {errors} error(s), "
               f"{warnings} warning(s)", file=sys.stderr)
     if errors or (args.strict and warnings):
         return 1

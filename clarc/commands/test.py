@@ -19,6 +19,7 @@ import sys
 
 from clarc.dsr import Ontology
 from clarc.errors import UsageError
+from clarc.testing.junit import write_junit
 from clarc.testing.runner import CaseResult, Runner, coverage, find_test_files
 
 
@@ -31,6 +32,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                    help="fail when fewer than N%% of the rules fire (implies --coverage)")
     p.add_argument("--ontology", metavar="FILE", help="check snapshots against this ontology")
     p.add_argument("--no-ontology", action="store_true", help="no ontology checks")
+    p.add_argument("--junit", metavar="FILE",
+                   help="also write the results as JUnit XML to FILE (for CI; whole or not at all)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -79,6 +82,8 @@ def run(args: argparse.Namespace) -> int:
                 print(f"  never fired: {rule} ({g})")
         print(f"{len(results) - len(failed)} passed, {len(failed)} failed"
               + (f", {len(broken)} file(s) could not be run" if broken else ""))
+    if args.junit:
+        write_junit(args.junit, results, report.broken)
     if broken:
         return 2
     if failed:
