@@ -17,7 +17,8 @@ from pathlib import Path
 from clarc.lint.checks.base import Check
 from clarc.lint.config import LintConfig, load_config
 from clarc.lint.diagnostics import Diagnostic
-from clarc.lint.directives import Directive, DisableComment, Malformed, parse
+from clarc.lint.checks.comments import DisableComment
+from clarc.lint.directives import Directive, Malformed, parse
 from clarc.lint.project import LintContext
 from clarc.lint.selection import (KNOWN, enabled, find, is_known, matching, severity_of,
                                   specificity, unknown_message)

@@ -5,6 +5,11 @@ project's other grammars and snapshots: those under the folder of the
 nearest ``pyproject.toml`` with ``[tool.clarc]`` (``grammars/``,
 ``examples/`` and the rule tests' snapshots), so linting one file still
 knows what the other agents do.
+
+Rule-test files (``*.test.yaml``) are read with :mod:`clarc.testing.cases`;
+each well-formed one is kept with its grammars and the snapshot of each case
+(:class:`RuleTests`), so that the grammar checks look at its expectations and
+inline snapshots too.
 """
 
 from __future__ import annotations
@@ -17,23 +22,29 @@ from clarc.agents.declared import AgentDecl, AgentDeclarationError, known_agents
 from clarc.dsr import Ontology, find_ontology
 from clarc.dsr.ontology import project_table
 from clarc.dsr.errors import OntologyFileError, SourceError, YAMLSourceError
+from clarc.dsr.changes import InsertNode, SetEdge
 from clarc.dsr.snapshot import from_snapshot
+from clarc.dsr.snapshot_codec import decode
 from clarc.dsr.source import Mark
 from clarc.dsr.source import load_yaml
 from clarc.errors import GrammarError
 from clarc.grammar.loader import GrammarLoader
 from clarc.grammar.model import Grammar
 from clarc.resources import project_ontology
-from clarc.testing.cases import RuleTestError, load_rule_tests
+from clarc.testing.cases import Case, RuleTestError, RuleTestFile, load_rule_tests
 
 YAML_SUFFIXES = (".yaml", ".yml", ".json")
 
 
 @dataclass
 class GrammarFile:
+    """A linted file the grammar checks look at: a grammar or, with ``tests``, a rule-test
+    file (``grammar`` None, no errors: the checks that look at tests read ``tests``)."""
+
     path: Path
     grammar: Grammar | None
     errors: list[GrammarError]
+    tests: "RuleTests | None" = None
 
 
 @dataclass
@@ -44,15 +55,61 @@ class SnapshotFile:
     linted: bool = False  # given on the command line (its errors are reported)
 
 
+@dataclass(frozen=True)
+class GivenNode:
+    name: str
+    type: str
+    attrs: dict[str, Any]
+    mark: Mark | None
+
+
+@dataclass(frozen=True)
+class GivenEdge:
+    src: str
+    label: str
+    dst: str
+    attrs: dict[str, Any]
+    mark: Mark | None
+
+    def __str__(self) -> str:
+        return f"{self.src} -{self.label}-> {self.dst}"
+
+
+@dataclass
+class Given:
+    """The snapshot a rule-test case starts from: inline in the test file, or a file."""
+
+    nodes: dict[str, GivenNode]
+    edges: list[GivenEdge]
+    inline: bool
+    error: SourceError | None = None  # it does not build a DSR (its nodes and edges are empty)
+
+
+@dataclass
+class RuleTests:
+    """A ``*.test.yaml`` file being linted, with its grammars and the snapshot of each case."""
+
+    path: Path
+    tests: RuleTestFile
+    grammars: list[GrammarFile]
+    givens: list[Given | None]  # one per case, in order (None: the snapshot file is unreadable)
+    raw: Any = None  # the file's YAML data, for positions the test model does not keep
+
+    @property
+    def cases(self) -> list[tuple[Case, Given | None]]:
+        return list(zip(self.tests.cases, self.givens))
+
+
 @dataclass
 class LintContext:
     ontology: Ontology | None
     ontology_error: SourceError | None = None
-    grammars: list[GrammarFile] = field(default_factory=list)  # the files being linted
+    grammars: list[GrammarFile] = field(default_factory=list)  # the files being linted (tests too)
     project_grammars: list[GrammarFile] = field(default_factory=list)  # + the project's others
     snapshots: list[SnapshotFile] = field(default_factory=list)
     snapshot_labels: set[str] = field(default_factory=set)  # in any snapshot of the project
     test_errors: list[RuleTestError] = field(default_factory=list)
+    rule_tests: list[RuleTests] = field(default_factory=list)  # the well-formed test files linted
     other_errors: list[SourceError] = field(default_factory=list)
     files: list[Path] = field(default_factory=list)
     # --agent FILE: grammars linted as the agents clarc run --agent adds.
@@ -116,6 +173,54 @@ def _snapshot_labels(path: Path, data: Any, ontology: Ontology | None = None,
     return SnapshotFile(path, {e.label for e in g.edges.values()}, None, linted)
 
 
+def _given(data: Any, source: str, inline: bool) -> Given:
+    """The nodes and edges of a case's snapshot, each where it is written."""
+    try:
+        from_snapshot(data, source=source)  # structure and the DSR's invariants (no ontology)
+        decoded = decode(data, source)
+    except SourceError as e:
+        return Given({}, [], inline, e)
+    nodes: dict[str, GivenNode] = {}
+    edges: list[GivenEdge] = []
+    for op in decoded.ops:
+        if isinstance(op, InsertNode):
+            nodes[op.name] = GivenNode(op.name, op.type, dict(op.attrs),
+                                       decoded.marks.get(f"node {op.name!r}"))
+        elif isinstance(op, SetEdge):
+            edges.append(GivenEdge(op.src, op.label, op.dst, dict(op.attrs),
+                                   decoded.marks.get(f"edge {op.src} -{op.label}-> {op.dst}")))
+    return Given(nodes, edges, inline)
+
+
+def _rule_tests(tf: RuleTestFile, known: dict[Path, GrammarFile],
+                files: dict[Path, Given | None]) -> RuleTests:
+    grammars = []
+    for p in getattr(tf, "grammars", []):
+        if not isinstance(p, (str, Path)):
+            continue
+        key = Path(p).resolve()
+        if key not in known:
+            known[key] = _load_grammar(Path(p))
+        grammars.append(known[key])
+    givens: list[Given | None] = []
+    for case in tf.cases:
+        if isinstance(case.given, Path):
+            key = case.given.resolve()
+            if key not in files:
+                try:
+                    files[key] = _given(load_yaml(case.given), str(case.given), inline=False)
+                except YAMLSourceError:
+                    files[key] = None
+            givens.append(files[key])
+        else:
+            givens.append(_given(case.given, str(tf.path), inline=True))
+    try:
+        raw = load_yaml(tf.path)
+    except YAMLSourceError:
+        raw = None
+    return RuleTests(tf.path, tf, grammars, givens, raw)
+
+
 def build_context(paths: list[str], ontology_path: str | None = None,
                   no_ontology: bool = False, agent_files: list[str] | None = None) -> LintContext:
     """What lint looks at. ``agent_files``: grammars linted as the agents
@@ -138,6 +243,7 @@ def build_context(paths: list[str], ontology_path: str | None = None,
                 onto_error = e
     ctx = LintContext(ontology, onto_error, files=files)
     seen: set[Path] = set()
+    test_files: list[RuleTestFile] = []
     for f in files:
         seen.add(f.resolve())
         if not f.is_file():
@@ -145,7 +251,7 @@ def build_context(paths: list[str], ontology_path: str | None = None,
             continue
         if f.name.endswith((".test.yaml", ".test.yml")):
             try:
-                load_rule_tests(f)
+                test_files.append(load_rule_tests(f))
             except RuleTestError as e:
                 ctx.test_errors.append(e)
             continue
@@ -199,6 +305,10 @@ def build_context(paths: list[str], ontology_path: str | None = None,
                     pass
     for s in ctx.snapshots:
         ctx.snapshot_labels |= s.labels
+    known = {gf.path.resolve(): gf for gf in ctx.project_grammars}
+    given_files: dict[Path, Given | None] = {}
+    ctx.rule_tests = [_rule_tests(tf, known, given_files) for tf in test_files]
+    ctx.grammars += [GrammarFile(rt.path, None, [], rt) for rt in ctx.rule_tests]
     ctx.agent_files = list(agent_files or [])
     for gf in ctx.grammars:  # declaration errors are found before the checks run
         ctx.agents_for(gf.path)

@@ -22,12 +22,9 @@ from typing import Iterable, Sequence
 from clarc.dsr.ontology import did_you_mean
 from clarc.lint.checks import REGISTRY
 from clarc.lint.checks.base import Check
-from clarc.lint.directives import DisableComment
 
-KNOWN: tuple[Check, ...] = tuple(sorted(
-    REGISTRY + tuple(c for c in (DisableComment(),) if all(r.code != c.code for r in REGISTRY)),
-    key=lambda c: c.code))
-"""Every check: the registry's, and the disable-comment check the linter itself runs."""
+KNOWN: tuple[Check, ...] = REGISTRY
+"""Every check (C901, the disable comments', is found by the linter itself)."""
 
 Layer = tuple[Sequence[str] | None, Sequence[str]]
 """``(select, ignore)``: ``select`` None keeps what earlier layers chose."""

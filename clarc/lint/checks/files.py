@@ -78,3 +78,7 @@ class SnapshotFile(Check):
         for e in ctx.other_errors:
             if not isinstance(e, OntologyFileError):
                 yield _from(e, self)
+        for rt in ctx.rule_tests:  # a case's inline snapshot
+            for given in {id(g): g for g in rt.givens if g is not None and g.inline}.values():
+                if given.error is not None:
+                    yield _from(given.error, self)

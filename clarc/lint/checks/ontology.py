@@ -9,14 +9,15 @@ from clarc.dsr.errors import excerpt
 from clarc.dsr.geometry import RT, RT_ATTRS
 from clarc.dsr.ontology import did_you_mean
 from clarc.grammar.model import Const
-from clarc.lint.checks.base import Check
+from clarc.lint.checks.base import GrammarAndTestsCheck
+from clarc.lint.checks.testfiles import expected, inline_givens
 from clarc.lint.checks.walk import STATES, edges, full_state, node_attrs, node_patterns, node_types
 from clarc.lint.diagnostics import Diagnostic
 
-from clarc.lint.project import GrammarFile, LintContext
+from clarc.lint.project import GrammarFile, LintContext, RuleTests
 
 
-class UnknownType(Check):
+class UnknownType(GrammarAndTestsCheck):
     """A node pattern's type is not in the ontology.
 
     Passing::
@@ -30,7 +31,17 @@ class UnknownType(Check):
 
     code, name = "C201", "unknown-type"
 
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+    def check_tests(self, ctx: "LintContext", rt: "RuleTests") -> Iterator[Diagnostic]:
+        if ctx.ontology is None:
+            return
+        for _, given in inline_givens(rt):
+            for n in given.nodes.values():
+                if n.type not in ctx.ontology.types:
+                    yield self.diag(n.mark, str(rt.path), f"unknown node type {n.type!r} for node "
+                                    f"{n.name!r}{did_you_mean(n.type, ctx.ontology.types)}",
+                                    hint=f"declare it under 'types:' in {ctx.ontology.source}")
+
+    def check_rules(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
         if ctx.ontology is None or gf.grammar is None:
             return
         for rule in gf.grammar.rules:
@@ -41,7 +52,7 @@ class UnknownType(Check):
                                     hint=f"declare it under 'types:' in {ctx.ontology.source}")
 
 
-class UnknownLabel(Check):
+class UnknownLabel(GrammarAndTestsCheck):
     """An edge label is not in the ontology.
 
     Passing::
@@ -55,7 +66,20 @@ class UnknownLabel(Check):
 
     code, name = "C202", "unknown-label"
 
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+    def check_tests(self, ctx: "LintContext", rt: "RuleTests") -> Iterator[Diagnostic]:
+        onto = ctx.ontology
+        if onto is None:
+            return
+        found = [(e.label, e.mark) for _, g in inline_givens(rt) for e in g.edges]
+        found += [(x.element.label, x.element.mark or x.case.mark) for x in expected(rt)
+                  if x.element.kind == "edge"]
+        for label, mark in found:
+            if label != RT and label not in onto.labels:
+                yield self.diag(mark, str(rt.path), f"unknown edge label {label!r}"
+                                f"{did_you_mean(label, onto.labels)}",
+                                hint=f"declare it under 'labels:' in {onto.source}")
+
+    def check_rules(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
         if ctx.ontology is None or gf.grammar is None:
             return
         for rule in gf.grammar.rules:
@@ -66,7 +90,7 @@ class UnknownLabel(Check):
                                     hint=f"declare it under 'labels:' in {ctx.ontology.source}")
 
 
-class UnknownAttribute(Check):
+class UnknownAttribute(GrammarAndTestsCheck):
     """An attribute the ontology does not declare for that type or label, or a
     constant of the wrong type.
 
@@ -83,7 +107,7 @@ class UnknownAttribute(Check):
 
     code, name = "C203", "unknown-attribute"
 
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+    def check_rules(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
         onto = ctx.ontology
         if onto is None or gf.grammar is None:
             return
@@ -126,6 +150,39 @@ class UnknownAttribute(Check):
                                     f"{did_you_mean(attr, list(spec.attrs) + ['name', 'type'])}",
                                     hint="declared: " + (", ".join(sorted(spec.attrs)) or "none"))
 
+    def check_tests(self, ctx: "LintContext", rt: "RuleTests") -> Iterator[Diagnostic]:
+        onto = ctx.ontology
+        if onto is None:
+            return
+        file = str(rt.path)
+        for _, given in inline_givens(rt):
+            for n in given.nodes.values():
+                spec = onto.types.get(n.type)
+                if spec is not None:
+                    yield from self._attrs(file, n.mark, f"type {n.type!r}", spec.attrs, spec.open,
+                                           _consts(n.attrs))
+            for e in given.edges:
+                spec_l = onto.labels.get(e.label) if e.label != RT else None
+                if spec_l is not None:
+                    yield from self._attrs(file, e.mark, f"label {e.label!r}", spec_l.attrs,
+                                           spec_l.open, _consts(e.attrs))
+        for x in expected(rt):
+            el, mark = x.element, x.element.mark or x.case.mark
+            if el.kind == "node":
+                t = x.type_of(el.src)
+                spec = onto.types.get(t) if t else None
+                if spec is not None:
+                    yield from self._attrs(file, mark, f"type {t!r}", spec.attrs, spec.open,
+                                           _consts(el.attrs))
+            elif el.label == RT:
+                for k in el.attrs:
+                    if k not in RT_ATTRS:
+                        yield self.diag(mark, file, f"RT edges hold only {', '.join(RT_ATTRS)}, "
+                                        f"not {k!r}")
+            elif (spec_l := onto.labels.get(el.label)) is not None:
+                yield from self._attrs(file, mark, f"label {el.label!r}", spec_l.attrs, spec_l.open,
+                                       _consts(el.attrs))
+
     def _attrs(self, file, mark, what, declared, open_, attrs) -> Iterator[Diagnostic]:  # type: ignore[no-untyped-def]
         for k, term in attrs.items():
             if k not in declared:
@@ -139,7 +196,7 @@ class UnknownAttribute(Check):
                                 f"not {values.describe(term.value)} {excerpt(term.value)}")
 
 
-class EndpointTypes(Check):
+class EndpointTypes(GrammarAndTestsCheck):
     """An edge between node types its label does not allow.
 
     Passing::
@@ -154,7 +211,30 @@ class EndpointTypes(Check):
 
     code, name = "C204", "endpoint-types"
 
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+    def check_tests(self, ctx: "LintContext", rt: "RuleTests") -> Iterator[Diagnostic]:
+        onto = ctx.ontology
+        if onto is None:
+            return
+        found = []  # (src, label, dst, src type, dst type, mark)
+        for _, given in inline_givens(rt):
+            for e in given.edges:
+                st, dt = given.nodes.get(e.src), given.nodes.get(e.dst)
+                if st is not None and dt is not None:
+                    found.append((e.src, e.label, e.dst, st.type, dt.type, e.mark))
+        for x in expected(rt):
+            el = x.element
+            st, dt = x.type_of(el.src), x.type_of(el.dst)
+            if el.kind == "edge" and st is not None and dt is not None:
+                found.append((el.src, el.label, el.dst, st, dt, el.mark or x.case.mark))
+        for src, label, dst, st, dt, mark in found:
+            spec = onto.labels.get(label)
+            known = st in onto.types and dt in onto.types  # else C201
+            if spec is not None and known and not spec.allows(st, dt):
+                allowed = ", ".join(f"{s} -> {d}" for s, d in spec.between)
+                yield self.diag(mark, str(rt.path), f"'{label}' cannot go from a {st!r} ({src}) to a "
+                                f"{dt!r} ({dst})", hint=f"allowed: {allowed}")
+
+    def check_rules(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
         onto = ctx.ontology
         if onto is None or gf.grammar is None:
             return
@@ -173,7 +253,7 @@ class EndpointTypes(Check):
                                 f"(${e.dst})", hint=f"allowed: {allowed}")
 
 
-class ExclusiveGroup(Check):
+class ExclusiveGroup(GrammarAndTestsCheck):
     """Two labels of an exclusive group between the same nodes in one state.
 
     The ontology's exclusive groups (e.g. ``is | is_not | finish`` between a
@@ -192,7 +272,40 @@ class ExclusiveGroup(Check):
 
     code, name = "C205", "exclusive-group"
 
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+    def check_tests(self, ctx: "LintContext", rt: "RuleTests") -> Iterator[Diagnostic]:
+        onto = ctx.ontology
+        if onto is None:
+            return
+        sets = []  # (what, [(src, dst, label, mark)], {node: type})
+        for case, given in inline_givens(rt):
+            sets.append((f"the snapshot of case {case.name!r}",
+                         [(e.src, e.dst, e.label, e.mark) for e in given.edges],
+                         {n: g.type for n, g in given.nodes.items()}))
+        for case, given in rt.cases:
+            types = {n: g.type for n, g in given.nodes.items()} if given is not None else {}
+            for state in ("during", "after"):
+                els = [x.element for x in expected(rt) if x.case is case and x.state == state]
+                sets.append((f"the expected {state} of case {case.name!r}",
+                             [(e.src, e.dst, e.label, e.mark or case.mark) for e in els
+                              if e.kind == "edge" and not e.negated], types))
+        for what, held, types in sets:
+            by_pair: dict[tuple[str, str], list] = {}
+            for s, d, label, mark in held:
+                by_pair.setdefault((s, d), []).append((label, mark))
+            for (s, d), labels in by_pair.items():
+                for group in onto.exclusive:
+                    st, dt = types.get(s), types.get(d)
+                    if st is not None and dt is not None and not group.applies(st, dt):
+                        continue
+                    inside = [(lb, m) for lb, m in labels if lb in group.labels]
+                    if len(inside) > 1:
+                        yield self.diag(inside[-1][1], str(rt.path),
+                                        f"{what} holds '{s} -{inside[0][0]}-> {d}' and "
+                                        f"'{s} -{inside[-1][0]}-> {d}' together: exclusive group "
+                                        f"{group.name} ({group}), so it can never hold",
+                                        hint="leave one of them out")
+
+    def check_rules(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
         onto = ctx.ontology
         if onto is None or gf.grammar is None:
             return
@@ -212,7 +325,12 @@ class ExclusiveGroup(Check):
                             continue
                         inside = [e for e in es if e.label in group.labels]
                         if len(inside) > 1:
+                            never = "; the rule can never fire" if state == "before" else ""
                             yield self.diag(inside[-1].mark, str(gf.path),
                                             f"{state} holds '{inside[0]}' and '{inside[-1]}' "
-                                            f"together: exclusive group {group.name} ({group})",
+                                            f"together: exclusive group {group.name} ({group}){never}",
                                             hint=f"leave one of them out of {state}")
+
+
+def _consts(attrs: dict) -> dict[str, Const]:  # type: ignore[type-arg]
+    return {k: Const(v) for k, v in attrs.items()}

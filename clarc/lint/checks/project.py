@@ -5,14 +5,14 @@ from __future__ import annotations
 from typing import Iterator
 
 from clarc.grammar.model import Const, Rule
-from clarc.lint.checks.base import Check
+from clarc.lint.checks.base import Check, file_line
 from clarc.lint.diagnostics import WARNING, Diagnostic
 from clarc.rete.scripts import Scripts
 
 from clarc.lint.project import LintContext
 
 
-def _endpoint(rule: Rule, var: str) -> str:
+def endpoint(rule: Rule, var: str) -> str:
     """A node variable as ``type``, with ``:name`` and ``{k=v}`` when the pattern fixes them."""
     p = rule.match.nodes.get(var)
     if p is None:
@@ -33,7 +33,7 @@ def _parts(e: str) -> tuple[str, str, dict[str, str]]:
     return t, name, pairs
 
 
-def _overlap(a: str, b: str) -> bool:
+def overlap(a: str, b: str) -> bool:
     """Whether two endpoints can be the same node."""
     ta, na, aa = _parts(a)
     tb, nb, ab = _parts(b)
@@ -53,7 +53,7 @@ def writes(rule: Rule, kinds: tuple[str, ...] = ("set_edge", "delete_edge")
     for script in (s.start, s.end, s.fail or (), s.cancel or ()):
         for edit in script:
             if edit.kind in kinds:
-                out.append((edit.label, _endpoint(rule, edit.src), _endpoint(rule, edit.dst),
+                out.append((edit.label, endpoint(rule, edit.src), endpoint(rule, edit.dst),
                             edit.element))
     return out
 
@@ -93,16 +93,16 @@ class WriteConflict(Check):
                 for label, st, dt, el in writes(rule, ("set_edge",)):
                     key = (label, st, dt)
                     others = [(a, r) for lb, s2, d2, a, r in writers
-                              if lb == label and a != gf.grammar.agent and _overlap(st, s2)
-                              and _overlap(dt, d2)]
+                              if lb == label and a != gf.grammar.agent and overlap(st, s2)
+                              and overlap(dt, d2)]
                     if not others or key in done:
                         continue
                     done.add(key)
                     agent, other = others[0]
-                    where = f"{other.mark.file}:{other.mark.line}" if other.mark else "?"
+                    at = file_line(other.mark)
                     yield self.diag(getattr(el, "mark", None) or rule.mark, str(gf.path),
                                     f"agents {gf.grammar.agent!r} (rule {rule.name!r}) and {agent!r} "
-                                    f"(rule {other.name!r}, {where}) both write '{label}' from "
+                                    f"(rule {other.name!r}, {at}) both write '{label}' from "
                                     f"{st} to {dt}",
                                     hint="give the label one writer, or use another label")
 

@@ -5,18 +5,18 @@ from __future__ import annotations
 from collections import Counter
 from typing import Iterator
 
-from clarc.agents.catalog import catalog_for
 from clarc.dsr import values
 from clarc.dsr.errors import excerpt
 from clarc.dsr.ontology import did_you_mean
 from clarc.dsr.source import Mark, PosDict, load_yaml
 from clarc.errors import SourceError
 from clarc.grammar.model import Const, EdgePattern, NodeAttrs, Ref, Rule, Var
-from clarc.lint.checks.base import Check
-from clarc.lint.checks.walk import STATES, full_state, node_types
+from clarc.lint.checks.base import Check, GrammarAndTestsCheck
+from clarc.lint.checks.testfiles import action_of, case_item_mark, catalog_of, catalogs_of
+from clarc.lint.checks.walk import STATES, node_types
 from clarc.lint.diagnostics import WARNING, Diagnostic
-from clarc.lint.project import GrammarFile, LintContext
-from clarc.rete.scripts import Scripts
+from clarc.lint.project import GrammarFile, LintContext, RuleTests
+from clarc.testing.cases import Case
 
 
 def _term_uses(rule: Rule) -> Counter[str]:
@@ -193,87 +193,9 @@ def _var_types(ctx: "LintContext", rule: Rule) -> dict[str, str]:
     return out
 
 
-class NoChange(Check):
-    """A rule without an action whose states change nothing.
-
-    Passing::
-
-        before: ["person -waiting-> answer"]
-        after:  ["person -none-> answer"]
-
-    Failing::
-
-        before: ["person -waiting-> answer"]
-        after:  ["person -waiting-> answer"]     # fires, and nothing happens
-    """
-
-    code, name, severity = "C301", "no-change", WARNING
-
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
-        if gf.grammar is None:
-            return
-        for rule in gf.grammar.rules:
-            if rule.action is None and not Scripts.of(rule).start:
-                yield self.diag(rule.mark, str(gf.path),
-                                f"rule {rule.name!r} changes nothing (no action, and its after-state "
-                                "equals its before-state)",
-                                hint="write the after-state the rule should publish")
-
-
-class SelfReenabling(Check):
-    """A rule whose after-state enables it again, with no guard to stop it.
-
-    If the after-state still satisfies the rule's pattern, but as a *new*
-    match (an element was removed during the action and comes back, or a
-    value the pattern binds changes), the rule fires again, forever.
-
-    Passing::
-
-        before: ["robot -is_not-> speaking"]
-        during: ["robot -is-> speaking"]
-        after:  ["robot -finish-> speaking"]
-
-    Failing::
-
-        before: ["robot -is_not-> speaking"]
-        during: ["robot -is-> speaking"]
-        after:  ["robot -is_not-> speaking"]      # back to the start: fires again
-    """
-
-    code, name, severity = "C302", "self-reenabling", WARNING
-
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
-        if gf.grammar is None:
-            return
-        for rule in gf.grammar.rules:
-            if rule.match.where is not None or rule.on is not None:
-                continue
-            final_name = "after" if rule.after is not None else ("during" if rule.during else "before")
-            final = {e.key: e for e in full_state(rule, final_name)}
-            pattern = list(rule.match.edges) + [e for e in rule.before.edges() if not e.negated]
-            negated = [e for e in rule.before.edges() if e.negated]
-            if not all(e.key in final for e in pattern) or any(e.key in final for e in negated):
-                continue
-            from_before = {e.key: e for e in pattern}
-            mid = {e.key for e in full_state(rule, "during")} if rule.during is not None else None
-            gone_and_back = mid is not None and any(k not in mid for k in from_before)
-            rebound = any(final[k].attrs.get(a) != t for k, e in from_before.items()
-                          for a, t in e.attrs.items() if isinstance(t, (Var, Const)))
-            if gone_and_back or rebound:
-                yield self.diag(rule.mark, str(gf.path),
-                                f"rule {rule.name!r} re-enables itself: its after-state matches its "
-                                "before-state again, as a new match",
-                                hint="change the after-state, or add a 'where' guard that stops it")
-
-
-class _CatalogCheck(Check):
+class _CatalogCheck(GrammarAndTestsCheck):
     def catalog(self, ctx: "LintContext", gf: "GrammarFile"):  # type: ignore[no-untyped-def]
-        if gf.grammar is None:
-            return None
-        name = gf.grammar.agent
-        decl = (ctx.agents_for(gf.path) or {}).get(name)
-        return catalog_for(name, decl.module if decl else None, declared=decl is not None,
-                           needs=decl.needs if decl else ())
+        return catalog_of(ctx, gf)
 
 
 class UnknownAgent(Check):
@@ -324,7 +246,7 @@ class _UnknownCall(_CatalogCheck):
     table = "actions"  # the catalog's table of known names
     verb = "has no action"
 
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+    def check_rules(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
         cat = self.catalog(ctx, gf)
         if cat is None:
             return
@@ -336,6 +258,30 @@ class _UnknownCall(_CatalogCheck):
                                 f"agent {cat.agent!r} {self.verb} {call.name!r}"
                                 f"{did_you_mean(call.name, known)}",
                                 hint=f"its {self.table}: " + ", ".join(sorted(known)))
+
+    def check_tests(self, ctx: "LintContext", rt: "RuleTests") -> Iterator[Diagnostic]:
+        cats = catalogs_of(ctx, rt)
+        if cats is None:
+            return
+        for case, _ in rt.cases:
+            for what, agent, name, mark in self.test_calls(rt, case):
+                mine = [c for c in cats if agent in (None, c.agent)]
+                known = sorted(set().union(*(set(getattr(c, self.table)) for c in mine)))
+                if mine and name not in known:
+                    agents = " and ".join(repr(c.agent) for c in mine)
+                    yield self.diag(mark, str(rt.path),
+                                    f"{what}: agent {agents} {self.verb} {name!r}"
+                                    f"{did_you_mean(name, known)}",
+                                    hint=f"{self.table}: " + ", ".join(known))
+
+    def test_calls(self, rt: "RuleTests",
+                   case: Case) -> Iterator[tuple[str, str | None, str, Mark | None]]:
+        """(key, agent or None, name, mark) of each call of this kind a case names."""
+        for a in case.expect.actions or []:
+            yield "actions", getattr(a, "agent", None), a.name, a.mark or case.mark
+        for i, text in enumerate(case.fail):
+            agent, name = action_of(text)
+            yield "fail", agent, name, case_item_mark(rt, case, "fail", i)
 
 
 class UnknownAction(_UnknownCall):
@@ -372,6 +318,11 @@ class UnknownEvent(_UnknownCall):
     code, name = "C304", "unknown-event"
     field, table, verb = "on", "events", "hears no event"
 
+    def test_calls(self, rt: "RuleTests",
+                   case: Case) -> Iterator[tuple[str, str | None, str, Mark | None]]:
+        for i, ev in enumerate(case.events):
+            yield "events", None, ev.name, ev.mark or case_item_mark(rt, case, "events", i)
+
 
 class WrongArguments(_CatalogCheck):
     """Missing, unknown or mistyped arguments of a declared action or event.
@@ -388,7 +339,7 @@ class WrongArguments(_CatalogCheck):
 
     code, name = "C305", "wrong-arguments"
 
-    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+    def check_rules(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
         cat = self.catalog(ctx, gf)
         if cat is None:
             return
@@ -420,6 +371,37 @@ class WrongArguments(_CatalogCheck):
                             yield self.diag(call.mark, str(gf.path),
                                             f"argument {a} of {call.name} is {want}, but "
                                             f"{arg.text!r} is {t}")
+
+
+    def check_tests(self, ctx: "LintContext", rt: "RuleTests") -> Iterator[Diagnostic]:
+        cats = catalogs_of(ctx, rt)
+        if cats is None:
+            return
+        file = str(rt.path)
+        for case, _ in rt.cases:
+            calls = [(a.name, getattr(a, "agent", None), a.args, a.mark or case.mark, "actions", False)
+                     for a in case.expect.actions or [] if a.args is not None]
+            calls += [(ev.name, None, ev.args, ev.mark or case.mark, "events", True)
+                      for ev in case.events]
+            for name, agent, args, mark, table, complete in calls:
+                sig = next((getattr(c, table)[name] for c in cats
+                            if agent in (None, c.agent) and name in getattr(c, table)), None)
+                if sig is None:
+                    continue  # C303 / C304
+                accepted = sig.accepted()
+                shown = ", ".join(f"{a.rstrip('?')}: {t}{' (optional)' if a.endswith('?') else ''}"
+                                  for a, t in sig.args.items()) or "no arguments"
+                for a, v in args.items():
+                    if a not in accepted:
+                        yield self.diag(mark, file, f"{table}: {name} has no argument {a!r}"
+                                        f"{did_you_mean(str(a), accepted)}", hint=f"{name} takes {shown}")
+                    elif not values.conforms(v, accepted[a]):
+                        yield self.diag(mark, file, f"{table}: argument {a} of {name} is "
+                                        f"{accepted[a]}, not {excerpt(v)}", hint=f"{name} takes {shown}")
+                if complete:  # a device sends every argument an event has
+                    for a in sorted(sig.required() - set(args)):
+                        yield self.diag(mark, file, f"{table}: {name} needs argument {a!r}",
+                                        hint=f"{name} takes {shown}")
 
 
 def _compatible(got: str, want: str) -> bool:
