@@ -16,6 +16,7 @@ import argparse
 import json
 import re
 import sys
+from pathlib import Path
 
 from clarc.dsr import Ontology
 from clarc.errors import UsageError
@@ -42,6 +43,9 @@ def run(args: argparse.Namespace) -> int:
             re.compile(args.select)
         except re.error as e:
             raise UsageError(f"-k {args.select!r} is not a regular expression: {e}") from e
+    if args.junit and not Path(args.junit).resolve().parent.is_dir():  # before the cases run
+        raise UsageError(f"cannot write {args.junit}: there is no folder {Path(args.junit).parent} "
+                         "(create it first)")
     files = find_test_files(args.paths)
     missing = [str(f) for f in files if not f.is_file()]
     if missing:
