@@ -120,3 +120,75 @@ def test_alias_bombs_in_rule_tests_and_grammars_stop_at_once(tmp_path, capsys):
         assert time.perf_counter() - start < 5
         out = capsys.readouterr()
         assert "more than 100,000 values" in out.out + out.err and "Traceback" not in out.err
+
+
+# ------------------------------------------------- pictures a person can read ---
+
+import pytest  # noqa: E402  (appended section)
+
+
+def test_show_prints_every_attribute_rounded(capsys):
+    assert main(["show", EXAMPLE]) == 0
+    out = capsys.readouterr().out
+    assert 'person     person     name="Carlos" id="P001" visible=true distance=1.2' in out
+    assert "world -RT-> person        translation=[1.2, 0, 0] rotation=[0, 0, 3.14]" in out
+    assert 'test -is_in-> part        text="Do you need help to eat?" item="feeding" kind="question"' in out
+
+
+def test_show_only_and_its_mistakes(tmp_path, capsys):
+    assert main(["show", EXAMPLE, "--only", "item,option"]) == 0
+    out = capsys.readouterr().out
+    assert "Nodes (4):" in out and "feeding -has-> feeding_1" in out and "person" not in out
+    cases = [
+        (["--only", "itme"], "'itme' is no node type or edge label of this graph (did you mean 'item'?)"),
+        (["--only", ""], "a name is empty"),
+        (["--attrs"], "--attrs draws attributes on a picture"),
+        (["--full", "-o", str(tmp_path / "g.png")], "--full is for the text listing"),
+        (["-o", str(tmp_path / "g.txt")], "use .png, .svg, .pdf or .dot"),
+    ]
+    for extra, message in cases:
+        assert main(["show", EXAMPLE, *extra]) == 2, extra
+        err = capsys.readouterr().err
+        assert message in err and "Traceback" not in err, (extra, err)
+    assert main(["show", EXAMPLE, "--only", "x"]) == 2  # the known names: the graph's and its ontology's
+    assert "types: clinician, device, item, joint," in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []  # nothing written by a refused command
+
+
+@pytest.fixture(scope="module")
+def session_journal(tmp_path_factory) -> Path:
+    """A whole Barthel session on the simulated patient, in virtual time."""
+    out = tmp_path_factory.mktemp("run")
+    assert main(["run", "--quiet", "--out", str(out / "s"), "--db", str(out / "cga.db")]) == 0
+    return out / "s" / "journal.jsonl"
+
+
+def test_replay_of_a_real_session_is_a_picture_that_fits_a_screen(session_journal, tmp_path, capsys):
+    from PIL import Image
+
+    out = tmp_path / "end.png"
+    assert main(["replay", str(session_journal), "-o", str(out), "--no-ontology"]) == 0
+    said = capsys.readouterr().out
+    width, height = Image.open(out).size
+    assert width <= 1920 and height <= 1080 and f"{width}x{height} px" in said
+    assert "option ×30 in 10 boxes" in said  # what was drawn as one box is said
+    assert main(["replay", str(session_journal), "--at", "1m", "-o", str(tmp_path / "mid.svg"),
+                 "--attrs", "--only", "person,test,item,performs,has,current", "--no-ontology"]) == 0
+    assert "<svg" in (tmp_path / "mid.svg").read_text()
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["end.png", "mid.svg"]
+
+
+def test_replay_prints_attributes_and_writes_only_what_only_keeps(session_journal, tmp_path, capsys):
+    from clarc.dsr import load_snapshot
+
+    assert main(["replay", str(session_journal), "--no-ontology"]) == 0
+    out = capsys.readouterr().out
+    assert "person (person)  at [2.49, 1, 0]" in out and "2.4850000000000003" not in out
+    assert 'status="answered"' in out and "--full prints them whole" in out
+    snap = tmp_path / "items.yaml"
+    assert main(["replay", str(session_journal), "--only", "item", "-o", str(snap), "--no-ontology"]) == 0
+    assert {n.type for n in load_snapshot(snap).nodes.values()} == {"item"}
+    assert main(["replay", str(session_journal), "-o", str(snap), "--attrs", "--no-ontology"]) == 2
+    assert "--attrs draws attributes on a picture" in capsys.readouterr().err
+    assert main(["replay", str(session_journal), "--only", "plan_actoin", "--no-ontology"]) == 2
+    assert "did you mean 'plan_action'" in capsys.readouterr().err

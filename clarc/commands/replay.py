@@ -1,19 +1,24 @@
 """Rebuild the DSR of a past session from its journal, at any instant.
 
-Without -o the graph is printed; -o writes a snapshot (.yaml, .json) or a
-picture (.png, .svg, .pdf, .dot). --at is the session's time (seconds, or a
-duration such as 4m30s): virtual-time journals count from 0, wall-clock ones
-from their first change set; without --at, the end of the session.
+Without -o the graph is printed, every node and edge with its attributes;
+-o writes a snapshot (.yaml, .json) or a picture (.png, .svg, .pdf, .dot)
+that fits a screen. --at is the session's time (seconds, or a duration such
+as 4m30s): virtual-time journals count from 0, wall-clock ones from their
+first change set; without --at, the end of the session. --only TYPE,LABEL,
+--attrs and --full are as for ``clarc show``.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
 from clarc.commands.common import add_ontology_arguments, resolve_ontology
-from clarc.dsr import draw, read_journal, replay, save_snapshot
+from clarc.commands.show import add_view_arguments, check_view_arguments, selected, write_picture
+from clarc.dsr import DSRGraph, draw, dumps_yaml, read_journal, replay
+from clarc.dsr.snapshot_codec import dumps_json
 from clarc.dsr.errors import JournalError
 from clarc.errors import UsageError
 from clarc.grammar.durations import parse_duration
@@ -23,13 +28,22 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("journal", help="a session's journal.jsonl")
     p.add_argument("--at", metavar="TIME", help="the instant (seconds or 4m30s; default: the end)")
     p.add_argument("-o", "--output", metavar="FILE", help=".yaml/.json snapshot or .png/.svg/.pdf/.dot")
+    add_view_arguments(p)
     add_ontology_arguments(p)
+
+
+SNAPSHOTS = (".yaml", ".yml", ".json")
+PICTURES = (".png", ".svg", ".pdf", ".dot", ".gv")
 
 
 def run(args: argparse.Namespace) -> int:
     path = Path(args.journal)
     if not path.is_file():
         raise UsageError(f"no such journal: {args.journal}")
+    suffix = Path(args.output).suffix.lower() if args.output else ""
+    if args.output and suffix not in SNAPSHOTS + PICTURES:
+        raise UsageError(f"-o {args.output}: write a snapshot (.yaml, .json) or a picture (.png, .svg, .pdf, .dot)")
+    check_view_arguments(args, suffix in PICTURES)
     first = next(iter(read_journal(path)), None)
     if first is None:
         raise JournalError("the journal holds no change set (it is empty, or has other records only)",
@@ -49,17 +63,28 @@ def run(args: argparse.Namespace) -> int:
                              f"{length:.1f} s ({int(length // 60)}m{length % 60:04.1f}s)")
         if wall:
             until += first.time
-    g = replay(path, until, ontology=resolve_ontology(args, path))
+    g = selected(replay(path, until, ontology=resolve_ontology(args, path)), args)
     if not args.output:
-        sys.stdout.write(draw.to_text(g))
+        sys.stdout.write(draw.to_listing(g, full=args.full))
         return 0
-    out = Path(args.output)
-    if out.suffix.lower() in (".yaml", ".yml", ".json"):
-        save_snapshot(g, out)
-    else:
-        try:
-            draw.draw(g, out, title=f"{path.name} at {args.at or 'the end'}")
-        except ValueError as e:
-            raise UsageError(str(e)) from e
-    print(f"wrote {out} ({len(g.nodes)} nodes, {len(g.edges)} edges)")
+    title = f"{path.name} at {args.at or 'the end'}" + (f", only {args.only}" if args.only else "")
+    if suffix in PICTURES:
+        write_picture(g, args.output, title, args.attrs)
+        return 0
+    _write_snapshot(g, Path(args.output))
+    print(f"wrote {args.output} ({len(g.nodes)} nodes, {len(g.edges)} edges"
+          + (f"; only {args.only}" if args.only else "") + ")")
     return 0
+
+
+def _write_snapshot(g: DSRGraph, out: Path) -> None:
+    """The snapshot, whole or not at all (a temporary file, then a rename)."""
+    text = dumps_json(g) if out.suffix.lower() == ".json" else dumps_yaml(g)
+    tmp = out.with_name(f".{out.name}.tmp")
+    try:
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, out)
+    except OSError as e:
+        raise UsageError(f"cannot write {out}: {e.strerror or e}") from e
+    finally:
+        tmp.unlink(missing_ok=True)

@@ -1,8 +1,8 @@
 """List, show, compare and review the sessions stored in the CGAmed store.
 
   clarc sessions list [--patient P] [--protocol X]
-  clarc sessions show ID
-  clarc sessions compare ID1 ID2
+  clarc sessions show ID                    # an interrupted one: why, the items not asked, how to resume
+  clarc sessions compare ID1 ID2 [ID ...]   # one patient's sessions of one test, item by item
   clarc sessions review ID ITEM SCORE --clinician C [--note TEXT]
   clarc sessions ack ID                     # the clinician has seen the robot's call
 
@@ -26,6 +26,7 @@ from typing import Any
 
 from clarc.errors import ClarcError, UsageError
 from clarc.resources import load_resources
+from clarc.session.compare import Gaps, compare, gaps, written_results
 from clarc.session.protocol import load_protocol
 from clarc.session.store import SITE_KEYS, Store
 
@@ -50,9 +51,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     show.set_defaults(_action=_show)
 
     cmp_ = sub.add_parser("compare", parents=[common],
-                          help="two sessions of one protocol side by side (final scores)")
-    cmp_.add_argument("a", type=int, metavar="ID1")
-    cmp_.add_argument("b", type=int, metavar="ID2")
+                          help="one patient's sessions of one test side by side, item by item (final scores); "
+                               "warns about each incomplete one")
+    cmp_.add_argument("ids", type=int, nargs="+", metavar="ID", help="two or more sessions")
     cmp_.set_defaults(_action=_compare)
 
     rev = sub.add_parser("review", parents=[common],
@@ -110,11 +111,14 @@ def _list(store: Store, args: argparse.Namespace) -> int:
 
 def _show(store: Store, args: argparse.Namespace) -> int:
     s = store.session(args.id)
+    gap = gaps(s)
     if args.json:
-        return _print_json(s)
+        return _print_json({**s, "gaps": gap.as_dict()})
     print(f"session {s['id']}: {s['protocol']} ({s['lang']}), patient "
           f"{_who(s['patient'], s['patient_name'])}, {s['status']}")
-    facts = [("clinician", s["clinician"]), ("room", s["room"]), ("scheduled", s["scheduled_at"]),
+    stopped = s["status"] in ("interrupted", "running")
+    facts = [("why it stopped", (gap.reason or "not recorded") if s["status"] == "interrupted" else None),
+             ("clinician", s["clinician"]), ("room", s["room"]), ("scheduled", s["scheduled_at"]),
              ("started", s["started"]), ("ended", s["ended"]),
              ("duration", f"{s['duration_s']:.1f} s" if s["duration_s"] is not None else None),
              ("clinician called", "yes" if s["clinician_called"] else None),
@@ -127,7 +131,10 @@ def _show(store: Store, args: argparse.Namespace) -> int:
         print(f"  fall at {fall.get('time')} s; clinician "
               + (f"acknowledged at {ack} s" if ack is not None else "never acknowledged"))
     if not s["has_results"]:
-        print("no results yet")
+        if stopped:
+            _show_unstored(s, gap)
+        else:
+            print("no results yet")
         return 0
     items = s["items"]
     timed = s.get("walk_s") is not None  # a timed test (Get Up & Go): its result is a time
@@ -135,10 +142,13 @@ def _show(store: Store, args: argparse.Namespace) -> int:
         print(f"walk: {s['walk_s']} s" + (f" ({s['band']})" if s.get("band") else ""))
         if not items:
             return 0
-    _table(["#", "item", "status", "option", "by", "who", "tries", "robot", "reviewed", "final"],
-           [[i, name, it["status"], it["option"], it["by"], it.get("who"), it["tries"], it["score"],
-             it["reviewed_score"], it["final_score"]]
-            for i, (name, it) in enumerate(items.items(), start=1)],
+    written = written_results(s).get("items", {})
+    rows: list[Row] = []
+    for i, name in enumerate(gap.items, start=1):  # the items never stored too, where the session stopped
+        it = items.get(name) or {**written.get(name, {}), "status": _not_stored(name, gap)}
+        rows.append([i, name, it["status"], it.get("option"), it.get("by"), it.get("who"), it.get("tries"),
+                     it.get("score") if name in items else None, it.get("reviewed_score"), it.get("final_score")])
+    _table(["#", "item", "status", "option", "by", "who", "tries", "robot", "reviewed", "final"], rows,
            numeric={0, 3, 6, 7, 8, 9})
     for name, it in items.items():  # what the robot saw on the items it watched
         if it.get("seen"):
@@ -157,9 +167,12 @@ def _show(store: Store, args: argparse.Namespace) -> int:
                       + (f": {r['note']}" if r["note"] else ""))
         return 0
     reviewed = sum(1 for it in items.values() if it["reviews"])
+    unasked = len(gap.unfinished) + len(gap.not_asked)
     print(f"total {_of(s['total'], s['max_total'])} (robot), {_of(s['final_total'], s['max_total'])}"
-          f" final; {s['answered']} answered, {s['skipped']} skipped, {reviewed} reviewed")
-    print(_final_reading(s))
+          f" final; {s['answered']} answered, {s['skipped']} skipped"
+          + (f", {unasked} not asked" if unasked else "") + f", {reviewed} reviewed")
+    print(_final_reading(s, gap))
+    _what_next(s, gap)
     for name, it in items.items():
         for r in it["reviews"]:
             note = f": {r['note']}" if r["note"] else ""
@@ -190,11 +203,58 @@ def _room(store: Store, args: argparse.Namespace) -> int:
     return 0
 
 
-def _final_reading(s: dict[str, Any]) -> str:
+def _not_stored(name: str, gap: Gaps) -> str:
+    return "cut short" if name in gap.unfinished else "not asked" if name in gap.not_asked else \
+        "answered, not stored" if name in gap.unstored else "missing"
+
+
+def _show_unstored(s: dict[str, Any], gap: Gaps) -> None:
+    """A session that stopped before storing its results: what its folder says, and how it goes on."""
+    written = written_results(s).get("items", {})
+    if gap.unstored:
+        print(f"no results stored: the session stopped before storing them; {len(gap.unstored)} item(s) "
+              f"answered before it stopped are in {s['out_dir']}/results.json and are stored when it ends")
+        _table(["#", "item", "status", "option", "by", "who", "tries", "robot"],
+               [[i, n, _MARKS.get(written.get(n, {}).get("status", ""), written.get(n, {}).get("status"))
+                 or _not_stored(n, gap), written.get(n, {}).get("option"),
+                 written.get(n, {}).get("by"), written.get(n, {}).get("who"), written.get(n, {}).get("tries"),
+                 written.get(n, {}).get("score")] for i, n in enumerate(gap.items, start=1)],
+               numeric={0, 3, 6, 7})
+    elif s["status"] == "running":
+        print("no results stored yet" + (f"; what it has done so far is in {s['out_dir']}/journal.jsonl "
+                                         "(clarc replay)" if gap.resume else ""))
+    else:
+        print("no results stored: the session stopped before any was written")
+    _what_next(s, gap)
+
+
+def _what_next(s: dict[str, Any], gap: Gaps) -> None:
+    """The items a stopped session did not ask, and whether (and how) it goes on."""
+    if gap.unfinished:
+        print(f"cut short: {', '.join(gap.unfinished)} (being asked when it stopped"
+              + ("; asked again when it resumes)" if gap.resume else ")"))
+    if gap.not_asked and s["status"] != "done":
+        print(f"not asked: {', '.join(gap.not_asked)}")
+    if gap.resume and s["status"] == "running":
+        print(f"if no clarc run is running it any more (it was killed), continue it: {gap.resume}")
+    elif gap.resume:
+        print(f"resume it on the robot's computer: {gap.resume}")
+    elif s["status"] == "interrupted" and (gap.not_asked or gap.unfinished):
+        print("its results are stored as they were: it cannot be resumed; schedule a new session to "
+              "ask the items not asked")
+
+
+def _final_reading(s: dict[str, Any], gap: Gaps) -> str:
     """What the final total means, once every item has a score (the robot's or the clinician's)."""
     waiting = [n for n, it in s["items"].items() if it["final_score"] is None]
-    if waiting:
-        return f"not interpreted: no score yet for {', '.join(waiting)}"
+    unasked = gap.unfinished + gap.not_asked
+    if waiting or unasked:
+        parts = [f"no score yet for {', '.join(waiting)}"] if waiting else []
+        if unasked:
+            parts.append(f"{len(unasked)} of {len(gap.items)} items not asked ({', '.join(unasked)})")
+        why = f"; the session was {s['status']}" + (f": {gap.reason}" if gap.reason else "") \
+            if s["status"] != "done" else ""
+        return "not interpreted: " + "; ".join(parts) + why
     try:
         protocol = load_protocol(s["protocol"], load_resources().folders("protocols"))  # the project's too
         inst = protocol.for_session(s["lang"] or "en", "", datetime.now(), "-")
@@ -208,29 +268,75 @@ def _final_reading(s: dict[str, Any]) -> str:
     return line
 
 
+_MARKS = {"skipped": "skipped", "not_asked": "not asked", "unfinished": "cut short", "missing": "—",
+          "pending_review": "to review", "not_stored": "not stored", "no_results": "no results"}
+
+
 def _compare(store: Store, args: argparse.Namespace) -> int:
-    c = store.compare(args.a, args.b)
+    c = compare(store, args.ids)
+    sessions = c["sessions"]
+    deltas = [_delta(r["cells"][0]["final"], r["cells"][-1]["final"]) for r in c["items"]]
+    total_delta = _delta(c["totals"][0], c["totals"][-1])
     if args.json:
-        return _print_json(c)
-    print(f"{c['protocol']}: session {c['a']} vs session {c['b']} (final scores)")
-    t = c["total"]
-    rows: list[list[object]] = [[n, d["a"], d["b"], _signed(d["delta"])]
-                                for n, d in c["items"].items()]
-    rows.append(["total", t["a"], t["b"], _signed(t["delta"])])
-    _table(["item", str(c["a"]), str(c["b"]), "delta"], rows, numeric={1, 2, 3})
+        return _print_json({
+            "patient": c["patient"], "patient_name": c["patient_name"], "protocol": c["protocol"],
+            "sessions": [{"id": s["id"], "started": s.get("started"), "status": s["status"],
+                          "final_total": t, "max_total": s.get("max_total"), **g.as_dict()}
+                         for s, t, g in zip(sessions, c["totals"], c["gaps"])],
+            "items": [{**r, "delta": d} for r, d in zip(c["items"], deltas)],
+            "total": {"final": c["totals"], "delta": total_delta, "max": c["max"]},
+            "notes": c["notes"]})
+    print(f"{c['protocol']} of {_who(c['patient'], c['patient_name'])}: {len(sessions)} sessions, oldest first "
+          "(final scores; the robot's in brackets where a review changed it; delta: last - first)")
+    for s, g in zip(sessions, c["gaps"]):
+        print(f"  {s['id']}: {_when(s.get('started')) or 'not started'}, {s['status']}"
+              + ("" if g.complete else "; incomplete"))
+    rows: list[Row] = [[r["item"], *map(_mark, r["cells"]), _signed(d)] for r, d in zip(c["items"], deltas)]
+    rows.append(["total", *("—" if t is None else t for t in c["totals"]), _signed(total_delta)])
+    rows.append(["complete", *("yes" if g.complete else "no" for g in c["gaps"]), ""])
+    _table(["item", *(str(s["id"]) for s in sessions), "delta"], rows,
+           numeric=set(range(1, len(sessions) + 2)))
+    for note in c["notes"]:
+        print(f"warning: {note}")
     return 0
 
 
+def _mark(cell: dict[str, Any]) -> str:
+    """A score, the robot's beside a reviewed one, or why there is none."""
+    if cell["final"] is None:
+        return _MARKS.get(cell["status"], cell["status"])
+    robot = cell["robot"] if cell["robot"] is not None else _MARKS.get(cell["status"], cell["status"])
+    return f"{cell['final']} (robot {robot})" if cell["reviewed"] and robot != cell["final"] else str(cell["final"])
+
+
+def _delta(x: object, y: object) -> int | None:
+    return y - x if isinstance(x, int) and isinstance(y, int) else None
+
+
 def _review(store: Store, args: argparse.Namespace) -> int:
+    before = store.session(args.id)
+    gap = gaps(before)
+    if args.item not in before["items"] and args.item in gap.unfinished + gap.not_asked + gap.unstored:
+        raise UsageError(f"session {args.id}: {args.item} has no stored result to review ("
+                         + ("it was " + _not_stored(args.item, gap) if args.item not in gap.unstored else
+                            "the session stopped before storing its results")
+                         + (f"; resume it first: {gap.resume}" if gap.resume else
+                            "; schedule a new session to ask it") + ")")
     store.review(args.id, args.item, args.score, clinician=args.clinician, note=args.note)
     s = store.session(args.id)
     it = s["items"][args.item]
+    earlier = before["items"][args.item]["reviews"]
     if args.json:
-        return _print_json({"session": s["id"], "item": args.item, **it,
-                            "final_total": s["final_total"]})
+        return _print_json({"session": s["id"], "item": args.item, **it, "final_total": s["final_total"],
+                            "previous_final_score": before["items"][args.item]["final_score"],
+                            "previous_final_total": before["final_total"]})
     robot = it["score"] if it["score"] is not None else f"did not score it ({it['status'].replace('_', ' ')})"
+    replaced = f" (replacing {earlier[-1]['clinician']}'s {earlier[-1]['score']})" if earlier else ""
+    was = f" (was {_of(before['final_total'], s['max_total'])})" if before["final_total"] != s["final_total"] else ""
     print(f"session {s['id']}, {args.item}: robot {robot}, reviewed {it['final_score']} "
-          f"by {args.clinician}; final total {_of(s['final_total'], s['max_total'])}")
+          f"by {args.clinician}{replaced}; final total {_of(s['final_total'], s['max_total'])}{was}")
+    if not gap.complete:
+        print(f"note: the total is incomplete: {gap.summary()}")
     return 0
 
 

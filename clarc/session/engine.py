@@ -651,7 +651,7 @@ class SessionEngine:
     def _store_results(self, g: DSRGraph, inst: Instance, sched: Scheduler) -> int:
         res = self._results(g, inst, sched)
         if self.store is not None:
-            self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out))
+            self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out.resolve()))
         return int(round(res["total"] or 0))
 
     def _notify(self, g: DSRGraph, inst: Instance, sched: Scheduler, total: Any = None) -> str:
@@ -685,7 +685,7 @@ class SessionEngine:
             if resumable:
                 self.store.mark_interrupted(self.session_id)  # no results yet: it can go on
             else:
-                self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out))
+                self.store.save_results(self.session_id, _storable(res), out_dir=str(self.out.resolve()))
             self._notify_interrupted(inst, res, reason, sched)
         except ClarcError as e:  # the outputs are written; the store says why it refused
             log.warning("the store did not take the interrupted session: %s", e)

@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 from typing import Any
 
-from clarc.errors import UsageError
+from clarc.session.compare import compare as compare_sessions
 from clarc.session.store import Store, UnknownSessionError
 
 # A session's final total: the latest review of each item, else the robot's score.
@@ -72,32 +72,9 @@ def patient(store: Store, pid: str) -> dict[str, Any]:
 
 
 def compare(store: Store, ids: list[int]) -> dict[str, Any]:
-    """Sessions of one patient and protocol, item by item on their final scores, oldest first."""
-    sessions = [store.session(i) for i in dict.fromkeys(ids)]
-    if len(sessions) < 2:
-        raise UsageError("pick two or more different sessions to compare")
-    first = sessions[0]
-    for s in sessions[1:]:
-        if s["patient"] != first["patient"] or s["protocol"] != first["protocol"]:
-            raise UsageError(f"session {s['id']} is {s['protocol']} of {s['patient']}, session {first['id']} "
-                             f"{first['protocol']} of {first['patient']}: compare one patient's administrations "
-                             "of one test")
-    sessions.sort(key=lambda s: (s.get("started") or "", s["id"]))
-    names = list(dict.fromkeys(n for s in sessions for n in s["items"]))
-    items = []
-    for n in names:
-        cells = [s["items"].get(n, {}) for s in sessions]
-        items.append({"item": n, "cells": [{"final": c.get("final_score"), "robot": c.get("score"),
-                                            "status": c.get("status", "missing")} for c in cells]})
-    totals = [s["final_total"] if s["has_results"] else None for s in sessions]
-    notes = []
-    for s in sessions:
-        if s["has_results"] and (s.get("skipped") or s.get("status") != "done"):
-            notes.append(f"session {s['id']}: {s.get('skipped') or 0} item(s) skipped, {s.get('status')}: "
-                         "its total is not comparable with a complete one")
-    return {"patient": first["patient"], "patient_name": first.get("patient_name"), "protocol": first["protocol"],
-            "sessions": sessions, "items": items, "totals": totals, "notes": notes,
-            "max": first.get("max_total"), "trend": trend(sessions, totals, first.get("max_total"))}
+    """Sessions of one patient and protocol side by side (clarc.session.compare), with the trend."""
+    c = compare_sessions(store, ids)
+    return {**c, "trend": trend(c["sessions"], c["totals"], c["max"])}
 
 
 def trend(sessions: list[dict[str, Any]], totals: list[Any], top: Any, w: int = 480, h: int = 160) -> dict[str, Any]:
