@@ -16,10 +16,15 @@ import sys
 from pathlib import Path
 
 from clarc.commands.common import add_ontology_arguments, resolve_ontology
-from clarc.commands.show import add_view_arguments, check_view_arguments, selected, write_picture
-from clarc.dsr import DSRGraph, draw, dumps_yaml, read_journal, replay
-from clarc.dsr.snapshot_codec import dumps_json
+from clarc.commands.show import (
+    add_view_arguments,
+    check_view_arguments,
+    selected,
+    write_picture,
+)
+from clarc.dsr import DSRGraph, dumps_yaml, listing, read_journal, replay
 from clarc.dsr.errors import JournalError
+from clarc.dsr.snapshot_codec import dumps_json
 from clarc.errors import UsageError
 from clarc.grammar.durations import parse_duration
 
@@ -65,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
             until += first.time
     g = selected(replay(path, until, ontology=resolve_ontology(args, path)), args)
     if not args.output:
-        sys.stdout.write(draw.to_listing(g, full=args.full))
+        sys.stdout.write(listing.to_listing(g, full=args.full))
         return 0
     title = f"{path.name} at {args.at or 'the end'}" + (f", only {args.only}" if args.only else "")
     if suffix in PICTURES:

@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 
 from clarc.commands.common import add_ontology_arguments, read_snapshot
-from clarc.dsr import DSRGraph, draw
+from clarc.dsr import DSRGraph, draw, listing
 from clarc.errors import UsageError
 
 
@@ -54,7 +54,7 @@ def selected(g: DSRGraph, args: argparse.Namespace) -> DSRGraph:
     if args.only is None:
         return g
     try:
-        return draw.select(g, draw.parse_only(g, args.only))
+        return listing.select(g, listing.parse_only(g, args.only))
     except ValueError as e:
         raise UsageError(str(e)) from e
 
@@ -80,7 +80,7 @@ def run(args: argparse.Namespace) -> int:
     check_view_arguments(args, picture)
     g = selected(read_snapshot(args, args.snapshot), args)
     if not picture:
-        sys.stdout.write(draw.to_listing(g, full=args.full))
+        sys.stdout.write(listing.to_listing(g, full=args.full))
         return 0
     write_picture(g, args.output, args.title if args.title is not None else args.snapshot, args.attrs)
     return 0

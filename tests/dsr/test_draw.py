@@ -13,8 +13,8 @@ import pytest
 from PIL import Image
 
 from clarc.dsr import DSRGraph, loads_snapshot
-from clarc.dsr.draw import (MAX_SIZE, draw, families, layers, layout, number, parse_only, select, to_dot,
-                            to_listing, value_text)
+from clarc.dsr.draw import MAX_SIZE, draw, families, layers, layout
+from clarc.dsr.listing import number, parse_only, select, to_dot, to_listing, value_text
 
 SCENE = """\
 dsr: 1

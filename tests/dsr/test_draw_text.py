@@ -8,7 +8,8 @@ wrong indentation or a lost attribute is a changed rendering.
 from __future__ import annotations
 
 from clarc.dsr import DSRGraph, loads_snapshot
-from clarc.dsr.draw import colour_of, layers, to_dot, to_text
+from clarc.dsr.draw import layers
+from clarc.dsr.listing import colour_of, to_dot, to_text
 
 SCENE = """\
 dsr: 1
