@@ -16,12 +16,7 @@ import sys
 from pathlib import Path
 
 from clarc.commands.common import add_ontology_arguments, resolve_ontology
-from clarc.commands.show import (
-    add_view_arguments,
-    check_view_arguments,
-    selected,
-    write_picture,
-)
+from clarc.commands.show import add_view_arguments, check_view_arguments, selected, write_picture
 from clarc.dsr import DSRGraph, dumps_yaml, listing, read_journal, replay
 from clarc.dsr.errors import JournalError
 from clarc.dsr.snapshot_codec import dumps_json
