@@ -192,3 +192,53 @@ def test_replay_prints_attributes_and_writes_only_what_only_keeps(session_journa
     assert "--attrs draws attributes on a picture" in capsys.readouterr().err
     assert main(["replay", str(session_journal), "--only", "plan_actoin", "--no-ontology"]) == 2
     assert "did you mean 'plan_action'" in capsys.readouterr().err
+
+
+# ------------------------------------- -o onto a link, a FIFO or a device ---
+
+def _small_journal(tmp_path: Path) -> Path:
+    from clarc.dsr import DSRGraph, JournalWriter
+
+    g = DSRGraph(agent="speech", clock=lambda: 0.0)
+    journal = tmp_path / "journal.jsonl"
+    with JournalWriter(journal).attach(g):
+        g.insert_node("robot", "robot")
+        g.insert_node("speaking", "status")
+        g.insert_or_assign_edge("robot", "speaking", "is_not")
+    return journal
+
+
+def test_replay_writes_a_snapshot_through_a_link_and_into_a_fifo(tmp_path, capsys):
+    import os
+    import stat
+    import threading
+
+    from clarc.dsr import load_snapshot, loads_snapshot
+
+    journal = _small_journal(tmp_path)
+    (tmp_path / "snaps").mkdir()
+    link = tmp_path / "latest.yaml"
+    link.symlink_to(Path("snaps") / "end.yaml")  # dangling: its target is created, as `>` does
+    assert main(["replay", str(journal), "-o", str(link), "--no-ontology"]) == 0
+    assert link.is_symlink() and load_snapshot(tmp_path / "snaps" / "end.yaml").get_edge(
+        "robot", "speaking", "is_not") is not None
+    fifo = tmp_path / "pipe.json"
+    os.mkfifo(fifo)
+    got: list[str] = []
+
+    def read() -> None:
+        with open(fifo, encoding="utf-8") as f:
+            got.append(f.read())
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    assert main(["replay", str(journal), "-o", str(fifo), "--no-ontology"]) == 0
+    reader.join(timeout=10)
+    assert got and set(loads_snapshot(got[0]).nodes) == {"robot", "speaking"}
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    capsys.readouterr()
+    (tmp_path / "dir.yaml").mkdir()
+    assert main(["replay", str(journal), "-o", str(tmp_path / "dir.yaml"), "--no-ontology"]) == 2
+    assert f"cannot write {tmp_path / 'dir.yaml'}: it is a folder; name a file in it" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.rglob("*")) == [
+        "dir.yaml", "end.yaml", "journal.jsonl", "latest.yaml", "pipe.json", "snaps"]

@@ -20,13 +20,14 @@ from pathlib import Path
 from typing import Any
 
 from clarc.commands.common import add_ontology_arguments, read_snapshot, resolve_ontology
-from clarc.dsr import DSRGraph, values
+from clarc.dsr import DSRGraph, Ontology, values
 from clarc.dsr.changes import ChangeSet
 from clarc.dsr.errors import DSRError, JournalError, excerpt
 from clarc.dsr.journal import read_journal_lines
 from clarc.errors import UsageError
 from clarc.grammar.loader import load_grammar
 from clarc.grammar.model import Rule
+from clarc.resources import project_ontology
 from clarc.rete.matcher import APPEARED, DISAPPEARED, Matcher
 from clarc.testing.explain import explain
 
@@ -95,7 +96,7 @@ def _watch(args: argparse.Namespace, rules: list[Rule]) -> int:
     path = Path(args.watch)
     if not path.is_file():
         raise UsageError(f"no such journal: {args.watch}")
-    g = DSRGraph(agent="explain", ontology=resolve_ontology(args, path))
+    g = DSRGraph(agent="explain", ontology=_watch_ontology(args, path))
     m = Matcher(rules, running=False)
     m.attach(g)
     out = sys.stdout
@@ -131,6 +132,26 @@ def _watch(args: argparse.Namespace, rules: list[Rule]) -> int:
         if closed[0]:
             raise BrokenPipeError  # the CLI ends quietly
     return 0
+
+
+def _watch_ontology(args: argparse.Namespace, journal: Path) -> Ontology | None:
+    """The ontology a replay is checked against: the one configured above the
+    grammar (the rules are written against it), else above the journal; said on stderr."""
+    if args.no_ontology or args.ontology:
+        return resolve_ontology(args, journal)
+    grammar = Path(args.grammar)
+    for near, what in ((grammar, "the grammar"), (journal, "the journal")):
+        found = project_ontology(near)
+        if found is None:
+            continue
+        if not found.is_file():
+            raise UsageError(f"the ontology {found}, configured above {what} {near}, does not exist")
+        print(f"note: checking the journal against the ontology {found} (configured above {what} {near})",
+              file=sys.stderr)
+        return Ontology.load(found)
+    print(f"note: no [tool.clarc] ontology configured above the grammar {grammar} or the journal {journal}: "
+          "ontology checks are off", file=sys.stderr)
+    return None
 
 
 def _timer(rec: dict[str, Any], ch: Any, t: float, since: dict[tuple[int, Any], float]) -> None:

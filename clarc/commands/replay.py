@@ -11,7 +11,6 @@ first change set; without --at, the end of the session. --only TYPE,LABEL,
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -21,6 +20,7 @@ from clarc.dsr import DSRGraph, dumps_yaml, listing, read_journal, replay
 from clarc.dsr.errors import JournalError
 from clarc.dsr.snapshot_codec import dumps_json
 from clarc.errors import UsageError
+from clarc.files import check_writable, write_atomic
 from clarc.grammar.durations import parse_duration
 
 
@@ -44,6 +44,8 @@ def run(args: argparse.Namespace) -> int:
     if args.output and suffix not in SNAPSHOTS + PICTURES:
         raise UsageError(f"-o {args.output}: write a snapshot (.yaml, .json) or a picture (.png, .svg, .pdf, .dot)")
     check_view_arguments(args, suffix in PICTURES)
+    if args.output:  # a folder, a socket, a missing folder: said before the replay
+        check_writable(args.output)
     first = next(iter(read_journal(path)), None)
     if first is None:
         raise JournalError("the journal holds no change set (it is empty, or has other records only)",
@@ -78,13 +80,5 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _write_snapshot(g: DSRGraph, out: Path) -> None:
-    """The snapshot, whole or not at all (a temporary file, then a rename)."""
-    text = dumps_json(g) if out.suffix.lower() == ".json" else dumps_yaml(g)
-    tmp = out.with_name(f".{out.name}.tmp")
-    try:
-        tmp.write_text(text, encoding="utf-8")
-        os.replace(tmp, out)
-    except OSError as e:
-        raise UsageError(f"cannot write {out}: {e.strerror or e}") from e
-    finally:
-        tmp.unlink(missing_ok=True)
+    """The snapshot, whole or not at all (a link's target; a device or a FIFO written into)."""
+    write_atomic(out, dumps_json(g) if out.suffix.lower() == ".json" else dumps_yaml(g))

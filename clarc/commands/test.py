@@ -16,12 +16,13 @@ import argparse
 import json
 import re
 import sys
-from pathlib import Path
 
 from clarc.dsr import Ontology
 from clarc.errors import UsageError
+from clarc.files import check_writable
 from clarc.testing.junit import write_junit
 from clarc.testing.runner import CaseResult, Runner, coverage, find_test_files
+from clarc.testing.terminal import printable
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
@@ -43,9 +44,8 @@ def run(args: argparse.Namespace) -> int:
             re.compile(args.select)
         except re.error as e:
             raise UsageError(f"-k {args.select!r} is not a regular expression: {e}") from e
-    if args.junit and not Path(args.junit).resolve().parent.is_dir():  # before the cases run
-        raise UsageError(f"cannot write {args.junit}: there is no folder {Path(args.junit).parent} "
-                         "(create it first)")
+    if args.junit:  # a folder, a socket, a missing folder: said before the cases run
+        check_writable(args.junit)
     files = find_test_files(args.paths)
     missing = [str(f) for f in files if not f.is_file()]
     if missing:
@@ -73,17 +73,17 @@ def run(args: argparse.Namespace) -> int:
                                "never_fired": [{"grammar": g, "rule": r} for g, r in cov[1]]}
         json.dump(doc, sys.stdout, indent=2)
         sys.stdout.write("\n")
-    else:
+    else:  # user text (case names, values, file names) with its control characters escaped
         for r in results:
-            print(f"{'PASS' if r.passed else 'FAIL'}  {r.id}")
+            print(f"{'PASS' if r.passed else 'FAIL'}  {printable(r.id)}")
             for line in r.problems:
-                print(f"      {line}")
+                print("      " + printable(line, keep_newlines=True).replace("\n", "\n      "))
         for b in broken:
-            print(f"ERROR {b}", file=sys.stderr)
+            print(f"ERROR {printable(b, keep_newlines=True)}", file=sys.stderr)
         if cov is not None:
             print(f"coverage: {cov[0]:.0f}% of rules fired")
             for g, rule in cov[1]:
-                print(f"  never fired: {rule} ({g})")
+                print(f"  never fired: {printable(rule)} ({printable(g)})")
         print(f"{len(results) - len(failed)} passed, {len(failed)} failed"
               + (f", {len(broken)} file(s) could not be run" if broken else ""))
     if args.junit:

@@ -17,7 +17,6 @@ is not a dependency.
 from __future__ import annotations
 
 import math
-import os
 import textwrap
 from collections import Counter, defaultdict
 from dataclasses import dataclass, field
@@ -26,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from clarc.dsr.files import write_whole
 from clarc.dsr.geometry import RT
 from clarc.dsr.graph import DSRGraph
 from clarc.dsr.listing import DIGITS, attrs_text, colour_of, to_dot, value_text
@@ -377,17 +377,20 @@ def _notes(g: DSRGraph, units: dict[str, Unit], collapsed: list[list[str]], left
 def draw(g: DSRGraph, path: str | Path, title: str = "", attrs: bool = False) -> Layout | None:
     """Write a picture of the graph; the format follows the file suffix.
 
-    The file is written whole or not at all (a temporary file, then a rename).
-    Returns the picture's layout (its size, what it grouped or left out);
-    None for DOT, which Graphviz lays out.
+    The file is written whole or not at all (a temporary file, then a
+    rename; a link's target, or straight into a device or a FIFO: see
+    :func:`clarc.dsr.files.write_whole`). Returns the picture's layout (its
+    size, what it grouped or left out); None for DOT, which Graphviz lays out.
 
     Raises:
         ValueError: an unsupported suffix.
+        OSError: the file cannot be written (its ``strerror`` says why).
     """
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix in (".dot", ".gv"):
-        _replace(p, lambda tmp: tmp.write_text(to_dot(g, attrs), encoding="utf-8"))
+        dot = to_dot(g, attrs).encode("utf-8")
+        write_whole(p, lambda f: f.write(dot))
         return None
     if suffix not in (".png", ".svg", ".pdf"):
         raise ValueError(f"cannot draw to {p.name!r}: use .png, .svg, .pdf or .dot")
@@ -409,19 +412,10 @@ def draw(g: DSRGraph, path: str | Path, title: str = "", attrs: bool = False) ->
             ax.text(lay.width / 2, lay.height / 2, "(nothing to draw)", ha="center", va="center")
         ax.text(_MARGIN, _MARGIN / 2, "\n".join(lay.caption), ha="left", va="bottom", fontsize=7.5,
                 color="#444444", linespacing=1.3)
-        _replace(p, lambda tmp: fig.savefig(tmp, format=suffix[1:], dpi=DPI))
+        write_whole(p, lambda f: fig.savefig(f, format=suffix[1:], dpi=DPI))
     finally:
         plt.close(fig)
     return lay
-
-
-def _replace(p: Path, write: Any) -> None:
-    tmp = p.with_name(f".{p.name}.tmp")
-    try:
-        write(tmp)
-        os.replace(tmp, p)
-    finally:
-        tmp.unlink(missing_ok=True)
 
 
 def _clear(u: Unit, box: float, dx: float, dy: float) -> float:

@@ -35,6 +35,7 @@ from clarc.dsr import values
 from clarc.dsr.changes import InsertNode, Op, SetEdge
 from clarc.dsr.elements import format_edge, format_flow, format_key, split_element, yaml_safe
 from clarc.dsr.errors import DSRError, SnapshotError, YAMLSourceError, excerpt
+from clarc.dsr.files import write_whole
 from clarc.dsr.source import Mark, TaggedArray, key_mark_of, load_yaml, load_yaml_text, mark_of
 from clarc.dsr.view import Contents
 
@@ -89,10 +90,11 @@ def dumps_json(g: Contents) -> str:
 
 
 def save_snapshot(g: Contents, path: str | Path) -> None:
-    """Write a snapshot; ``.json`` files get JSON, anything else YAML."""
+    """Write a snapshot, whole or not at all; ``.json`` files get JSON, anything else YAML."""
     p = Path(path)
     text = dumps_json(g) if p.suffix.lower() == ".json" else dumps_yaml(g)
-    p.write_text(text, encoding="utf-8")
+    data = text.encode("utf-8")
+    write_whole(p, lambda f: f.write(data))
 
 
 def load_data(path: str | Path) -> Any:

@@ -8,6 +8,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from typing import Any
 
@@ -25,6 +26,8 @@ def parse_duration(value: Any) -> float:
     if isinstance(value, bool):
         raise ValueError(f"{value!r} is not a duration")
     if isinstance(value, (int, float)):
+        if not math.isfinite(value):
+            raise ValueError(f"{value!r} is not a duration: write a finite one, e.g. 8s")
         if value < 0:
             raise ValueError(f"a duration cannot be negative ({value})")
         return float(value)
@@ -33,7 +36,10 @@ def parse_duration(value: Any) -> float:
     text = value.strip().replace(" ", "")
     if not _WHOLE.match(text):
         raise ValueError(f"{value!r} is not a duration: write e.g. 8s, 1m30s, 500ms or 2h")
-    return float(sum(float(n) * _UNITS[u] for n, u in _PART.findall(text)))
+    total = float(sum(float(n) * _UNITS[u] for n, u in _PART.findall(text)))
+    if not math.isfinite(total):
+        raise ValueError(f"{value!r} is too long a duration: write a finite one, e.g. 8s")
+    return total
 
 
 def format_duration(seconds: float) -> str:

@@ -157,6 +157,26 @@ class RuleTestFile:
     agents: tuple[str, ...] | None = None  # with ``agents:``: the declared agents, in that order
 
 
+_ONCE = "name each rule once; {rule: 3s} says how long its action takes, [rule] or {rule: null}: until the case ends"
+
+
+def _twice(again: RuleRef, first: RuleRef, rule: str) -> str:
+    """A rule named twice in ``running:``, where it was named first; ``rule``: which rule both name."""
+    same = str(again) == str(first)
+    return (f"rule {str(again)!r} " + ("is" if same or str(again) == rule else f"is {rule!r},") + " named twice "
+            f"in 'running' (first{'' if same else f' as {str(first)!r}'}"
+            + (f" at line {first.mark.line})" if first.mark else ")"))
+
+
+def duration(value: Any) -> float:
+    """A rule test's duration (``advance:``, ``running:``), in seconds: finite, not negative.
+
+    Raises:
+        ValueError: malformed, negative, or endless (``.inf``, ``.nan``).
+    """
+    return parse_duration(value)  # refuses .inf and .nan, as every duration of a grammar
+
+
 class _Reader:
     def __init__(self, path: Path) -> None:
         self.path = path
@@ -220,6 +240,14 @@ class _Reader:
             if not isinstance(g, str) or not g:
                 raise self.fail(m, f"'{key}' is a path (or a list of paths)")
             p = (self.path.parent / g)
+            if p.is_dir():
+                inside = [f.name if g.rstrip("/") == "." else f"{g.rstrip('/')}/{f.name}" for f in _grammars_in(p)]
+                named = (f"grammar: {inside[0]}" if key == "grammar" and len(inside) == 1
+                         else f"grammars: [{_some(inside)}]")
+                raise self.fail(m, f"grammar {g} is a folder, not a grammar file",
+                                hint=(f"name the grammar files in it: {named}" if inside
+                                      else "it holds no grammar (a YAML file with 'agent:' and 'rules:'); "
+                                           "name a grammar file") + "; paths are relative to the test file")
             if not p.is_file():
                 raise self.fail(m, f"grammar file not found: {g}",
                                 hint=f"looked for {p}; paths are relative to the test file")
@@ -290,9 +318,10 @@ class _Reader:
         advance = 0.0
         if "advance" in c:
             try:
-                advance = parse_duration(c["advance"])
+                advance = duration(c["advance"])
             except ValueError as e:
-                raise self.fail(mark_of(c, "advance", mark), f"'advance': {e}") from e
+                raise self.fail(mark_of(c, "advance", mark), f"'advance': {e}",
+                                hint="how much virtual time passes after the events, e.g. 8s or 1m30s") from e
         fail = c.get("fail") or []
         fm = mark_of(c, "fail", mark)
         if not isinstance(fail, list) or not all(isinstance(x, str) for x in fail):
@@ -332,7 +361,7 @@ class _Reader:
                 seconds = None
                 if d is not None:
                     try:
-                        seconds = parse_duration(d)
+                        seconds = duration(d)
                     except ValueError as e:
                         raise self.fail(mark_of(raw, r, mark), f"'running' {r}: {e}",
                                         hint="how long the action takes, e.g. 3s; null: until the case ends") from e
@@ -340,11 +369,10 @@ class _Reader:
         else:
             raise self.fail(mark, "'running' is a list of rules whose actions stay running, "
                                   "e.g. [speech.start_speaking], or {rule: duration}")
-        seen: set[str] = set()
-        for r in out:
-            if str(r.rule) in seen:
-                raise self.fail(r.rule.mark, f"rule {str(r.rule)!r} is named twice in 'running'")
-            seen.add(str(r.rule))
+        for i, r in enumerate(out):  # as written; bind_agents also finds ``rule`` and ``agent.rule``
+            first = next((k.rule for k in out[:i] if str(k.rule) == str(r.rule)), None)
+            if first is not None:
+                raise self.fail(r.rule.mark, _twice(r.rule, first, str(r.rule)), hint=_ONCE)
         return out
 
     def event(self, e: Any, mark: Mark) -> Event:
@@ -449,6 +477,21 @@ class _Reader:
         return out
 
 
+def _grammars_in(folder: Path) -> list[Path]:
+    """The grammar files directly in ``folder``: YAML mappings with ``agent:`` and ``rules:``."""
+    found = []
+    for f in sorted(folder.glob("*.y*ml")):
+        if f.suffix not in (".yaml", ".yml") or f.name.endswith((".test.yaml", ".test.yml")):
+            continue
+        try:
+            data = load_yaml(f)
+        except (YAMLSourceError, OSError):
+            continue
+        if isinstance(data, dict) and "agent" in data and "rules" in data:
+            found.append(f)
+    return found
+
+
 def load_rule_tests(path: str | Path) -> RuleTestFile:
     """Read a ``*.test.yaml`` file.
 
@@ -524,9 +567,13 @@ class _Names:
             agent, name = self.reader.name(text, c.fail_marks[i] if i < len(c.fail_marks) else c.mark,
                                            "an action", "'fail'")
             self.action(agent, name, c.fail_marks[i] if i < len(c.fail_marks) else c.mark, "'fail'")
-        running = []
+        running: list[Running] = []
         for r in c.running:
             ref = self.rule(r.rule, "'running'")
+            first = next((w.rule for w, k in zip(c.running, running)
+                          if (k.rule.agent, k.rule.rule) == (ref.agent, ref.rule)), None)
+            if first is not None:  # ``start_speaking`` and ``speech.start_speaking`` are one rule
+                raise self.reader.fail(ref.mark, _twice(r.rule, first, str(ref)), hint=_ONCE)
             rule = self.rules[ref.agent or ""][ref.rule]
             if rule.action is None:
                 raise self.reader.fail(ref.mark, f"rule {str(ref)!r} has no action: nothing of it can "

@@ -7,6 +7,9 @@ what was left out), never pixel by pixel.
 
 from __future__ import annotations
 
+import os
+import stat
+import threading
 from pathlib import Path
 
 import pytest
@@ -262,3 +265,48 @@ def test_dot_with_attributes_rounds_them():
     assert '"robot" -> "person" [label="is_with\nsince=12.3"];' in dot
     assert 'label="RT [2.49, 1, 0]"' in dot
     assert 'name=\\"Carlos' not in to_dot(scene())
+
+
+def test_a_link_is_followed_and_stays_a_link(tmp_path: Path):
+    (tmp_path / "pics").mkdir()
+    target = tmp_path / "pics" / "dsr.svg"
+    target.write_text("an old picture")
+    link = tmp_path / "latest.svg"
+    link.symlink_to(target)
+    draw(scene(), link)
+    assert link.is_symlink() and "<svg" in target.read_text()
+    dangling = tmp_path / "new.dot"
+    dangling.symlink_to(tmp_path / "pics" / "made.dot")  # its target is created, as `>` does
+    draw(scene(), dangling)
+    assert dangling.is_symlink() and '"robot" -> "person"' in (tmp_path / "pics" / "made.dot").read_text()
+    assert sorted(p.name for p in tmp_path.rglob("*")) == ["dsr.svg", "latest.svg", "made.dot", "new.dot", "pics"]
+
+
+def test_a_fifo_gets_the_whole_picture_and_stays_a_fifo(tmp_path: Path):
+    fifo = tmp_path / "pipe.png"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+
+    def read() -> None:
+        with open(fifo, "rb") as f:
+            got.append(f.read())
+
+    reader = threading.Thread(target=read, daemon=True)
+    reader.start()
+    draw(scene(), fifo)
+    reader.join(timeout=20)
+    assert got and got[0].startswith(b"\x89PNG") and got[0].endswith(b"IEND\xaeB`\x82")
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and [p.name for p in tmp_path.iterdir()] == ["pipe.png"]
+
+
+def test_a_link_to_a_device_writes_into_it(tmp_path: Path):
+    if not stat.S_ISCHR(os.stat("/dev/null").st_mode):
+        pytest.skip("no /dev/null character device here")
+    link = tmp_path / "discard.pdf"
+    link.symlink_to("/dev/null")
+    draw(scene(), link)
+    assert link.is_symlink() and stat.S_ISCHR(os.stat("/dev/null").st_mode)
+    with pytest.raises(OSError) as e:  # a folder behind the link: the message says so
+        (tmp_path / "folder.png").symlink_to(tmp_path)
+        draw(scene(), tmp_path / "folder.png")
+    assert "it is a folder" in e.value.strerror

@@ -223,3 +223,26 @@ def test_explain_shows_rules_without_match(project: Path, capsys):
     out = capsys.readouterr().out
     assert "on_help" in out and "fires when event command" in out
     assert "at_start (" in out and "no variables" in out
+
+
+def test_text_output_escapes_control_characters_json_keeps_them(project, capsys):
+    p = write(project, r"""grammar: speech.yaml
+cases:
+  - name: "red \x1b[31m alert\u202e"
+    given: snapshots/question.yaml
+    expect:
+      fires: [start_speaking]
+      actions: [{say: {text: "clear \x1b[2J screen"}}]
+""")
+    assert main(["test", str(p)]) == 1
+    out = capsys.readouterr().out
+    assert "\x1b" not in out and "\u202e" not in out
+    assert "::red \\x1b[31m alert\\u202e" in out and "clear \\x1b[2J screen" in out
+    assert main(["test", str(p), "--format", "json"]) == 1
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["cases"][0]["case"] == "red \x1b[31m alert\u202e"  # JSON keeps the real text
+    broken = project / "bad\x1b[31m.test.yaml"
+    broken.write_text("grammar: speech.yaml\ncases: []\n")
+    assert main(["test", str(broken)]) == 2
+    err = capsys.readouterr().err
+    assert "\x1b" not in err and "bad\\x1b[31m.test.yaml:2:8: 'cases' must be a non-empty list" in err

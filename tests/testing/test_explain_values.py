@@ -227,3 +227,30 @@ def test_watch_into_a_closed_pipe_ends_quietly(tmp_path):
     err = p.stderr.read().decode()
     assert p.wait(timeout=60) == 0, err
     assert "Broken pipe" not in err and "Traceback" not in err and "failed" not in err
+
+
+def test_watch_checks_against_the_ontology_above_the_grammar(tmp_path, capsys):
+    onto = (Path(__file__).resolve().parents[2] / "rules" / "ontology.yaml").as_posix()
+    project = tmp_path / "project"
+    project.mkdir()
+    (project / "pyproject.toml").write_text(f'[tool.clarc]\nontology = "{onto}"\n')
+    (project / "a.yaml").write_text(TIMED)
+    runs = tmp_path / "runs" / "a"  # a session's folder, outside the project
+    runs.mkdir(parents=True)
+    path = runs / "journal.jsonl"
+    g = loads_snapshot("dsr: 1\nnodes: {test: {type: test}, part: {type: test_part}}\n")
+    with JournalWriter(path).attach(g):
+        g.insert_node("r", "robto")  # the ontology has no such type
+    assert main(["explain", str(project / "a.yaml"), "--watch", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert (f"note: checking the journal against the ontology {onto} (configured above the grammar "
+            f"{project / 'a.yaml'})") in err
+    assert "did you mean 'robot'" in err and f"{path}:" in err and "Traceback" not in err
+    # No ontology above the grammar: the journal's project's, and said so.
+    (project / "pyproject.toml").rename(tmp_path / "runs" / "pyproject.toml")
+    assert main(["explain", str(project / "a.yaml"), "--watch", str(path)]) == 2
+    assert f"(configured above the journal {path})" in capsys.readouterr().err
+    (tmp_path / "runs" / "pyproject.toml").unlink()
+    assert main(["explain", str(project / "a.yaml"), "--watch", str(path)]) == 0
+    assert (f"no [tool.clarc] ontology configured above the grammar {project / 'a.yaml'} or the journal "
+            f"{path}: ontology checks are off") in capsys.readouterr().err

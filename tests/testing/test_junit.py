@@ -136,3 +136,20 @@ def test_clarc_test_junit(project, tmp_path, capsys):
     missing = tmp_path / "no" / "junit.xml"
     assert main(["test", str(project / "speech.test.yaml"), "--junit", str(missing)]) == 2
     assert "cannot write" in capsys.readouterr().err and not missing.parent.exists()
+
+
+def test_junit_onto_a_folder_is_refused_before_the_cases_run(project, tmp_path, capsys):
+    folder = tmp_path / "reports"
+    folder.mkdir()
+    assert main(["test", str(project / "speech.test.yaml"), "--junit", str(folder)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and f"cannot write {folder}: it is a folder; name a file in it" in err
+    assert list(folder.iterdir()) == []
+
+
+def test_junit_through_a_link_writes_its_target(project, tmp_path, capsys):
+    (tmp_path / "ci").mkdir()
+    link = tmp_path / "junit.xml"
+    link.symlink_to(tmp_path / "ci" / "results.xml")
+    assert main(["test", str(project / "speech.test.yaml"), "--junit", str(link)]) == 1
+    assert link.is_symlink() and ET.parse(tmp_path / "ci" / "results.xml").getroot().get("tests") == "3"

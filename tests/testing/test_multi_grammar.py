@@ -187,6 +187,31 @@ cases:
      "'grammar' and 'grammars' exclude each other"),
     (HEAD.replace("grammars: [speech.yaml, safety.yaml, body.yaml]", "grammars: []") + FALL
      + "      fires: []\n", 1, 11, "'grammars' names no grammar"),
+    # one rule named twice, as the list and the map forms write it
+    (HEAD + FALL.replace("running: [speech.start_speaking]", "running: {start_speaking: 3s, speech.start_speaking: 2s}")
+     + "      fires: []\n", 5, 35,
+     "rule 'speech.start_speaking' is named twice in 'running' (first as 'start_speaking' at line 5)"),
+    (HEAD + FALL.replace("running: [speech.start_speaking]", "running: [start_speaking, speech.start_speaking]")
+     + "      fires: []\n", 5, 31,
+     "rule 'speech.start_speaking' is named twice in 'running' (first as 'start_speaking' at line 5)"),
+    (HEAD + FALL.replace("running: [speech.start_speaking]", "running: [speech.start_speaking, start_speaking]")
+     + "      fires: []\n", 5, 38, "rule 'start_speaking' is 'speech.start_speaking', named twice in 'running'"),
+    (HEAD + FALL.replace("running: [speech.start_speaking]", "running: [start_speaking, start_speaking]")
+     + "      fires: []\n", 5, 31, "rule 'start_speaking' is named twice in 'running' (first at line 5)"),
+    # durations a test could never wait
+    (HEAD + FALL.replace("running: [speech.start_speaking]", "running: {speech.start_speaking: .inf}")
+     + "      fires: []\n", 5, 38, "'running' speech.start_speaking: inf is not a duration: write a finite one"),
+    (HEAD + FALL.replace('events: ["phase(name=fallen)"]', "advance: .inf") + "      fires: []\n", 6, 14,
+     "'advance': inf is not a duration: write a finite one"),
+    (HEAD + FALL.replace('events: ["phase(name=fallen)"]', "advance: .nan") + "      fires: []\n", 6, 14,
+     "'advance': nan is not a duration: write a finite one"),
+    (HEAD + FALL.replace('events: ["phase(name=fallen)"]', "advance: -.inf") + "      fires: []\n", 6, 14,
+     "'advance': -inf is not a duration: write a finite one"),
+    (HEAD + FALL.replace('events: ["phase(name=fallen)"]', "advance: 1" + "0" * 400 + "s") + "      fires: []\n",
+     6, 14, "is too long a duration: write a finite one"),
+    # a folder is not a grammar file
+    (HEAD.replace("body.yaml]", "snapshots]") + FALL + "      fires: []\n", 1, 38,
+     "grammar snapshots is a folder, not a grammar file"),
 ])
 def test_mistakes_are_reported_at_their_place(project, capsys, text, line, column, message):
     p = write(project, text)
@@ -198,6 +223,18 @@ def test_mistakes_are_reported_at_their_place(project, capsys, text, line, colum
     assert main(["test", str(p)]) == 2
     err = capsys.readouterr().err
     assert f"t.test.yaml:{line}:{column}: " in err and message in err and "Traceback" not in err
+
+
+def test_a_folder_of_grammars_names_its_grammar_files(project, tmp_path):
+    (project / "more").mkdir()
+    for name in ("safety.yaml", "body.yaml"):
+        shutil.move(project / name, project / "more" / name)
+    (project / "more" / "notes.yaml").write_text("just: notes\n")
+    p = write(project, "grammars: [speech.yaml, more/]\ncases:\n" + FALL + "      fires: []\n")
+    with pytest.raises(RuleTestError) as e:
+        load_rule_tests(p)
+    assert str(e.value).startswith(f"{p}:1:25: grammar more/ is a folder, not a grammar file")
+    assert e.value.hint.startswith("name the grammar files in it: grammars: [more/body.yaml, more/safety.yaml]")
 
 
 # ------------------------------------------------------------ agents: --
