@@ -17,6 +17,7 @@ as disable). --format sarif writes SARIF 2.1.0 for code-scanning services;
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -35,7 +36,8 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--format", choices=sorted(FORMATS), default="text",
                    help="text (default), json, github (workflow annotations) or sarif (SARIF 2.1.0)")
     p.add_argument("-o", "--output", metavar="FILE",
-                   help="write the report to FILE (whole or not at all) instead of standard output")
+                   help="write the report to FILE (whole or not at all) instead of standard output "
+                        "(- : standard output)")
     p.add_argument("--select", action="append", metavar="CODE",
                    help="only these checks (codes, names or code prefixes, comma-separated); "
                         "replaces the configuration's select and ignore")
@@ -58,17 +60,72 @@ def _split(values: list[str] | None) -> list[str] | None:
     return [v.strip() for item in values for v in item.split(",") if v.strip()]
 
 
+def _check_output(output: str | None) -> str | None:
+    """The file ``--output`` names (None: standard output, which must be open)."""
+    if output is not None and not output.strip():
+        raise UsageError("--output names no file: give a file name, or - for standard output")
+    if output is not None and output != "-":
+        return output
+    if sys.stdout is None:  # started with it closed (>&-)
+        raise UsageError("standard output is closed: nothing to write the report to; "
+                         "give --output FILE")
+    return None
+
+
+def _quiet_stdout() -> None:
+    """The reader of standard output went away (``| head``): the rest is not wanted. Its
+    descriptor is pointed at the null device, so the interpreter's last flush does not complain."""
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):
+        return
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    os.dup2(devnull, fd)
+    os.close(devnull)
+
+
+def _print(text: str) -> None:
+    """Text on standard output (``--list``, ``--explain``); quiet when its reader went away."""
+    try:
+        print(text)
+    except BrokenPipeError:
+        _quiet_stdout()
+    except OSError as e:
+        raise UsageError(f"cannot write to standard output: {e.strerror or e}") from e
+
+
+def _write_report(report: str, output: str | None) -> None:
+    if output is not None:
+        write_atomic(output, report)
+        return
+    try:
+        sys.stdout.write(report)
+        sys.stdout.flush()
+    except BrokenPipeError:  # | head: the reader has what it wanted
+        _quiet_stdout()
+    except OSError as e:  # EBADF: standard output is not open for writing
+        raise UsageError(f"cannot write the report to standard output: {e.strerror or e}; "
+                         "give --output FILE") from e
+
+
+def _note(text: str) -> None:
+    if sys.stderr is not None:  # never print(file=None): that would write to stdout
+        try:
+            print(text, file=sys.stderr)
+        except OSError:
+            pass
+
+
 def run(args: argparse.Namespace) -> int:
+    output = _check_output(args.output)
     if args.list:
-        for c in REGISTRY:
-            print(f"{c.code}  {c.name:<18} {c.severity:<8} {c.summary()}")
+        _print("\n".join(f"{c.code}  {c.name:<18} {c.severity:<8} {c.summary()}" for c in REGISTRY))
         return 0
     if args.explain:
         c = find(args.explain)
         if c is None:
             raise UsageError(f"no check {args.explain!r}: see clarc lint --list")
-        print(f"{c.code} {c.name} ({c.severity})\n")
-        print(c.doc())
+        _print(f"{c.code} {c.name} ({c.severity})\n\n{c.doc()}")
         return 0
     if not args.paths and not args.agent:
         raise UsageError("give the files or folders to lint, e.g. clarc lint grammars/ rules/")
@@ -89,23 +146,19 @@ def run(args: argparse.Namespace) -> int:
         linter.config_for(f)
     ctx = build_context(args.paths, args.ontology, args.no_ontology, agent_files=args.agent)
     if ctx.ontology is None and not args.no_ontology and ctx.ontology_error is None:
-        print("note: no [tool.clarc] ontology configured: ontology checks are off", file=sys.stderr)
+        _note("note: no [tool.clarc] ontology configured: ontology checks are off")
     diags = linter.run(ctx)
     if args.format == "sarif":
         project = linter.config_for(files[0]).root if files else None
         report = format_sarif(diags, source_root(project or Path.cwd()))
     else:
         report = FORMATS[args.format](diags)
-    if args.output:
-        write_atomic(args.output, report)
-    else:
-        sys.stdout.write(report)
+    _write_report(report, output)
     errors = sum(d.severity == ERROR for d in diags)
     warnings = len(diags) - errors
     if args.format == "text":
         n = len(ctx.files)
-        print(f"{n} file{'s' if n != 1 else ''} checked: {errors} error(s), "
-              f"{warnings} warning(s)", file=sys.stderr)
+        _note(f"{n} file{'s' if n != 1 else ''} checked: {errors} error(s), {warnings} warning(s)")
     if errors or (args.strict and warnings):
         return 1
     return 0

@@ -24,7 +24,9 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from clarc.dsr.errors import YAMLSourceError
 from clarc.dsr.ontology import did_you_mean
+from clarc.dsr.source import decode_utf8
 from clarc.errors import SourceError
 from clarc.lint.selection import is_known, unknown_message
 from clarc.lint.tomlpos import locate
@@ -100,6 +102,9 @@ def glob_pattern(glob: str) -> re.Pattern[str]:
     True
     >>> bool(glob_pattern("grammars/**/x.yaml").fullmatch("grammars/a/b/x.yaml"))
     True
+
+    Raises:
+        ValueError: a ``[`` that is never closed, or a class such as ``[z-a]``.
     """
     text = glob[2:] if glob.startswith("./") else glob
     text = text.rstrip("/")
@@ -119,16 +124,24 @@ def glob_pattern(glob: str) -> re.Pattern[str]:
             out.append("[^/]*")
         elif ch == "?":
             out.append("[^/]")
-        elif ch == "[" and "]" in text[i + 2:]:
-            end = text.index("]", i + 2)
+        elif ch == "[":
+            end = text.find("]", i + 2)  # a ']' right after '[' (or '[!') is in the class
+            if text.startswith("[!]", i):
+                end = text.find("]", i + 3)
+            if end < 0:
+                raise ValueError(f"the '[' at character {i + 1} opens a class that is never closed")
             body = text[i + 1:end]
-            out.append("[" + ("^" + body[1:] if body.startswith("!") else body).replace("\\", "\\\\") + "]")
+            body = body.replace("\\", "\\\\").replace("[", "\\[")
+            out.append("[" + ("^" + body[1:] if body.startswith("!") else body) + "]")
             i = end + 1
             continue
         else:
             out.append(re.escape(ch))
         i += 1
-    return re.compile("".join(out) + "(?:/.*)?")
+    try:
+        return re.compile("".join(out) + "(?:/.*)?")
+    except re.error as e:  # a class such as [z-a]
+        raise ValueError(f"a class that matches nothing ({e.msg})") from None
 
 
 def find_pyproject(start: str | Path) -> tuple[Path, str, dict[str, Any]] | None:
@@ -144,9 +157,18 @@ def find_pyproject(start: str | Path) -> tuple[Path, str, dict[str, Any]] | None
         if not candidate.is_file():
             continue
         try:
-            text = candidate.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError):
+            raw = candidate.read_bytes()
+        except OSError:
             continue
+        try:
+            text = decode_utf8(raw, str(candidate))
+        except YAMLSourceError as e:
+            if b"tool.clarc" not in raw:
+                continue
+            # TOML is UTF-8: the file is not TOML, as when it does not parse.
+            raise LintConfigError(f"not valid TOML: {e.message}", file=str(candidate), line=e.line,
+                                  column=e.column,
+                                  hint="save the file as UTF-8: clarc reads its [tool.clarc] table") from None
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as e:
@@ -261,7 +283,14 @@ class _Reader:
                 raise self.error(("per-file-ignores", glob),
                                  "per-file-ignores: an empty glob matches no file",
                                  'e.g. "grammars/experimental/*.yaml" = ["C402"]')
-            out.append(PathRule(glob, self.codes(("per-file-ignores", glob), codes), glob_pattern(glob)))
+            try:
+                pattern = glob_pattern(glob)
+            except ValueError as e:
+                hint = ("close the class, as in \"grammars/[ab]*.yaml\", or write [[] for a '[' itself"
+                        if "never closed" in str(e) else "write a range low to high, as in [a-z]")
+                raise self.error(("per-file-ignores", glob), f"per-file-ignores: glob {glob!r}: {e}",
+                                 hint) from None
+            out.append(PathRule(glob, self.codes(("per-file-ignores", glob), codes), pattern))
         return tuple(out)
 
 

@@ -11,18 +11,24 @@ A directive names checks by code (``C402``), by name (``never-enabled``)
 or by a code prefix (``C4``); without ``=...`` it turns off every check
 (``# clarc: disable``, ``# clarc: disable-file``, a bare ``# noqa``). A
 reason may follow the codes after ``--``. Directives are read from the
-file's comments: a ``#`` at the start of a line or after a space.
+file's comments: a ``#`` at the start of a line or after a space, outside
+every scalar (a ``#`` in a block scalar or a quoted string is text).
 """
 
 from __future__ import annotations
 
 import re
 from dataclasses import dataclass, replace
+from typing import Iterator
+
+from clarc.dsr.source import quote_element_items
+from clarc.lint.scalars import text_spans
 
 
 KINDS = {"disable": "line", "disable-next-line": "next-line", "disable-file": "file"}
 
 _HASH = re.compile(r"(?:^|(?<=\s))#")
+_CANDIDATE = re.compile(r"#\s*(?:clarc\s*:|noqa\b)", re.I)
 _CLARC = re.compile(r"#\s*clarc\s*:\s*(?P<kind>[A-Za-z_-]*)")
 _EQUALS = re.compile(r"\s*=\s*")
 _COMMA = re.compile(r"\s*,\s*")
@@ -73,10 +79,7 @@ def parse(text: str) -> tuple[list[Directive], list[Malformed]]:
     """The directives of a file's text, and the comments that are not quite directives."""
     found: list[Directive] = []
     bad: list[Malformed] = []
-    for lineno, line in enumerate(text.splitlines(), 1):
-        start = comment_start(line)
-        if start is None:
-            continue
+    for lineno, line, start in comments(text):
         for h in _HASH.finditer(line, start):
             got = _clarc(line, h.start(), lineno, bad)
             if got is None:
@@ -87,9 +90,31 @@ def parse(text: str) -> tuple[list[Directive], list[Malformed]]:
     return found, bad
 
 
+def comments(text: str) -> Iterator[tuple[int, str, int]]:
+    """(line number, line, column of its ``#``) of each line whose comment may be a
+    directive: only real YAML comments count, never a ``#`` inside a scalar (a block
+    scalar, a quoted one over several lines). Where the YAML cannot be scanned
+    (after a syntax error), each line is read on its own (:func:`comment_start`)."""
+    lines = text.splitlines()
+    candidates = [i for i, line in enumerate(lines) if _CANDIDATE.search(line)]
+    if not candidates:
+        return
+    quoted, changed = quote_element_items(text)  # as the loader reads it: same lines
+    spans, broken = text_spans(quoted)
+    for i in candidates:
+        line = lines[i]
+        if i in changed or (broken is not None and i >= broken):
+            start = comment_start(line)
+        else:
+            start = next((h.start() for h in _HASH.finditer(line)
+                          if not any(a <= (i, h.start()) < b for a, b in spans)), None)
+        if start is not None:
+            yield i + 1, line, start
+
+
 def comment_start(line: str) -> int | None:
-    """Where the YAML comment of a line starts: the first ``#`` at the start or
-    after a space that is not inside a quoted scalar (one that opens on this line)."""
+    """Where the YAML comment of a line read on its own starts: the first ``#`` at the
+    start or after a space that is not inside a quoted scalar (one that opens on this line)."""
     quote = ""
     previous = ""
     i = 0

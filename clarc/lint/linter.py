@@ -108,7 +108,7 @@ class Linter:
             # Whether a check found nothing is only known for the checks of one file,
             # and only when the ontology checks could run.
             local = {c.code for c in todo if c.scope == "grammar"} if ctx.ontology is not None else set()
-            kept += [d for d in self._comment_problems(ctx.files, local)
+            kept += [d for d in self._comment_problems(ctx.files, local, unloaded(ctx))
                      if self.active(d.file, d.code) and not self._suppressed(d, count=False)]
         return sorted(self._graded(d) for d in kept)
 
@@ -145,9 +145,11 @@ class Linter:
                         comments.used.add((i, column))
         return hit
 
-    def _comment_problems(self, files: list[Path], ran: set[str]) -> list[Diagnostic]:
+    def _comment_problems(self, files: list[Path], ran: set[str],
+                          unloaded: set[Path]) -> list[Diagnostic]:
         """C901: unknown checks in disable comments, unreadable ones, and
-        ``# clarc:`` comments that turned off a check of ``ran`` that found nothing there."""
+        ``# clarc:`` comments that turned off a check of ``ran`` that found nothing there
+        (not judged in the ``unloaded`` files: their checks did not see all of them)."""
         out: list[Diagnostic] = []
         meta = find(META)
         severity = meta.severity if meta is not None else "warning"
@@ -166,7 +168,8 @@ class Linter:
                                               "see clarc lint --list for the codes and names"))
                         continue
                     codes = matching([selector]) - {META}
-                    if (i, column) in comments.used or not codes or directive.form == "noqa":
+                    if (i, column) in comments.used or not codes or directive.form == "noqa" \
+                            or f.resolve() in unloaded:
                         continue
                     if any(c in ran and self.active(f, c) for c in codes):
                         where = {"line": "on this line", "next-line": "on the next line",
@@ -179,6 +182,21 @@ class Linter:
                                               "the disable comment is stale",
                                               hint))
         return out
+
+
+def unloaded(ctx: LintContext) -> set[Path]:
+    """The files that did not load, or not whole (C001, C002 and the file errors C501-C503):
+    the checks did not look at all of them, so a check finding nothing there says nothing."""
+    errors = [e for gf in ctx.grammars for e in gf.errors
+              if getattr(e, "code", "schema") in ("yaml-syntax", "schema")]
+    errors += [*ctx.test_errors, *ctx.other_errors]
+    errors += [s.error for s in ctx.snapshots if s.error is not None]
+    errors += [g.error for rt in ctx.rule_tests for g in rt.givens if g is not None and g.error is not None]
+    out = {Path(e.file).resolve() for e in errors if getattr(e, "file", None)}
+    out |= {gf.path.resolve() for gf in ctx.grammars if gf.grammar is None and gf.tests is None}
+    if ctx.ontology_error is not None and getattr(ctx.ontology_error, "file", None):
+        out.add(Path(ctx.ontology_error.file).resolve())
+    return out
 
 
 def lint(ctx: LintContext, checks: list[Check] | None = None,

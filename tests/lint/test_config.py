@@ -293,3 +293,86 @@ def test_a_stale_disable_comment_is_reported(project, capsys):
     assert "disable-next-line" in stale[1]["hint"]  # a comment alone on its line covers only itself
     _, diags = lint(capsys, "--ignore", "C901", str(f))
     assert not [d for d in diags if d["code"] == "C901"]
+
+
+@pytest.mark.parametrize("description", [
+    "|\n      block scalar\n      # clarc: disable-file",
+    ">\n      folded # clarc: disable-file",
+    '"multi\n      # clarc: disable-file"',
+    "'multi\n      # clarc: disable-file'",
+])
+def test_a_directive_inside_a_scalar_over_several_lines_is_text(project, capsys, description):
+    f = project / "grammars" / "speech.yaml"
+    f.write_text(GRAMMAR.replace("  - name: lonely\n",
+                                 f"  - name: lonely\n    description: {description}\n"))
+    _, diags = lint(capsys, str(f))
+    assert {code for code, _ in planted(diags)} == PLANTED
+    assert not [d for d in diags if d["code"] == "C901"]
+
+
+def test_a_comment_after_a_block_scalar_header_is_a_comment(project, capsys):
+    f = project / "grammars" / "speech.yaml"
+    f.write_text(GRAMMAR.replace("  - name: lonely\n",
+                                 "  - name: lonely\n    description: |  # clarc: disable-file=C301\n"
+                                 "      # not a comment: the text\n"))
+    _, diags = lint(capsys, str(f))
+    assert {code for code, _ in planted(diags)} == PLANTED - {"C301"}
+
+
+@pytest.mark.parametrize("broken", ['    after: ["r -lost-> p"\n', "    aftre: []\n"])
+def test_disable_comments_of_a_file_that_did_not_load_are_not_stale(project, capsys, broken):
+    f = with_comments(project, l5="# clarc: disable=C102", l14="# clarc: disable=C402")
+    f.write_text(f.read_text().replace('    after: ["r -lost-> p"]\n', broken))
+    _, diags = lint(capsys, str(f))
+    assert {d["code"] for d in diags} & {"C001", "C002"}
+    assert not [d for d in diags if d["code"] == "C901"]
+    f = with_comments(project, l5="# clarc: disable=C1O2")  # an unknown code is still one
+    f.write_text(f.read_text().replace('    after: ["r -lost-> p"]\n', broken))
+    _, diags = lint(capsys, str(f))
+    assert [d["message"] for d in diags if d["code"] == "C901"] == \
+        ["'# clarc: disable' names no check 'C1O2' (did you mean 'C102'?)"]
+
+
+@pytest.mark.parametrize("glob, words", [
+    ("[", "glob '[': the '[' at character 1 opens a class that is never closed"),
+    ("grammars/[ab.yaml", "never closed"),
+    ("grammars/[z-a].yaml", "a class that matches nothing"),
+])
+def test_an_invalid_glob_is_an_error_at_its_place(project, capsys, glob, words):
+    configure(project, f'[tool.clarc.lint.per-file-ignores]\n"grammars/*.yaml" = ["C1"]\n"{glob}" = ["C4"]\n')
+    assert main(["lint", str(project / "grammars")]) == 2
+    err = capsys.readouterr().err
+    assert "pyproject.toml:6:1: [tool.clarc.lint] per-file-ignores: " in err and words in err
+    assert "hint:" in err
+
+
+def test_a_glob_class_holding_brackets_matches_them():
+    assert glob_pattern("[[]x.yaml").fullmatch("[x.yaml")
+    assert glob_pattern("[]]x.yaml").fullmatch("]x.yaml")
+    assert glob_pattern("[!]]x.yaml").fullmatch("ax.yaml")
+
+
+def test_a_pyproject_that_is_not_utf8_is_an_error_like_invalid_toml(project, capsys):
+    (project / "pyproject.toml").write_bytes(b'[project]\nname = "caf\xe9"\n' + HEAD.encode())
+    assert main(["lint", str(project / "grammars")]) == 2
+    err = capsys.readouterr().err
+    assert "pyproject.toml:2:12: not valid TOML: invalid UTF-8 (byte 0xe9)" in err
+    assert "no [tool.clarc] ontology configured" not in err
+    (project / "pyproject.toml").write_bytes(b'[project]\nname = "caf\xe9"\n')  # not clarc's: passed over
+    assert main(["lint", str(project / "grammars")]) == 0
+    assert "no [tool.clarc] ontology configured" in capsys.readouterr().err
+
+
+def test_directives_on_lines_read_on_their_own(project, capsys):
+    """An unquoted element item (which the loader quotes) and the lines after a syntax
+    error are read line by line, as before: their comments still count."""
+    f = project / "grammars" / "speech.yaml"
+    f.write_text(GRAMMAR.replace('    before: ["r -is_with-> p {nme: 1}"]\n',
+                                 "    before:\n      - r -is_with-> p {nme: 1}  # clarc: disable=C203\n"))
+    _, diags = lint(capsys, str(f))
+    assert [d["line"] for d in diags if d["code"] == "C203"] == [20]  # not 19, the item's line
+    f.write_text(GRAMMAR.replace('    after: ["r -lost-> p"]\n', '    after: ["r -lost-> p"\n')
+                 + "# clarc: disable=C1O2\n")
+    _, diags = lint(capsys, str(f))
+    assert [(d["line"], "no check 'C1O2'" in d["message"]) for d in diags if d["code"] == "C901"] == \
+        [(len(GRAMMAR.splitlines()) + 1, True)]

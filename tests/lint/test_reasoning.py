@@ -411,3 +411,148 @@ def test_the_project_lints_clean_with_the_new_checks(capsys):
     assert main(["lint", "--select", codes, str(ROOT / "grammars"), str(ROOT / "rules"),
                  str(ROOT / "examples")]) == 0
     assert capsys.readouterr().out == ""
+
+
+# ------------------------------------------- positions in every scalar style --
+
+# The same contradiction written in each YAML style a guard can take; the culprit
+# '$person.distance < 1' is reported where it is written, not where the guard parser,
+# laying the value out from its first character, would put it.
+STYLES = {
+    "folded": """      where: >-
+        $person.name != 'a' and
+        $person.distance > 2 and
+        $person.distance < 1
+""",
+    "escapes": """      where: "$person.name != \\"\\u00e9\\u00e9\\u00e9\\" and $person.distance > 2 and $person.distance < 1"
+""",
+    "literal": """      where: |
+        $person.distance > 2
+          and $person.distance < 1
+""",
+    "single quotes": """      where: '$person.name != ''it'' and $person.distance > 2 and $person.distance < 1'
+""",
+    "double quotes over two lines": """      where: "$person.name != 'x' and
+        $person.distance > 2 and $person.distance < 1"
+""",
+    "plain over two lines": """      where:
+        $person.name != 'x' and
+        $person.distance > 2 and $person.distance < 1
+""",
+}
+
+
+def styled(where: str, action: str = "note(text='p')") -> str:
+    return rule(f"""  - name: p
+    match:
+      nodes: {{person: person}}
+{where}    action: {action}
+""")
+
+
+@pytest.mark.parametrize("style", STYLES)
+def test_impossible_guard_is_placed_in_every_scalar_style(project, capsys, style):
+    text = styled(STYLES[style])
+    diags = lint(capsys, project, text, "C106")
+    assert [(d["line"], d["column"]) for d in diags] == [at(text, "$person.distance < 1")]
+
+
+def test_type_and_attribute_problems_of_a_guard_are_placed_where_they_are(project, capsys):
+    text = styled("""      where: |
+        $person.name != 'x'
+          and $person.nme > 3
+          and $person.name > 3
+""")
+    assert [(d["line"], d["column"]) for d in lint(capsys, project, text, "C203")] == \
+        [at(text, "$person.nme")]
+    assert [(d["line"], d["column"]) for d in lint(capsys, project, text, "C105")] == \
+        [at(text, "$person.name > 3")]
+
+
+@pytest.mark.parametrize("where, culprit, opened", [
+    ("""      where: |
+        $person.name != 'x'
+          and ($person.distance = 3
+""", "= 3", None),
+    ("""      where: "$person.name != \\"\\u00e9\\" and $person.distance = 3"
+""", "= 3", None),
+    ("""      where: >
+        $person.name != 'x' and
+        ($person.distance > 3
+""", None, "($person.distance > 3"),
+])
+def test_a_guard_syntax_error_is_placed_where_it_is(project, capsys, where, culprit, opened):
+    text = styled(where)
+    diags = lint(capsys, project, text, "C104")
+    assert len(diags) == 1
+    if culprit is not None:
+        assert (diags[0]["line"], diags[0]["column"]) == at(text, culprit)
+    else:  # the end of the guard, and the '(' the hint names
+        line, column = at(text, opened)
+        assert (diags[0]["line"], diags[0]["column"]) == (line, column + len(opened))
+        assert f"opened at {line}:{column}" in diags[0]["hint"]
+
+
+# ------------------------------------------------------ messages that say it all --
+
+def test_a_forbidden_node_attribute_is_shown_with_its_bang(project, capsys):
+    text = rule("""  - name: unseen
+    match:
+      nodes: {robot: robot, person: {type: person, attrs: {visible: false}}}
+    before: ["robot -lost-> person", "!person {visible: false}"]
+    action: call_clinician(reason='lost')
+""")
+    diags = lint(capsys, project, text, "C307")
+    assert "'!person {visible: False}' in before forbids" in diags[0]["message"]
+
+
+def test_an_exclusive_pair_says_where_each_edge_comes_from(project, capsys):
+    text = rule("""  - name: both
+    match:
+      nodes: {robot: robot, speaking: status}
+      edges: ["robot -is-> speaking"]
+    before: ["robot -is_not-> speaking"]
+    action: note(text='both')
+""")
+    diags = lint(capsys, project, text, "C205")
+    assert [(d["line"], d["column"]) for d in diags] == [at(text, "robot -is_not->")]
+    assert "'robot -is-> speaking' (match.edges, line 6) and 'robot -is_not-> speaking' " \
+        "(before, line 7)" in diags[0]["message"]
+    assert diags[0]["hint"] == "leave one of them out of match.edges or before"
+
+
+# ---------------------------------------------- timers: additions are not changes --
+
+GOT = """agent: safety
+rules:
+  - name: t1
+    match:
+      nodes: {person: person, answer: status}
+      edges: ["person -got-> answer {value: $v}"]
+    for: 5s
+    action: note(text='got ' + str($v))
+"""
+
+
+@pytest.mark.parametrize("before, after, warned", [
+    # waiting and got are one exclusive group: got cannot exist yet, so it is added
+    ('["person -waiting-> answer"]', '["person -got-> answer {value: $stages}"]', False),
+    # the writer forbids the edge: it is added
+    ('["!person -got-> answer"]', '["person -got-> answer {value: $stages}"]', False),
+    # the writer has the edge: its value changes
+    ('["person -got-> answer {value: 1}"]', '["person -got-> answer {value: $stages}"]', True),
+    # nothing says the edge is absent: the write may update it
+    ('[]', '["person -got-> answer {value: $stages}"]', True),
+])
+def test_a_for_rule_is_warned_only_about_writes_that_change_what_it_binds(project, capsys, before,
+                                                                          after, warned):
+    (project / "grammars" / "hmc.yaml").write_text(f"""agent: hmc
+rules:
+  - name: command_watched
+    on: command_seen(stages=$stages)
+    match: {{nodes: {{person: person, answer: {{type: status, name: answer}}}}}}
+    before: {before}
+    after: {after}
+""")
+    diags = lint(capsys, project, GOT, "C309", "safety.yaml")
+    assert [(d["line"], d["column"]) for d in diags] == ([at(GOT, "value: $v")] if warned else [])

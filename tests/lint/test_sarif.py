@@ -7,6 +7,8 @@ import errno
 import json
 import os
 import re
+import subprocess
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -366,3 +368,54 @@ def test_a_full_disk_midway_leaves_no_partial_file(tmp_path, monkeypatch):
         output.write_atomic(tmp_path / "out.json", "x" * 1000)
     assert "cannot write" in str(e.value) and os.strerror(errno.ENOSPC) in str(e.value)
     assert list(tmp_path.iterdir()) == []
+
+
+# ------------------------------------------------------ standard output ---
+
+
+def test_a_dash_means_standard_output_and_an_empty_name_is_refused(project, capsys):
+    g = str(project / "grammars")
+    main(["lint", "--format", "json", g])
+    printed = capsys.readouterr().out
+    assert main(["lint", "--format", "json", "-o", "-", g]) == 1
+    assert capsys.readouterr().out == printed and not (project / "-").exists()
+    assert main(["lint", "-o", "", g]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and "--output names no file" in err
+
+
+def test_a_closed_standard_output_is_a_usage_error_unless_there_is_an_output(project, capsys, monkeypatch):
+    g = str(project / "grammars")
+    monkeypatch.setattr("sys.stdout", None)  # started with it closed (>&-)
+    assert main(["lint", g]) == 2
+    err = capsys.readouterr().err
+    assert "standard output is closed" in err and "--output FILE" in err and "internal error" not in err
+    assert main(["lint", "--format", "sarif", "-o", str(project / "out.sarif"), g]) == 1
+    assert json.loads((project / "out.sarif").read_text())["version"] == "2.1.0"
+
+
+def test_a_standard_output_not_open_for_writing_is_a_usage_error(project, capsys, monkeypatch):
+    class ReadOnly:
+        def write(self, text: str) -> int:
+            raise OSError(errno.EBADF, os.strerror(errno.EBADF))
+
+        def flush(self) -> None:
+            pass
+
+    monkeypatch.setattr("sys.stdout", ReadOnly())
+    assert main(["lint", str(project / "grammars")]) == 2
+    err = capsys.readouterr().err
+    assert f"cannot write the report to standard output: {os.strerror(errno.EBADF)}" in err
+    assert "internal error" not in err
+
+
+@pytest.mark.parametrize("args", [["--format", "sarif"], ["--list"]])
+def test_a_reader_that_goes_away_ends_the_report_quietly(project, args):
+    """``clarc lint ... | head``: no error, and the exit status is still the lint's."""
+    proc = subprocess.Popen([sys.executable, "-m", "clarc", "lint", *args, str(project / "grammars")],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=project)
+    assert proc.stdout is not None and proc.stderr is not None
+    proc.stdout.close()  # the reader is gone before the report is written
+    err = proc.stderr.read().decode()
+    assert proc.wait(timeout=120) == (0 if "--list" in args else 1)
+    assert err == ""

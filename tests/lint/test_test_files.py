@@ -125,3 +125,44 @@ def test_only_the_rule_tests_given_are_checked(project, capsys):
     f = project / "grammars" / "speech.yaml"
     assert main(["lint", "--format", "json", "--select", "C303", str(f)]) == 0
     assert json.loads(capsys.readouterr().out) == []
+
+
+def test_the_hint_of_an_unknown_rule_of_an_agent_lists_that_agents_rules(project, capsys):
+    text = """grammars: [../speech.yaml, ../pelea.yaml]
+cases:
+  - name: both
+    given: snapshots/item.yaml
+    expect: {fires: [speech.start_speakin]}
+"""
+    diags = lint_test(capsys, project, text)
+    assert [d["code"] for d in diags] == ["C504"]
+    assert "agent 'speech' has no rule 'start_speakin' (did you mean 'start_speaking'?)" in diags[0]["message"]
+    assert diags[0]["hint"].startswith("rules of speech: ") and "pelea" not in diags[0]["hint"]
+    assert "start_speaking" in diags[0]["hint"]
+
+
+def test_an_action_called_with_other_arguments_names_each_signature_once(project, capsys):
+    text = """grammar: ../pelea.yaml
+cases:
+  - name: scores
+    given: snapshots/item.yaml
+    expect: {actions: [{score: {item: feeding}}, {score: {}}]}
+"""  # two rules of PELEA call score(item=..., heard=...)
+    diags = [d for d in lint_test(capsys, project, text) if d["code"] == "C504"]
+    assert [d["message"] for d in diags] == \
+        ["actions: score is called with the arguments (heard, item), never (item)",
+         "actions: score is called with the arguments (heard, item), never without arguments"]
+
+
+def test_an_event_of_an_agent_that_hears_none(project, capsys):
+    (project / "grammars" / "safety.yaml").write_text("""agent: safety
+rules:
+  - name: heard
+    on: answer(value=$v)
+    match: {nodes: {test: test}}
+    after: ["test {current: $v}"]
+""")
+    main(["lint", "--format", "json", "--select", "C304", str(project / "grammars" / "safety.yaml")])
+    diags = json.loads(capsys.readouterr().out)
+    assert [(d["message"], d["hint"]) for d in diags] == \
+        [("agent 'safety' hears no event 'answer'", "agent 'safety' has no events at all")]

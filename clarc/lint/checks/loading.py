@@ -6,12 +6,18 @@ rule model; each check here reports the loader's findings of its kind.
 
 from __future__ import annotations
 
+import re
+from dataclasses import replace
+from functools import partial
 from typing import Iterator
 
+from clarc.dsr.source import Mark
+from clarc.errors import GrammarError
+from clarc.grammar import expr as expr_mod
 from clarc.lint.checks.base import Check
 from clarc.lint.diagnostics import Diagnostic
-
 from clarc.lint.project import GrammarFile, LintContext
+from clarc.lint.scalars import SourceText, naive_offset
 
 
 class _LoaderCheck(Check):
@@ -126,6 +132,13 @@ class BadExpression(_LoaderCheck):
 
     code, name, kind = "C104", "bad-expression", "bad-expression"
 
+    def check_grammar(self, ctx: "LintContext", gf: "GrammarFile") -> Iterator[Diagnostic]:
+        source: SourceText | None = None
+        for d in super().check_grammar(ctx, gf):
+            if source is None:
+                source = SourceText(d.file)
+            yield _placed(d, source)
+
 
 class StateInvariant(_LoaderCheck):
     """A state that would break the DSR's invariants: a self-loop, a second RT
@@ -143,3 +156,38 @@ class StateInvariant(_LoaderCheck):
     """
 
     code, name, kind = "C206", "state-invariant", "state-invariant"
+
+
+_OPENED_AT = re.compile(r"opened at (\d+):(\d+)")
+
+
+def _placed(d: Diagnostic, source: SourceText) -> Diagnostic:
+    """A guard's syntax error where it is in the file. The grammar's parser lays the guard's
+    value out from where it starts, which is right only for a one-line plain or quoted scalar
+    without escapes: the error is placed again from the scalar's source."""
+    for s in source.scalars:
+        start = Mark(d.file, s.line + 1, s.column + (2 if s.style in ("'", '"') else 1))
+        offset = naive_offset(start, s.value, d.line, d.column)
+        if offset is not None and _fails_here(s.value, start, d):
+            at = source.mark(start, s.value, offset)
+            hint = _OPENED_AT.sub(partial(_opened_at, source=source, start=start, value=s.value), d.hint)
+            return replace(d, line=at.line, column=at.column, hint=hint)
+    return d
+
+
+def _fails_here(value: str, start: Mark, d: Diagnostic) -> bool:
+    """Whether ``value``, a guard written at ``start``, is the one the loader reported ``d`` for."""
+    try:
+        expr_mod.parse_expr(value, file=d.file, line=start.line, column=start.column)
+    except GrammarError as e:
+        return (e.line, e.column, e.message) == (d.line, d.column, d.message)
+    return False
+
+
+def _opened_at(m: re.Match[str], source: SourceText, start: Mark, value: str) -> str:
+    """A bracket's position in a hint ("close the '(' opened at 7:20"), placed again."""
+    offset = naive_offset(start, value, int(m.group(1)), int(m.group(2)))
+    if offset is None:
+        return m.group()
+    to = source.mark(start, value, offset)
+    return f"opened at {to.line}:{to.column}"

@@ -8,8 +8,9 @@ from clarc.dsr import values
 from clarc.dsr.errors import excerpt
 from clarc.dsr.geometry import RT, RT_ATTRS
 from clarc.dsr.ontology import did_you_mean
-from clarc.grammar.model import Const
+from clarc.grammar.model import Const, EdgePattern, Rule
 from clarc.lint.checks.base import GrammarAndTestsCheck
+from clarc.lint.checks.patterns import attr_ref_offsets, guard_mark
 from clarc.lint.checks.testfiles import expected, inline_givens
 from clarc.lint.checks.walk import STATES, edges, full_state, node_attrs, node_patterns, node_types
 from clarc.lint.diagnostics import Diagnostic
@@ -136,16 +137,18 @@ class UnknownAttribute(GrammarAndTestsCheck):
                 if spec is not None:
                     yield from self._attrs(file, na.mark, f"type {t!r}", spec.attrs, spec.open,
                                            na.attrs)
-            exprs = [(rule.match.where, rule.match.where_mark)] if rule.match.where else []
+            exprs = [(rule.match.where, None)] if rule.match.where else []
             if rule.action is not None:
                 exprs += [(e, rule.action.mark) for e in rule.action.args.values()]
             for expr, mark in exprs:
+                offsets = attr_ref_offsets(expr) if mark is None else {}
                 for var, attr in sorted(expr.attr_refs):
                     t = types.get(var)
                     spec = onto.types.get(t) if t else None
                     if spec is None or spec.open or attr in spec.attrs or attr in ("name", "type"):
                         continue
-                    yield self.diag(mark or rule.mark, file,
+                    at = guard_mark(rule, offsets.get((var, attr), 0)) if mark is None else mark
+                    yield self.diag(at or rule.mark, file,
                                     f"${var}.{attr}: type {t!r} has no attribute {attr!r}"
                                     f"{did_you_mean(attr, list(spec.attrs) + ['name', 'type'])}",
                                     hint="declared: " + (", ".join(sorted(spec.attrs)) or "none"))
@@ -326,10 +329,23 @@ class ExclusiveGroup(GrammarAndTestsCheck):
                         inside = [e for e in es if e.label in group.labels]
                         if len(inside) > 1:
                             never = "; the rule can never fire" if state == "before" else ""
+                            pair = (inside[0], inside[-1])
+                            places = [_from_where(rule, state, e) for e in pair]
+                            shown = " and ".join(f"'{e}' ({w}{_line(e)})" for e, w in zip(pair, places))
                             yield self.diag(inside[-1].mark, str(gf.path),
-                                            f"{state} holds '{inside[0]}' and '{inside[-1]}' "
-                                            f"together: exclusive group {group.name} ({group}){never}",
-                                            hint=f"leave one of them out of {state}")
+                                            f"{state} holds {shown} together: exclusive group "
+                                            f"{group.name} ({group}){never}",
+                                            hint="leave one of them out of "
+                                                 + " or ".join(dict.fromkeys(places)))
+
+
+def _from_where(rule: Rule, state: str, e: EdgePattern) -> str:
+    """Where an edge holding in a state comes from: the match context or the state itself."""
+    return "match.edges" if any(e is m for m in rule.match.edges) else state
+
+
+def _line(e: EdgePattern) -> str:
+    return f", line {e.mark.line}" if e.mark is not None else ""
 
 
 def _consts(attrs: dict) -> dict[str, Const]:  # type: ignore[type-arg]

@@ -15,7 +15,10 @@ from typing import Iterator
 
 from clarc.dsr import values
 from clarc.dsr.source import Mark
+from clarc.grammar.expr import Attr, Expr, Op
+from clarc.grammar.expr.tree import walk
 from clarc.grammar.model import Const, EdgePattern, NodeAttrs, Rule, Term, Var
+from clarc.lint.scalars import value_mark
 
 
 def required_edges(rule: Rule) -> dict[tuple[str, str, str], EdgePattern]:
@@ -153,11 +156,26 @@ def attr_pattern(key: str, var: str) -> str:
 
 
 def guard_mark(rule: Rule, offset: int) -> Mark | None:
-    """The position of offset ``offset`` of the rule's ``where`` text (as the guard parser counts)."""
+    """Where offset ``offset`` of the rule's ``where`` text (as the guard parser counts) is
+    written in its file, whatever the scalar's style (see :mod:`clarc.lint.scalars`)."""
     wm, guard = rule.match.where_mark, rule.match.where
     if wm is None or guard is None:
         return rule.mark
-    before = guard.text[:offset]
-    lines = before.count("\n")
-    column = wm.column + offset if not lines else offset - before.rfind("\n")
-    return Mark(wm.file, wm.line + lines, column)
+    return value_mark(wm, guard.text, offset)
+
+
+def attr_ref_offsets(guard: Expr) -> dict[tuple[str, str], int]:
+    """The offset of the first ``$variable.attribute`` of each pair in the guard's text."""
+    out: dict[tuple[str, str], int] = {}
+    for node in sorted((n for n in walk(guard.root) if isinstance(n, Attr)), key=lambda n: n.start):
+        out.setdefault((node.var, node.attr), node.start)
+    return out
+
+
+def problem_offset(guard: Expr, problem: str) -> int:
+    """The offset of the part of the guard a type problem of :meth:`Expr.infer_type` quotes
+    (``"'$text > 3': ..."``); 0 when it quotes none."""
+    for node in sorted((n for n in walk(guard.root) if isinstance(n, Op)), key=lambda n: n.start):
+        if problem.startswith(f"{guard.text[node.start:node.end]!r}: "):
+            return node.start
+    return 0

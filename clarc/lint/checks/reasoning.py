@@ -6,15 +6,16 @@ from __future__ import annotations
 from dataclasses import replace
 from typing import Iterator
 
-from clarc.dsr import values
+from clarc.dsr import Ontology, values
 from clarc.grammar.durations import format_duration
 from clarc.grammar.model import Const, EdgePattern, Rule
 from clarc.lint.checks.base import Check, file_line
 from clarc.lint.checks.guard_logic import contradiction, describe, pattern_fact
-from clarc.lint.checks.patterns import (attr_pattern, binding_sites, bound_attr_vars,
-                                        edge_negations, find_mark, guard_mark, implied,
-                                        required_edges, required_node_attrs)
+from clarc.lint.checks.patterns import (absent_for_sure, attr_pattern, binding_sites,
+                                        bound_attr_vars, edge_negations, find_mark, guard_mark,
+                                        implied, required_edges, required_node_attrs)
 from clarc.lint.checks.project import endpoint, overlap
+from clarc.lint.checks.walk import full_state, node_types
 from clarc.lint.diagnostics import WARNING, Diagnostic
 from clarc.lint.project import GrammarFile, LintContext
 from clarc.rete.scripts import Edit, Scripts
@@ -63,11 +64,10 @@ class ImpossibleGuard(Check):
             if len(found.cores) == 1:
                 core = found.cores[0]
                 culprit = next((x for x in reversed(core) if x.start is not None), None)
-                mark = guard_mark(rule, culprit.start) if culprit and culprit.start is not None \
-                    else rule.match.where_mark
+                mark = guard_mark(rule, culprit.start if culprit and culprit.start is not None else 0)
                 reason = describe(core)
             else:
-                mark = rule.match.where_mark
+                mark = guard_mark(rule, 0)
                 reason = "no alternative can hold (" + "; ".join(describe(c) for c in found.cores[:3]) \
                     + ("; ..." if len(found.cores) > 3 else "") + ")"
             yield self.diag(mark or rule.mark, str(gf.path),
@@ -131,7 +131,7 @@ class ImpossiblePattern(Check):
             if all(isinstance(t, Const) and isinstance(have.get(k), Const)
                    and values.equal(have[k].value, t.value) for k, t in el.attrs.items()):
                 yield self.diag(el.mark or rule.mark, file,
-                                f"rule {rule.name!r} can never fire: '{el}' in before forbids "
+                                f"rule {rule.name!r} can never fire: '!{el}' in before forbids "
                                 f"attributes that the pattern of ${el.var} requires",
                                 hint="a rule cannot require a value and its absence: drop one of them")
 
@@ -198,7 +198,10 @@ class TimerRestarts(Check):
     A match is its nodes, edges *and the values it binds*: when a bound value
     changes, the old match ends and a new one begins, and the ``for:`` wait
     starts over. A rule that binds the current question's text waits longer
-    than its duration, and never fires if the text changes faster.
+    than its duration, and never fires if the text changes faster. A rule
+    that only adds the edge changes no value: one whose state before the write
+    holds another label of the edge's exclusive group (``person -waiting->
+    answer`` before ``person -got-> answer {value: ...}``), or forbids the edge.
 
     Passing::
 
@@ -223,8 +226,9 @@ class TimerRestarts(Check):
         if gf.grammar is None or not any(r.for_ is not None for r in gf.grammar.rules):
             return
         writers = [(g.grammar.agent, r, edit) for g in ctx.project_grammars if g.grammar is not None
-                   for r in g.grammar.rules for s in _scripts(r) for edit in s
-                   if edit.kind in ("set_edge", "set_node")]
+                   for r in g.grammar.rules for which, s in _scripts(r) for edit in s
+                   if edit.kind == "set_node"
+                   or (edit.kind == "set_edge" and not _adds(ctx.ontology, r, which, edit))]
         for rule in gf.grammar.rules:
             if rule.for_ is None:
                 continue
@@ -246,9 +250,41 @@ class TimerRestarts(Check):
                                 hint=fix)
 
 
-def _scripts(rule: Rule) -> list[tuple[Edit, ...]]:
+def _scripts(rule: Rule) -> list[tuple[str, tuple[Edit, ...]]]:
     s = Scripts.of(rule)
-    return [s.start, s.end, s.fail or (), s.cancel or ()]
+    return [("start", s.start), ("end", s.end), ("fail", s.fail or ()), ("cancel", s.cancel or ())]
+
+
+def _adds(onto: Ontology | None, rule: Rule, which: str, edit: Edit) -> bool:
+    """Whether the edge a ``set_edge`` edit writes certainly does not exist when the script
+    runs, so that the edit adds it (a new match begins) and changes no value a match bound.
+
+    Certain only when the state the script starts from (before for the first script, else
+    during; the match context in both) requires, between the same two nodes, another label
+    of an exclusive group of the written label, or (for the first script, which runs while
+    the pattern holds) forbids the edge whatever its attributes. An edge the state merely
+    does not mention may be there, and the edit would update it.
+    """
+    prev = "before" if which == "start" or rule.during is None else "during"
+    held = full_state(rule, prev)
+    key = (edit.src, edit.dst, edit.label)
+    if any(e.key == key for e in held):
+        return False
+    if which == "start" and key in absent_for_sure(rule):
+        return True
+    if onto is None:
+        return False
+    types = node_types(rule)
+    src_t, dst_t = types.get(edit.src), types.get(edit.dst)
+    for group in onto.exclusive:
+        if edit.label not in group.labels:
+            continue
+        if group.between is not None and (src_t is None or dst_t is None
+                                          or not group.applies(src_t, dst_t)):
+            continue
+        if any(e.src == edit.src and e.dst == edit.dst and e.label in group.labels for e in held):
+            return True
+    return False
 
 
 def _writes(rule: Rule, where: EdgePattern | str, key: str, other: Rule, edit: Edit) -> bool:

@@ -12,6 +12,7 @@ from clarc.dsr.source import Mark, PosDict, load_yaml
 from clarc.errors import SourceError
 from clarc.grammar.model import Const, EdgePattern, NodeAttrs, Ref, Rule, Var
 from clarc.lint.checks.base import Check, GrammarAndTestsCheck
+from clarc.lint.checks.patterns import guard_mark, problem_offset
 from clarc.lint.checks.testfiles import action_of, case_item_mark, catalog_of, catalogs_of
 from clarc.lint.checks.walk import STATES, node_types
 from clarc.lint.diagnostics import WARNING, Diagnostic
@@ -157,7 +158,8 @@ class GuardType(Check):
             types = _var_types(ctx, rule)
             _, problems = rule.match.where.infer_type(types)
             for p in problems:
-                yield self.diag(rule.match.where_mark or rule.match.mark, str(gf.path),
+                yield self.diag(guard_mark(rule, problem_offset(rule.match.where, p)) or rule.match.mark,
+                                str(gf.path),
                                 f"guard of rule {rule.name!r}: {p}",
                                 hint=f"where: {rule.match.where.text!r}")
 
@@ -257,7 +259,8 @@ class _UnknownCall(_CatalogCheck):
                 yield self.diag(call.mark, str(gf.path),
                                 f"agent {cat.agent!r} {self.verb} {call.name!r}"
                                 f"{did_you_mean(call.name, known)}",
-                                hint=f"its {self.table}: " + ", ".join(sorted(known)))
+                                hint=f"its {self.table}: " + ", ".join(sorted(known)) if known
+                                else f"agent {cat.agent!r} has no {self.table} at all")
 
     def check_tests(self, ctx: "LintContext", rt: "RuleTests") -> Iterator[Diagnostic]:
         cats = catalogs_of(ctx, rt)
@@ -272,7 +275,9 @@ class _UnknownCall(_CatalogCheck):
                     yield self.diag(mark, str(rt.path),
                                     f"{what}: agent {agents} {self.verb} {name!r}"
                                     f"{did_you_mean(name, known)}",
-                                    hint=f"{self.table}: " + ", ".join(known))
+                                    hint=f"{self.table}: " + ", ".join(known) if known
+                                    else f"{'they have' if len(mine) > 1 else 'it has'} no "
+                                         f"{self.table} at all")
 
     def test_calls(self, rt: "RuleTests",
                    case: Case) -> Iterator[tuple[str, str | None, str, Mark | None]]:

@@ -156,8 +156,7 @@ class BadExpectation(GrammarAndTestsCheck):
                 rule, problem = _resolve(by_agent, agent, name)
                 if problem:
                     yield self.diag(mark or case.mark, file, f"{what}: {problem}",
-                                    hint="; ".join(f"rules of {a}: " + ", ".join(sorted(rs))
-                                                   for a, rs in by_agent.items()))
+                                    hint=_rules_hint(by_agent, agent))
                     continue
                 bindings = getattr(item, "bindings", None) or {}
                 known = _rule_vars(rule) if rule is not None else set()
@@ -216,10 +215,21 @@ class BadExpectation(GrammarAndTestsCheck):
                                 hint="called: " + (", ".join(every) or "no action"))
             elif args is not None and set(args) not in sigs and \
                     (sig is None or set(args) <= set(sig.accepted())):  # else C305
-                shown = " or ".join("(" + ", ".join(sorted(s)) + ")" for s in sigs)
-                yield self.diag(mark, file, f"{what}: {name} is called with the arguments {shown}, "
-                                f"never ({', '.join(sorted(map(str, args)))})",
+                unique = sorted({tuple(sorted(s)) for s in sigs})
+                shown = " or ".join("(" + ", ".join(s) + ")" if s else "no arguments" for s in unique)
+                never = f"({', '.join(sorted(map(str, args)))})" if args else "without arguments"
+                yield self.diag(mark, file, f"{what}: {name} is called with "
+                                f"{'the arguments ' if any(unique) else ''}{shown}, never {never}",
                                 hint="an expected action lists all the arguments the rule passes")
+
+
+def _rules_hint(by_agent: dict[str, dict[str, Rule]], agent: str | None) -> str:
+    """The rules a test could name: the named agent's, or every agent's."""
+    if agent is not None and agent in by_agent:
+        return f"rules of {agent}: " + (", ".join(sorted(by_agent[agent])) or "none")
+    if agent is not None:
+        return "the agents of this test: " + ", ".join(sorted(by_agent))
+    return "; ".join(f"rules of {a}: " + ", ".join(sorted(rs)) for a, rs in by_agent.items())
 
 
 def _resolve(by_agent: dict[str, dict[str, Rule]], agent: str | None,
