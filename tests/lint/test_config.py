@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import pytest
@@ -41,15 +40,10 @@ HEAD = '[tool.clarc]\nontology = "rules/ontology.yaml"\n'
 
 
 @pytest.fixture
-def project(tmp_path: Path) -> Path:
-    """A project with the real ontology, the example snapshots and the grammar above."""
-    (tmp_path / "rules").mkdir()
-    shutil.copy(ROOT / "rules" / "ontology.yaml", tmp_path / "rules" / "ontology.yaml")
-    shutil.copytree(ROOT / "examples", tmp_path / "examples")
-    (tmp_path / "grammars").mkdir()
-    (tmp_path / "grammars" / "speech.yaml").write_text(GRAMMAR)
-    (tmp_path / "pyproject.toml").write_text(HEAD)
-    return tmp_path
+def project(project: Path) -> Path:
+    """The lint tests' project (tests/lint/conftest.py) with the grammar above."""
+    (project / "grammars" / "speech.yaml").write_text(GRAMMAR)
+    return project
 
 
 def configure(project: Path, lint_table: str) -> None:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import shutil
 from pathlib import Path
 
 import pytest
@@ -25,17 +24,6 @@ rules:
     action: say(text=$text)
     after:  ["robot -finish-> speaking"]
 """
-
-
-@pytest.fixture
-def project(tmp_path: Path) -> Path:
-    """A project with the real ontology and the example snapshots (labels they hold)."""
-    (tmp_path / "rules").mkdir()
-    shutil.copy(ROOT / "rules" / "ontology.yaml", tmp_path / "rules" / "ontology.yaml")
-    shutil.copytree(ROOT / "examples", tmp_path / "examples")
-    (tmp_path / "grammars").mkdir()
-    (tmp_path / "pyproject.toml").write_text('[tool.clarc]\nontology = "rules/ontology.yaml"\n')
-    return tmp_path
 
 
 def lint_json(capsys, *args: str) -> tuple[int, list[dict]]:

@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import doctest
 import json
-import shutil
 from pathlib import Path
 
 import pytest
@@ -19,17 +18,6 @@ from clarc.lint.checks import guard_logic
 from clarc.lint.checks.guard_logic import contradiction, describe
 
 ROOT = Path(__file__).resolve().parents[2]
-
-
-@pytest.fixture
-def project(tmp_path: Path) -> Path:
-    """A project with the real ontology and the example snapshots (labels they hold)."""
-    (tmp_path / "rules").mkdir()
-    shutil.copy(ROOT / "rules" / "ontology.yaml", tmp_path / "rules" / "ontology.yaml")
-    shutil.copytree(ROOT / "examples", tmp_path / "examples")
-    (tmp_path / "grammars").mkdir()
-    (tmp_path / "pyproject.toml").write_text('[tool.clarc]\nontology = "rules/ontology.yaml"\n')
-    return tmp_path
 
 
 def at(text: str, needle: str) -> tuple[int, int]:
