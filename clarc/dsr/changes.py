@@ -13,7 +13,7 @@ needs. Deltas are not serialised; applying the ops recomputes them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import operator
 from types import MappingProxyType
 from typing import Any, Iterator, Mapping, Union
 
@@ -42,7 +42,9 @@ class Node:
         self.type = type
         self.attrs: Mapping[str, Any] = _frozen(attrs)
         self.seq = 0  # the graph's insertion order (set by the graph; not part of equality)
-        self.wkey = ("n", name)  # identity among all elements (the matcher's WME key)
+        # Identity among all elements, the matcher's WME key: a node's name (a str)
+        # never equals an edge's key (a tuple).
+        self.wkey = name
 
     def __eq__(self, other: object) -> bool:
         return (isinstance(other, Node) and self.name == other.name and self.type == other.type
@@ -75,7 +77,7 @@ class Edge:
         self.transform = transform
         self.seq = 0
         self.key: EdgeKey = (src, dst, label)
-        self.wkey = ("e", self.key)
+        self.wkey = self.key
 
     def __eq__(self, other: object) -> bool:
         return (isinstance(other, Edge) and self.key == other.key
@@ -107,26 +109,70 @@ def _attrs_from(d: Mapping[str, Any]) -> dict[str, Any]:
     return {k: values.from_plain(v) for k, v in d.items()}
 
 
-@dataclass(frozen=True, slots=True)
-class InsertNode:
-    name: str
-    type: str
-    attrs: Mapping[str, Any] = field(default_factory=dict)
+_tuple_new = tuple.__new__
+
+
+class Record(tuple):  # type: ignore[type-arg]
+    """An immutable record with named fields: ops, deltas and change sets.
+
+    A tuple underneath, because the DSR makes several per edit and a tuple
+    is the cheapest immutable object Python builds (a frozen dataclass costs
+    five times as much). Two records are equal when they are of the same
+    class with equal fields; ``repr`` is the dataclass one.
+    """
+
+    __slots__ = ()
+    _fields: tuple[str, ...] = ()
+
+    def __eq__(self, other: object) -> bool:
+        return type(self) is type(other) and tuple.__eq__(self, other)  # type: ignore[operator]
+
+    def __ne__(self, other: object) -> bool:
+        return not self.__eq__(other)
+
+    __hash__ = tuple.__hash__
+
+    def __repr__(self) -> str:
+        fields = ", ".join(f"{f}={v!r}" for f, v in zip(self._fields, self[:]))
+        return f"{type(self).__name__}({fields})"
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        return (type(self), self[:])
+
+
+def _field(i: int, doc: str = "") -> Any:
+    return property(operator.itemgetter(i), doc=doc)
+
+
+class InsertNode(Record):
+    __slots__ = ()
+    _fields = ("name", "type", "attrs")
     op = "insert_node"
+    name: str = _field(0)
+    type: str = _field(1)
+    attrs: Mapping[str, Any] = _field(2)
+
+    def __new__(cls, name: str, type: str, attrs: Mapping[str, Any] | None = None) -> "InsertNode":
+        return _tuple_new(cls, (name, type, {} if attrs is None else attrs))
 
     def to_dict(self) -> dict[str, Any]:
         return {"op": self.op, "name": self.name, "type": self.type,
                 "attrs": _plain_attrs(self.attrs)}
 
 
-@dataclass(frozen=True, slots=True)
-class UpdateNode:
+class UpdateNode(Record):
     """Set ``attrs`` and remove the keys in ``removed``."""
 
-    name: str
-    attrs: Mapping[str, Any] = field(default_factory=dict)
-    removed: tuple[str, ...] = ()
+    __slots__ = ()
+    _fields = ("name", "attrs", "removed")
     op = "update_node"
+    name: str = _field(0)
+    attrs: Mapping[str, Any] = _field(1)
+    removed: tuple[str, ...] = _field(2)
+
+    def __new__(cls, name: str, attrs: Mapping[str, Any] | None = None,
+                removed: tuple[str, ...] = ()) -> "UpdateNode":
+        return _tuple_new(cls, (name, {} if attrs is None else attrs, removed))
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"op": self.op, "name": self.name, "attrs": _plain_attrs(self.attrs)}
@@ -135,42 +181,56 @@ class UpdateNode:
         return d
 
 
-@dataclass(frozen=True, slots=True)
-class DeleteNode:
+class DeleteNode(Record):
     """Delete a node. Its edges are deleted by explicit DeleteEdge ops before it."""
 
-    name: str
+    __slots__ = ()
+    _fields = ("name",)
     op = "delete_node"
+    name: str = _field(0)
+
+    def __new__(cls, name: str) -> "DeleteNode":
+        return _tuple_new(cls, (name,))
 
     def to_dict(self) -> dict[str, Any]:
         return {"op": self.op, "name": self.name}
 
 
-@dataclass(frozen=True, slots=True)
-class SetEdge:
+class SetEdge(Record):
     """Insert an edge, or replace all attributes of an existing one."""
 
-    src: str
-    dst: str
-    label: str
-    attrs: Mapping[str, Any] = field(default_factory=dict)
+    __slots__ = ()
+    _fields = ("src", "dst", "label", "attrs")
     op = "set_edge"
+    src: str = _field(0)
+    dst: str = _field(1)
+    label: str = _field(2)
+    attrs: Mapping[str, Any] = _field(3)
+
+    def __new__(cls, src: str, dst: str, label: str,
+                attrs: Mapping[str, Any] | None = None) -> "SetEdge":
+        return _tuple_new(cls, (src, dst, label, {} if attrs is None else attrs))
 
     def to_dict(self) -> dict[str, Any]:
         return {"op": self.op, "src": self.src, "dst": self.dst, "label": self.label,
                 "attrs": _plain_attrs(self.attrs)}
 
 
-@dataclass(frozen=True, slots=True)
-class UpdateEdge:
+class UpdateEdge(Record):
     """Set ``attrs`` of an existing edge and remove the keys in ``removed``."""
 
-    src: str
-    dst: str
-    label: str
-    attrs: Mapping[str, Any] = field(default_factory=dict)
-    removed: tuple[str, ...] = ()
+    __slots__ = ()
+    _fields = ("src", "dst", "label", "attrs", "removed")
     op = "update_edge"
+    src: str = _field(0)
+    dst: str = _field(1)
+    label: str = _field(2)
+    attrs: Mapping[str, Any] = _field(3)
+    removed: tuple[str, ...] = _field(4)
+
+    def __new__(cls, src: str, dst: str, label: str, attrs: Mapping[str, Any] | None = None,
+                removed: tuple[str, ...] = ()) -> "UpdateEdge":
+        return _tuple_new(cls, (src, dst, label, {} if attrs is None else attrs, removed))
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"op": self.op, "src": self.src, "dst": self.dst,
@@ -180,12 +240,16 @@ class UpdateEdge:
         return d
 
 
-@dataclass(frozen=True, slots=True)
-class DeleteEdge:
-    src: str
-    dst: str
-    label: str
+class DeleteEdge(Record):
+    __slots__ = ()
+    _fields = ("src", "dst", "label")
     op = "delete_edge"
+    src: str = _field(0)
+    dst: str = _field(1)
+    label: str = _field(2)
+
+    def __new__(cls, src: str, dst: str, label: str) -> "DeleteEdge":
+        return _tuple_new(cls, (src, dst, label))
 
     def to_dict(self) -> dict[str, Any]:
         return {"op": self.op, "src": self.src, "dst": self.dst, "label": self.label}
@@ -222,35 +286,48 @@ def op_from_dict(d: Mapping[str, Any]) -> Op:
 # --------------------------------------------------------- change sets ---
 
 
-@dataclass(frozen=True, slots=True)
-class Delta:
+class Delta(Record):
     """The net change of one element in a change set.
 
     ``old`` is ``None`` for an insertion, ``new`` is ``None`` for a deletion.
     """
 
-    kind: str  # "node" or "edge"
-    key: Any  # node name or EdgeKey
-    old: Node | Edge | None
-    new: Node | Edge | None
+    __slots__ = ()
+    _fields = ("kind", "key", "old", "new")
+    kind: str = _field(0, "``node`` or ``edge``")
+    key: Any = _field(1, "node name or EdgeKey")
+    old: Node | Edge | None = _field(2)
+    new: Node | Edge | None = _field(3)
+
+    def __new__(cls, kind: str, key: Any, old: Node | Edge | None,
+                new: Node | Edge | None) -> "Delta":
+        return _tuple_new(cls, (kind, key, old, new))
 
 
-@dataclass(frozen=True, slots=True)
-class ChangeSet:
-    """The atomic unit of change: ops made together by one agent."""
+class ChangeSet(Record):
+    """The atomic unit of change: ops made together by one agent.
 
-    agent: str
-    lamport: int
-    time: float
-    ops: tuple[Op, ...]
-    deltas: tuple[Delta, ...] = ()
-    seq: int = 0  # position in the producing graph's history (1-based)
+    Iterating a change set gives its ops, and ``len`` counts them.
+    """
+
+    __slots__ = ()
+    _fields = ("agent", "lamport", "time", "ops", "deltas", "seq")
+    agent: str = _field(0)
+    lamport: int = _field(1)
+    time: float = _field(2)
+    ops: tuple[Op, ...] = _field(3)
+    deltas: tuple[Delta, ...] = _field(4)
+    seq: int = _field(5, "position in the producing graph's history (1-based)")
+
+    def __new__(cls, agent: str, lamport: int, time: float, ops: tuple[Op, ...],
+                deltas: tuple[Delta, ...] = (), seq: int = 0) -> "ChangeSet":
+        return _tuple_new(cls, (agent, lamport, time, ops, deltas, seq))
 
     def __iter__(self) -> Iterator[Op]:
-        return iter(self.ops)
+        return iter(self[3])
 
     def __len__(self) -> int:
-        return len(self.ops)
+        return len(self[3])
 
     def to_dict(self) -> dict[str, Any]:
         return {"seq": self.seq, "agent": self.agent, "lamport": self.lamport,

@@ -7,8 +7,8 @@ Values are YAML flow values; grammars may use ``$var`` in them.
 
 >>> split_element("world -RT-> robot {translation: [0, 0, 0]}").label
 'RT'
->>> format_flow({"text": "Do you need help to eat?", "n": 3})
-'{text: "Do you need help to eat?", n: 3}'
+>>> format_flow({"text": "Do you need help to eat?", "k": 3, "n": 4})  # YAML 1.1 reads n as false
+'{text: "Do you need help to eat?", k: 3, "n": 4}'
 """
 
 from __future__ import annotations

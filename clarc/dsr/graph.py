@@ -44,7 +44,10 @@ if TYPE_CHECKING:
 Subscriber = Callable[[ChangeSet], None]
 
 
-def _merge(attrs: Mapping[str, Any] | None, kw: dict[str, Any]) -> dict[str, Any]:
+def _merge(attrs: Mapping[str, Any] | None, kw: dict[str, Any]) -> Mapping[str, Any]:
+    # Only read (the graph keeps checked copies): no copy when there is one source.
+    if not kw:
+        return attrs if attrs is not None else kw
     if not attrs:
         return kw
     return {**attrs, **kw}
@@ -91,7 +94,7 @@ class DSRGraph:
         self._rt_children: dict[str, dict[str, None]] = {}
         self._kinematics = Kinematics(self)  # transforms and their caches
         self._tx: _Transaction | None = None
-        self._subscribers: list[Subscriber] = []
+        self._subscribers: tuple[Subscriber, ...] = ()  # a tuple: replaced, never changed
         self._pending: list[ChangeSet] = []
         self._notifying = False
         self.lamport = 0
@@ -174,16 +177,31 @@ class DSRGraph:
 
     # Attributes are keyword arguments; ``attrs={...}`` also takes them, for
     # names that collide with the parameters (a person's ``name``).
+    #
+    # An edit outside a transaction takes the one-edit path (``_one``): it is
+    # checked whole before anything changes, applied, and published as its
+    # change set, without an undo log. The edits that can break a rule checked
+    # at commit (a new RT edge: one parent, no cycle; deleting a node with its
+    # edges) take the transaction's path instead; an exclusive group is
+    # checked before the new edge is put in.
 
     def insert_node(self, name: str, type: str, attrs: Mapping[str, Any] | None = None,
                     **kw: Any) -> Node:
         """Insert a new node. Raises :class:`InvariantError` if the name is taken."""
-        self._submit(InsertNode(name, type, _merge(attrs, kw)))
+        attrs = _merge(attrs, kw)
+        if self._tx is None:
+            self._one(*self._insert_node(name, type, attrs, self.agent, None))
+        else:
+            self._submit(InsertNode(name, type, attrs))
         return self._nodes[name]
 
     def update_node(self, name: str, attrs: Mapping[str, Any] | None = None, **kw: Any) -> Node:
         """Set attributes of a node (others are kept)."""
-        self._submit(UpdateNode(name, _merge(attrs, kw)))
+        attrs = _merge(attrs, kw)
+        if self._tx is None:
+            self._one(*self._update_node(name, attrs, (), self.agent, None))
+        else:
+            self._submit(UpdateNode(name, attrs))
         return self._nodes[name]
 
     def remove_node_attrs(self, name: str, *keys: str) -> Node:
@@ -198,21 +216,34 @@ class DSRGraph:
     def insert_or_assign_edge(self, src: str, dst: str, label: str,
                               attrs: Mapping[str, Any] | None = None, **kw: Any) -> Edge:
         """Insert ``src -label-> dst``, or replace all its attributes."""
-        self._submit(SetEdge(src, dst, label, _merge(attrs, kw)))
-        return self._edges[(src, dst, label)]
+        attrs = _merge(attrs, kw)
+        key = (src, dst, label)
+        if self._tx is None and (label != RT or key in self._edges):
+            self._one(*self._set_edge(key, attrs, self.agent, None))
+        else:
+            self._submit(SetEdge(src, dst, label, attrs))
+        return self._edges[key]
 
     def update_edge(self, src: str, dst: str, label: str, attrs: Mapping[str, Any] | None = None,
                     **kw: Any) -> Edge:
         """Set attributes of an existing edge (others are kept)."""
-        self._submit(UpdateEdge(src, dst, label, _merge(attrs, kw)))
-        return self._edges[(src, dst, label)]
+        attrs = _merge(attrs, kw)
+        key = (src, dst, label)
+        if self._tx is None:
+            self._one(*self._update_edge(key, attrs, (), self.agent, None))
+        else:
+            self._submit(UpdateEdge(src, dst, label, attrs))
+        return self._edges[key]
 
     def remove_edge_attrs(self, src: str, dst: str, label: str, *keys: str) -> Edge:
         self._submit(UpdateEdge(src, dst, label, {}, tuple(keys)))
         return self._edges[(src, dst, label)]
 
     def delete_edge(self, src: str, dst: str, label: str) -> None:
-        self._submit(DeleteEdge(src, dst, label))
+        if self._tx is None:
+            self._one(*self._delete_edge((src, dst, label), self.agent, None))
+        else:
+            self._submit(DeleteEdge(src, dst, label))
 
     def apply(self, ops: Iterable[Op] | ChangeSet, agent: str | None = None) -> ChangeSet | None:
         """Apply ops (or another graph's change set) atomically.
@@ -279,11 +310,13 @@ class DSRGraph:
 
     def subscribe(self, callback: Subscriber) -> Callable[[], None]:
         """Call ``callback(change_set)`` after every commit; returns an unsubscribe."""
-        self._subscribers.append(callback)
+        self._subscribers = self._subscribers + (callback,)
 
         def unsubscribe() -> None:
-            if callback in self._subscribers:
-                self._subscribers.remove(callback)
+            subs = list(self._subscribers)
+            if callback in subs:
+                subs.remove(callback)
+                self._subscribers = tuple(subs)
         return unsubscribe
 
     # ------------------------------------------------------ conversion ---
@@ -326,8 +359,8 @@ class DSRGraph:
 
     def _submit(self, op: Op) -> None:
         if self._tx is None:
-            # One edit outside a transaction: the same steps as transaction(),
-            # without the generator machinery (the common case of a single edit).
+            # One edit outside a transaction that needs the transaction's checks:
+            # the same steps as transaction(), without the generator machinery.
             tx = self._open(self.agent)
             try:
                 self._apply_op(op, tx)
@@ -347,23 +380,9 @@ class DSRGraph:
     def _apply_op(self, op: Op, tx: _Transaction) -> None:
         agent = tx.agent
         if isinstance(op, InsertNode):
-            invariants.check_new_node(self, op, agent)
-            attrs = self._attrs(op.attrs, f"node {op.name!r}", agent)
-            if self.ontology is not None:
-                self.ontology.check_node(op.name, op.type, attrs, agent)
-            self._put_node(Node(op.name, op.type, attrs), tx)
-            op = InsertNode(op.name, op.type, attrs)  # journal the checked copies
+            done = self._insert_node(op.name, op.type, op.attrs, agent, tx)[0]
         elif isinstance(op, UpdateNode):
-            old = self._need_node(op.name, agent)
-            changes = self._attrs(op.attrs, f"node {op.name!r}", agent)
-            if self.ontology is not None:
-                self.ontology.check_node(op.name, old.type, changes, agent)
-            attrs = dict(old.attrs)
-            for k in op.removed:
-                attrs.pop(k, None)
-            attrs.update(changes)
-            self._put_node(Node(op.name, old.type, attrs), tx)
-            op = UpdateNode(op.name, changes, tuple(op.removed))
+            done = self._update_node(op.name, op.attrs, op.removed, agent, tx)[0]
         elif isinstance(op, DeleteNode):
             self._need_node(op.name, agent)
             incident = list(self._out.get(op.name, ())) + [
@@ -372,51 +391,141 @@ class DSRGraph:
                 self._drop_edge(key, tx)
                 tx.ops.append(DeleteEdge(*key))
             self._drop_node(op.name, tx)
-        elif isinstance(op, (SetEdge, UpdateEdge)):
-            key = (op.src, op.dst, op.label)
-            element = f"edge {edge_name(key)}"
-            if isinstance(op, SetEdge):
-                src = self._need_node(op.src, agent, element)
-                dst = self._need_node(op.dst, agent, element)
-                invariants.check_new_edge(self, op, agent)
-                attrs = self._attrs(op.attrs, element, agent)
-                op = SetEdge(op.src, op.dst, op.label, attrs)
-            else:
-                old_edge = self._edges.get(key)
-                if old_edge is None:
-                    raise NotFoundError(f"no edge {edge_name(key)}", element=element,
-                                        rule="exists", agent=agent)
-                src, dst = self._nodes[op.src], self._nodes[op.dst]
-                attrs = dict(old_edge.attrs)
-                for k in op.removed:
-                    attrs.pop(k, None)
-                changes = self._attrs(op.attrs, element, agent)
-                attrs.update(changes)
-                op = UpdateEdge(op.src, op.dst, op.label, changes, tuple(op.removed))
-            if self.ontology is not None:
-                self.ontology.check_edge(op.src, src.type, op.dst, dst.type, op.label, attrs, agent)
-            transform = invariants.rt_transform(op.label, attrs, element, agent)
-            self._put_edge(Edge(op.src, op.dst, op.label, attrs, transform), tx)
+            done = op
+        elif isinstance(op, SetEdge):
+            done = self._set_edge((op.src, op.dst, op.label), op.attrs, agent, tx)[0]
+        elif isinstance(op, UpdateEdge):
+            done = self._update_edge((op.src, op.dst, op.label), op.attrs, op.removed, agent,
+                                     tx)[0]
         elif isinstance(op, DeleteEdge):
-            key = (op.src, op.dst, op.label)
-            if key not in self._edges:
-                raise NotFoundError(f"no edge {edge_name(key)}", element=f"edge {edge_name(key)}",
-                                    rule="exists", agent=agent)
-            self._drop_edge(key, tx)
+            done = self._delete_edge((op.src, op.dst, op.label), agent, tx)[0]
         else:
             raise InvariantError(f"not an op: {op!r}", rule="op", agent=agent)
-        tx.ops.append(op)
+        tx.ops.append(done)
 
-    def _attrs(self, attrs: Mapping[str, Any], element: str, agent: str) -> dict[str, Any]:
+    # One method per edit: every check first, then the change (through the four
+    # primitive mutators, with ``tx``'s undo log, or none for the one-edit path).
+    # Each returns the op to journal (the checked copy) and, for the one-edit
+    # path, the delta (None when nothing changed: an update to the values an
+    # element has leaves it as it is; the transaction's commit computes its net
+    # deltas itself).
+
+    def _insert_node(self, name: str, type_: str, attrs: Mapping[str, Any], agent: str,
+                     tx: _Transaction | None) -> tuple[Op, Delta | None]:
+        invariants.check_new_node(self, name, type_, agent)
+        attrs = self._attrs(attrs, agent, "node", name)
+        if self.ontology is not None:
+            self.ontology.check_node(name, type_, attrs, agent)
+        node = Node(name, type_, attrs)
+        self._put_node(node, tx)
+        op = _new(InsertNode, (name, type_, attrs))
+        return op, (None if tx is not None else _new(Delta, ("node", name, None, node)))
+
+    def _update_node(self, name: str, attrs: Mapping[str, Any], removed: Iterable[str],
+                     agent: str, tx: _Transaction | None) -> tuple[Op, Delta | None]:
+        old = self._need_node(name, agent)
+        changes = self._attrs(attrs, agent, "node", name)
+        if self.ontology is not None:
+            self.ontology.check_node(name, old.type, changes, agent)
+        removed = tuple(removed)
+        op = _new(UpdateNode, (name, changes, removed))
+        if _unchanged(old.attrs, changes, removed):
+            return op, None  # the node stays as it is (the same object)
+        node = Node(name, old.type, _updated(old.attrs, changes, removed))
+        self._put_node(node, tx)
+        return op, _new(Delta, ("node", name, old, node))
+
+    def _set_edge(self, key: EdgeKey, attrs: Mapping[str, Any], agent: str,
+                  tx: _Transaction | None) -> tuple[Op, Delta | None]:
+        src, dst, label = key
+        nodes = self._nodes
+        s = nodes.get(src)
+        if s is None:
+            raise NotFoundError(f"no node {src!r}", element=f"edge {edge_name(key)}",
+                                rule="exists", agent=agent)
+        d = nodes.get(dst)
+        if d is None:
+            raise NotFoundError(f"no node {dst!r}", element=f"edge {edge_name(key)}",
+                                rule="exists", agent=agent)
+        invariants.check_new_edge(src, dst, label, agent)
+        attrs = self._attrs(attrs, agent, "edge", key)
+        if self.ontology is not None:
+            self.ontology.check_edge(src, s.type, dst, d.type, label, attrs, agent)
+        transform = None
+        if label == RT:
+            transform = invariants.rt_transform(label, attrs, f"edge {edge_name(key)}", agent)
+        if tx is None and self.ontology is not None:
+            invariants.check_exclusive(self, key, agent)  # the commit's check, done first
+        old = self._edges.get(key)
+        op = _new(SetEdge, (src, dst, label, attrs))
+        if old is not None and values.attrs_equal(old.attrs, attrs):
+            return op, None  # the edge stays as it is (the same object)
+        edge = Edge(src, dst, label, attrs, transform)
+        self._put_edge(edge, tx)
+        return op, _new(Delta, ("edge", key, old, edge))
+
+    def _update_edge(self, key: EdgeKey, attrs: Mapping[str, Any], removed: Iterable[str],
+                     agent: str, tx: _Transaction | None) -> tuple[Op, Delta | None]:
+        old = self._edges.get(key)
+        if old is None:
+            raise NotFoundError(f"no edge {edge_name(key)}", element=f"edge {edge_name(key)}",
+                                rule="exists", agent=agent)
+        src, dst, label = key
+        removed = tuple(removed)
+        changes = self._attrs(attrs, agent, "edge", key)
+        new_attrs = _updated(old.attrs, changes, removed)
+        if self.ontology is not None:
+            nodes = self._nodes
+            self.ontology.check_edge(src, nodes[src].type, dst, nodes[dst].type, label,
+                                     new_attrs, agent)
+        transform = None
+        if label == RT:
+            transform = invariants.rt_transform(label, new_attrs, f"edge {edge_name(key)}",
+                                                agent)
+        if tx is None and self.ontology is not None:
+            invariants.check_exclusive(self, key, agent)
+        op = _new(UpdateEdge, (src, dst, label, changes, removed))
+        if _unchanged(old.attrs, changes, removed):
+            return op, None  # the edge stays as it is (the same object)
+        edge = Edge(src, dst, label, new_attrs, transform)
+        self._put_edge(edge, tx)
+        return op, _new(Delta, ("edge", key, old, edge))
+
+    def _delete_edge(self, key: EdgeKey, agent: str,
+                     tx: _Transaction | None) -> tuple[Op, Delta | None]:
+        old = self._edges.get(key)
+        if old is None:
+            raise NotFoundError(f"no edge {edge_name(key)}", element=f"edge {edge_name(key)}",
+                                rule="exists", agent=agent)
+        self._drop_edge(key, tx)
+        return _new(DeleteEdge, key), _new(Delta, ("edge", key, old, None))
+
+    def _one(self, op: Op, delta: Delta | None) -> None:
+        """Publish a one-edit change set (the edit is applied)."""
+        self.lamport += 1
+        self.seq += 1
+        cs = _new(ChangeSet, (self.agent, self.lamport, float(self.clock()), (op,),
+                              () if delta is None else (delta,), self.seq))
+        self._last_committed = cs
+        if self._subscribers:
+            self._notify(cs)
+
+    def _attrs(self, attrs: Mapping[str, Any], agent: str, kind: str, key: Any) -> dict[str, Any]:
+        """Checked private copies of attribute values (``kind``/``key`` name the element)."""
         out = {}
         for k, v in attrs.items():
             if not isinstance(k, str) or not k:
                 raise InvariantError(f"attribute names must be non-empty strings, got {k!r}",
-                                     element=element, rule="attribute-name", agent=agent)
+                                     element=_element(kind, key), rule="attribute-name",
+                                     agent=agent)
+            t = type(v)
+            if t is str or t is float or t is int or t is bool or v is None:
+                out[k] = v  # immutable already: what normalise would return
+                continue
             try:
                 out[k] = values.normalise(v)
             except TypeError as e:
-                raise InvariantError(f"attribute {k!r}: {e}", element=element,
+                raise InvariantError(f"attribute {k!r}: {e}", element=_element(kind, key),
                                      rule="attribute-value", agent=agent) from e
         return out
 
@@ -465,9 +574,9 @@ class DSRGraph:
             self._order += 1
             edge.seq = self._order
         if old is None:
-            self._out.setdefault(edge.src, {})[key] = None
-            self._in.setdefault(edge.dst, {})[key] = None
-            self._by_label.setdefault(edge.label, {})[key] = None
+            _index_add(self._out, edge.src, key)
+            _index_add(self._in, edge.dst, key)
+            _index_add(self._by_label, edge.label, key)
             if edge.label == RT:
                 self._rt_parents.setdefault(edge.dst, {})[edge.src] = None
                 self._rt_children.setdefault(edge.src, {})[edge.dst] = None
@@ -479,19 +588,12 @@ class DSRGraph:
         if tx is not None:
             tx.undo.append(("edge", key, old))
         src, dst, label = key
-        index: dict[Any, dict[Any, None]]  # the indexes differ in their key types only
-        d: dict[Any, None]
-        for index, k in ((self._out, src), (self._in, dst), (self._by_label, label)):
-            d = index[k]
-            del d[key]
-            if not d:
-                del index[k]
+        _index_drop(self._out, src, key)
+        _index_drop(self._in, dst, key)
+        _index_drop(self._by_label, label, key)
         if label == RT:
-            for index, a, b in ((self._rt_parents, dst, src), (self._rt_children, src, dst)):
-                d = index[a]
-                del d[b]
-                if not d:
-                    del index[a]
+            _index_drop(self._rt_parents, dst, src)
+            _index_drop(self._rt_children, src, dst)
             self._kinematics.invalidate(dst)
 
     def _open(self, agent: str) -> _Transaction:
@@ -576,35 +678,97 @@ class DSRGraph:
                 continue
             if old is not None and new is not None and old == new:
                 continue
-            deltas.append(Delta(kind, key, old, new))
+            deltas.append(_new(Delta, (kind, key, old, new)))
         self.lamport += 1
         self.seq += 1
-        cs = ChangeSet(agent=tx.agent, lamport=self.lamport, time=float(self.clock()),
-                       ops=tuple(tx.ops), deltas=tuple(deltas), seq=self.seq)
+        cs = _new(ChangeSet, (tx.agent, self.lamport, float(self.clock()), tuple(tx.ops),
+                              tuple(deltas), self.seq))
         self._last_committed = cs
         self._notify(cs)
 
     def _notify(self, cs: ChangeSet) -> None:
         # A subscriber may edit the graph while being told: its change set is
         # queued, so every subscriber sees change sets in commit order.
-        self._pending.append(cs)
         if self._notifying:
+            self._pending.append(cs)
             return
         self._notifying = True
-        errors: list[BaseException] = []
+        errors: list[BaseException] | None = None
+        current = cs
         try:
-            while self._pending:
-                current = self._pending.pop(0)
-                for callback in list(self._subscribers):
+            while True:
+                # The tuple of the moment: a subscriber (un)subscribing replaces it.
+                for callback in self._subscribers:
                     try:
                         callback(current)
                     except Exception as e:  # one bad subscriber must not starve the others
+                        if errors is None:
+                            errors = []
                         errors.append(e)
+                if not self._pending:
+                    break
+                current = self._pending.pop(0)
         finally:
             self._notifying = False
         if errors:
             raise SubscriberError(f"{len(errors)} subscriber(s) failed on change set "
                                   f"#{cs.seq} by {cs.agent!r}: {errors[0]}") from errors[0]
+
+
+# ``_new(Record subclass, fields)``: a record made without its ``__new__``'s call.
+_new: Callable[[type, tuple[Any, ...]], Any] = tuple.__new__  # type: ignore[assignment]
+
+
+def _index_add(index: dict[Any, dict[Any, None]], k: Any, item: Any) -> None:
+    d = index.get(k)
+    if d is None:
+        index[k] = {item: None}
+    else:
+        d[item] = None
+
+
+def _index_drop(index: dict[Any, dict[Any, None]], k: Any, item: Any) -> None:
+    d = index[k]
+    del d[item]
+    if not d:
+        del index[k]
+
+
+def _element(kind: str, key: Any) -> str:
+    return f"node {key!r}" if kind == "node" else f"edge {edge_name(key)}"
+
+
+def _updated(attrs: Mapping[str, Any], changes: dict[str, Any], removed: tuple[str, ...]
+             ) -> dict[str, Any]:
+    out = dict(attrs)
+    for k in removed:
+        out.pop(k, None)
+    out.update(changes)
+    return out
+
+
+def _unchanged(attrs: Mapping[str, Any], changes: dict[str, Any], removed: tuple[str, ...]) -> bool:
+    """Whether setting ``changes`` and removing ``removed`` leaves ``attrs`` as they are."""
+    for k in removed:
+        if k in attrs and k not in changes:
+            return False
+    for k, v in changes.items():
+        old = attrs.get(k, _MISSING)
+        if old is v:
+            continue
+        t = type(v)
+        if old is _MISSING or type(old) is not t:
+            if old is _MISSING or not values.equal(old, v):  # 1 == 1.0 in the DSR
+                return False
+        elif t is str or t is int:
+            if old != v:
+                return False
+        elif not values.equal(old, v):
+            return False
+    return True
+
+
+_MISSING = object()
 
 
 __all__ = ["DSRGraph", "Node", "Edge", "ChangeSet", "DSRError", "ClarcError"]

@@ -20,6 +20,7 @@ grammar loader); both use :func:`rt_cycle`, the one definition of an RT cycle.
 
 from __future__ import annotations
 
+import functools
 import re
 from dataclasses import dataclass
 from typing import Any, Callable, Sequence
@@ -27,7 +28,7 @@ from typing import Any, Callable, Sequence
 import numpy as np
 
 from clarc.dsr import geometry
-from clarc.dsr.changes import EdgeKey, InsertNode, SetEdge, edge_name
+from clarc.dsr.changes import EdgeKey, edge_name
 from clarc.dsr.errors import InvariantError, OntologyError
 from clarc.dsr.geometry import RT, RT_ATTRS
 from clarc.dsr.view import GraphView
@@ -46,33 +47,48 @@ NAME_RE = re.compile(rf"""^(?![?:])[^\s{_BAD}{{}}\[\],'"#!$&*|>@`%-][^\s{_BAD}{{
 LABEL_RE = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*\Z")
 
 
+@functools.lru_cache(maxsize=4096)
+def _name_matches(value: str) -> bool:
+    # Cached: a graph checks the same few names and labels over and over, and a
+    # regular expression costs several times a cache hit (bounded: names come from outside).
+    return NAME_RE.match(value) is not None
+
+
+@functools.lru_cache(maxsize=1024)
+def _label_matches(value: str) -> bool:
+    return LABEL_RE.match(value) is not None
+
+
 def _name_ok(value: Any) -> bool:
-    return isinstance(value, str) and NAME_RE.match(value) is not None
+    return isinstance(value, str) and _name_matches(value)
 
 
-def check_new_node(g: GraphView, op: InsertNode, agent: str) -> None:
-    if not _name_ok(op.name):
+def check_new_node(g: GraphView, name: str, type_: str, agent: str) -> None:
+    """The local rules of a node insertion: a valid name and type, a name not taken."""
+    if not _name_ok(name):
         raise InvariantError("node names must be non-empty and contain no spaces, quotes, "
-                             f"brackets, braces, commas or '#', got {op.name!r}", element=f"node {op.name!r}", rule="node-name",
+                             f"brackets, braces, commas or '#', got {name!r}", element=f"node {name!r}", rule="node-name",
                              agent=agent)
-    if not _name_ok(op.type):
-        raise InvariantError(f"node type must be a non-empty string, got {op.type!r}",
-                             element=f"node {op.name!r}", rule="node-type", agent=agent)
-    if op.name in g.nodes:
-        raise InvariantError(f"a node named {op.name!r} already exists "
-                             f"(type {g.nodes[op.name].type!r}); use update_node to change it",
-                             element=f"node {op.name!r}", rule="unique-name", agent=agent)
+    if not _name_ok(type_):
+        raise InvariantError(f"node type must be a non-empty string, got {type_!r}",
+                             element=f"node {name!r}", rule="node-type", agent=agent)
+    if name in g.nodes:
+        raise InvariantError(f"a node named {name!r} already exists "
+                             f"(type {g.nodes[name].type!r}); use update_node to change it",
+                             element=f"node {name!r}", rule="unique-name", agent=agent)
 
 
-def check_new_edge(g: GraphView, op: SetEdge, agent: str) -> None:
-    element = f"edge {op.src} -{op.label}-> {op.dst}"
-    if not isinstance(op.label, str) or LABEL_RE.match(op.label) is None:
-        raise InvariantError(f"edge labels are identifiers (letters, digits, _), got {op.label!r}",
-                             element=element, rule="edge-label", agent=agent)
-    if op.src == op.dst:
-        kind = "an RT edge" if op.label == RT else "a symbolic edge"
+def check_new_edge(src: str, dst: str, label: str, agent: str) -> None:
+    """The local rules of an edge insertion: an identifier for a label, no self-loop."""
+    if not isinstance(label, str) or not _label_matches(label):
+        raise InvariantError(f"edge labels are identifiers (letters, digits, _), got {label!r}",
+                             element=f"edge {src} -{label}-> {dst}", rule="edge-label",
+                             agent=agent)
+    if src == dst:
+        kind = "an RT edge" if label == RT else "a symbolic edge"
         raise InvariantError(f"{kind} cannot go from a node to itself",
-                             element=element, rule=NO_SELF_LOOP, agent=agent)
+                             element=f"edge {src} -{label}-> {dst}", rule=NO_SELF_LOOP,
+                             agent=agent)
 
 
 def rt_transform(label: str, attrs: dict[str, Any], element: str, agent: str) -> np.ndarray | None:
@@ -116,22 +132,31 @@ def check_commit(g: GraphView, undo: list[tuple[str, Any, Any]], agent: str) -> 
                 agent=agent)
     if groups is None:
         return
-    edges = g.edges
-    nodes = g.nodes
     for key in reversed(symbolic):  # report the latest of two conflicting edges
-        if key not in edges:
+        if key in g.edges:
+            check_exclusive(g, key, agent)
+
+
+def check_exclusive(g: GraphView, key: EdgeKey, agent: str) -> None:
+    """``exclusive-group``: no other label of the groups of ``key``'s label between its nodes.
+
+    Whether ``key`` itself is in the graph does not matter, so a single new
+    edge is checked before it is put in (the DSR's one-edit path).
+    """
+    if g.ontology is None:
+        return
+    src, dst, label = key
+    edges, nodes = g.edges, g.nodes
+    for group in g.ontology.groups_of(label):
+        if not group.applies(nodes[src].type, nodes[dst].type):
             continue
-        src, dst, label = key
-        for group in groups(label):
-            if not group.applies(nodes[src].type, nodes[dst].type):
-                continue
-            for other in group.labels:
-                if other != label and (src, dst, other) in edges:
-                    raise OntologyError(
-                        f"{edge_name(key)} and {edge_name((src, dst, other))} cannot hold "
-                        f"together (exclusive group {group.name}: {group}); remove one in the "
-                        "same change", element=f"edge {edge_name(key)}", rule="exclusive-group",
-                        agent=agent)
+        for other in group.labels:
+            if other != label and (src, dst, other) in edges:
+                raise OntologyError(
+                    f"{edge_name(key)} and {edge_name((src, dst, other))} cannot hold "
+                    f"together (exclusive group {group.name}: {group}); remove one in the "
+                    "same change", element=f"edge {edge_name(key)}", rule="exclusive-group",
+                    agent=agent)
 
 
 def rt_cycle(start: str, parent_of: Callable[[str], str | None]) -> bool:

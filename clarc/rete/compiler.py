@@ -12,6 +12,7 @@ whose chains start alike.
 
 from __future__ import annotations
 
+import operator
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
@@ -19,6 +20,8 @@ from clarc.dsr import values
 from clarc.dsr.changes import Node
 from clarc.errors import ExprError
 from clarc.grammar.expr import Expr
+from clarc.grammar.expr import tree
+from clarc.grammar.expr.tree import walk
 from clarc.grammar.model import (Const, EdgePattern, NodeAttrs, NodePattern, NotPattern, Ref,
                                  Rule, Term, Var)
 from clarc.rete.network import (MISSING, freeze, AlphaMemory, BetaMemory, FilterNode,
@@ -45,15 +48,45 @@ class Layout:
 
     def env_builder(self, names: set[str]) -> Callable[[Token], dict[str, Any]]:
         """token -> {var: Node or value} for the variables in ``names``."""
-        from_wmes = [(v, self.node_wme[v]) for v in names if v in self.node_wme]
-        from_values = [(v, self.pos[v]) for v in names if v not in self.node_wme and v in self.pos]
+        from_wmes = [(v, self.node_wme[v]) for v in sorted(names) if v in self.node_wme]
+        from_values = [(v, self.pos[v]) for v in sorted(names)
+                       if v not in self.node_wme and v in self.pos]
+        # The shapes guards have most (one or two variables) without a loop: this
+        # runs for every partial match that reaches a guard.
+        if not from_values and len(from_wmes) == 1:
+            v0, i0 = from_wmes[0]
+            return lambda t: {v0: t.wmes[i0]}
+        if not from_values and len(from_wmes) == 2:
+            (v0, i0), (v1, i1) = from_wmes
+            return lambda t: {v0: t.wmes[i0], v1: t.wmes[i1]}
+        if not from_wmes and len(from_values) == 1:
+            v0, i0 = from_values[0]
+            return lambda t: {v0: t.values[i0]}
 
         def env(t: Token) -> dict[str, Any]:
-            d = {v: t.wmes[i] for v, i in from_wmes}
+            wmes, vals = t.wmes, t.values
+            d = {}
+            for v, i in from_wmes:
+                d[v] = wmes[i]
             for v, i in from_values:
-                d[v] = t.values[i]
+                d[v] = vals[i]
             return d
         return env
+
+
+@dataclass
+class Reads:
+    """What a node's tests look at: attributes of the WME it joins, positions of tokens.
+
+    The network changes an element in place only where no test looks at what
+    changed (:meth:`~clarc.rete.network.Network.update_wme`).
+    """
+
+    attrs: set[str] = field(default_factory=set)
+    positions: set[int] = field(default_factory=set)
+
+    def frozen(self) -> tuple[frozenset[str], frozenset[int]]:
+        return frozenset(self.attrs), frozenset(self.positions)
 
 
 def _const_tests(attrs: dict[str, Term]) -> tuple[tuple[str, Any], ...]:
@@ -90,7 +123,7 @@ class ChainBuilder:
         tests = _const_tests(attrs)
         check = _attr_test(tests)
         return self.net.alpha_memory("edge", label, tests, ("edge", label, _const_key(tests)),
-                                     check if tests else (lambda w: True))
+                                     check if tests else None)
 
     def node_alpha(self, p: NodePattern) -> AlphaMemory:
         tests = _const_tests(p.attrs)
@@ -100,7 +133,7 @@ class ChainBuilder:
         def check(w: Any) -> bool:
             return (name is None or w.name == name) and (not tests or check_attrs(w))
         return self.net.alpha_memory("node", type_, tests, ("node", type_, name, _const_key(tests)),
-                                     check)
+                                     check if name is not None or tests else None)
 
     # ------------------------------------------------------------- joins --
 
@@ -113,14 +146,16 @@ class ChainBuilder:
     def _attr_binds(self, attrs: dict[str, Term], sig: list[Any], extract: list[Any],
                     tests: list[Any], new_vars: list[str],
                     keys: tuple[list[int], list[str]] | None = None,
-                    on_values: bool = False) -> None:
+                    on_values: bool = False, reads: Reads | None = None) -> None:
         """Variables in attribute positions: bind new ones, test bound ones.
 
         A bound attribute variable also joins by hash (``keys``: token
         positions and WME fields); the equality test stays, for the DSR's
         value semantics (``True`` is not ``1``). With ``on_values`` the tests
         take the token's values so far instead of the token (folded nodes).
+        ``reads`` collects what the tests look at.
         """
+        reads = reads if reads is not None else Reads()
         first_key: dict[str, str] = {}
         for k, t in attrs.items():
             if isinstance(t, Ref):
@@ -145,35 +180,31 @@ class ChainBuilder:
                     tests.append(lambda tok, w, i=i, k=k: values.equal(w.attrs.get(k, MISSING),
                                                                        tok.values[i]))
                 sig.append(("test-attr", k, i))
+                reads.attrs.add(k)
+                reads.positions.add(i)
             elif t.name in first_key:
                 k0 = first_key[t.name]
+                reads.attrs.update((k, k0))
                 tests.append(lambda tok, w, k=k, k0=k0: values.equal(w.attrs.get(k, MISSING),
                                                                      w.attrs.get(k0, MISSING)))
                 sig.append(("same-attr", k, k0))
             else:
                 first_key[t.name] = k
-                extract.append(lambda w, k=k: w.attrs.get(k, MISSING))
+                extract.append(f"@{k}")
                 sig.append(("bind-attr", k))
                 new_vars.append(t.name)
 
     def _finish_join(self, alpha: AlphaMemory, left_key: tuple[int, ...], right_key: tuple[str, ...],
                      extract: list[Any], tests: list[Any], sig: list[Any], new_vars: list[str],
-                     new_node_vars: set[str], wme_var: str | None) -> None:
+                     new_node_vars: set[str], wme_var: str | None, reads: Reads) -> None:
         key = ("join", id(self.memory), id(alpha), left_key, right_key, tuple(sig))
         found = self._output(key)
         if found is None:
             positions = self.layout.node_positions()
-            n_new_nodes = [i for i, v in enumerate(new_vars) if v in new_node_vars]
-            if positions and n_new_nodes:
-                base = self.layout.n_values
-
-                def distinct(tok: Token, w: Any, positions: tuple[int, ...] = positions,
-                             idx: list[int] = n_new_nodes, ex: list[Any] = extract) -> bool:
-                    bound = {tok.values[i] for i in positions}
-                    return all(ex[j](w) not in bound for j in idx)
-                tests = tests + [distinct]
+            n_new_nodes = tuple(i for i, v in enumerate(new_vars) if v in new_node_vars)
             out = BetaMemory(self.memory.depth + 1, ())
-            node = JoinNode(self.memory, alpha, left_key, right_key, tuple(extract), tuple(tests), out)
+            node = JoinNode(self.memory, alpha, left_key, right_key, tuple(extract), tuple(tests),
+                            out, (positions, n_new_nodes), reads.frozen())
             self.net.shared[key] = node
             self.net.attach(node, self.memory, alpha)
         else:
@@ -198,13 +229,14 @@ class ChainBuilder:
                 left.append(self.layout.pos[var])
                 right.append(fld)
             else:
-                extract.append(lambda w, fld=fld: getattr(w, fld))
+                extract.append(fld)
                 sig.append(("bind", fld))
                 new_vars.append(var)
                 new_nodes.add(var)
-        self._attr_binds(e.attrs, sig, extract, tests, new_vars, (left, right))
+        reads = Reads()
+        self._attr_binds(e.attrs, sig, extract, tests, new_vars, (left, right), reads=reads)
         self._finish_join(alpha, tuple(left), tuple(right), extract, tests, sig, new_vars,
-                          new_nodes, None)
+                          new_nodes, None, reads)
         return [v for v in (e.src, e.dst) if v in new_nodes]
 
     def edge_folded(self, e: EdgePattern, node_pattern: Callable[[str], NodePattern]) -> None:
@@ -224,12 +256,13 @@ class ChainBuilder:
                 left.append(lay.pos[var])
                 right.append(fld)
             else:
-                extract.append(lambda w, fld=fld: getattr(w, fld))
+                extract.append(fld)
                 sig.append(("bind", fld))
                 new_vars.append(var)
                 new_nodes.add(var)
-        self._attr_binds(e.attrs, sig, extract, tests, new_vars, (left, right))
-        n_new_nodes = [i for i, v in enumerate(new_vars) if v in new_nodes]
+        reads = Reads()
+        self._attr_binds(e.attrs, sig, extract, tests, new_vars, (left, right), reads=reads)
+        n_new_nodes = tuple(i for i, v in enumerate(new_vars) if v in new_nodes)
         for v in new_vars:
             lay.pos[v] = lay.n_values
             lay.n_values += 1
@@ -238,6 +271,7 @@ class ChainBuilder:
         lay.n_wmes += 1
         folds: list[Any] = []
         fold_sig: list[Any] = []
+        fold_reads: list[tuple[frozenset[str], frozenset[int]]] = []
         for var, fld in ((e.src, "src"), (e.dst, "dst")):
             if var not in new_nodes:
                 continue
@@ -247,7 +281,10 @@ class ChainBuilder:
             n_tests: list[Any] = []
             n_sig: list[Any] = []
             n_vars: list[str] = []
-            self._attr_binds(p.attrs, n_sig, n_extract, n_tests, n_vars, None, on_values=True)
+            n_reads = Reads()
+            self._attr_binds(p.attrs, n_sig, n_extract, n_tests, n_vars, None, on_values=True,
+                             reads=n_reads)
+            fold_reads.append(n_reads.frozen())
             for v in n_vars:
                 lay.pos[v] = lay.n_values
                 lay.n_values += 1
@@ -261,15 +298,10 @@ class ChainBuilder:
         if found is not None:
             self.memory = found[0]
             return
-        if positions and n_new_nodes:
-            def distinct(tok: Token, w: Any, positions: tuple[int, ...] = positions,
-                         idx: list[int] = n_new_nodes, ex: list[Any] = extract) -> bool:
-                bound = {tok.values[i] for i in positions}
-                return all(ex[j](w) not in bound for j in idx)
-            tests = tests + [distinct]
         out = BetaMemory(self.memory.depth + 1, ())
         node = FoldedJoinNode(self.memory, alpha, tuple(left), tuple(right), tuple(extract),
-                              tuple(tests), tuple(folds), out)
+                              tuple(tests), tuple(folds), out, (positions, n_new_nodes),
+                              reads.frozen(), tuple(fold_reads))
         self.net.shared[key] = node
         by_alpha: dict[int, tuple[AlphaMemory, list[int]]] = {}
         for i, f in enumerate(folds):
@@ -289,13 +321,14 @@ class ChainBuilder:
             left.append(self.layout.pos[p.var])
             right.append("name")
         else:
-            extract.append(lambda w: w.name)
+            extract.append("name")
             sig.append(("bind", "name"))
             new_vars.append(p.var)
             new_nodes.add(p.var)
-        self._attr_binds(p.attrs, sig, extract, tests, new_vars, (left, right))
+        reads = Reads()
+        self._attr_binds(p.attrs, sig, extract, tests, new_vars, (left, right), reads=reads)
         self._finish_join(alpha, tuple(left), tuple(right), extract, tests, sig, new_vars,
-                          new_nodes, p.var)
+                          new_nodes, p.var, reads)
 
     def guard(self, expr: Expr) -> None:
         env = self.layout.env_builder(set(expr.variables))
@@ -311,29 +344,47 @@ class ChainBuilder:
         found = self._output(key)
         if found is None:
             out = BetaMemory(self.memory.depth + 1, ())
-            node = FilterNode(self.memory, test, out)
+            node = FilterNode(self.memory, test, out, *self._guard_reads(expr))
             self.net.shared[key] = node
             self.net.attach(node, self.memory)
         else:
             out = found[0]
         self.memory = out
 
+    def _guard_reads(self, expr: Expr) -> tuple[frozenset[int], dict[int, frozenset[str] | None]]:
+        """What a guard looks at: token positions, and attributes of bound nodes (all of a
+        node's, ``None``, when the guard uses the node itself, not only ``$node.attr``)."""
+        lay = self.layout
+        positions = frozenset(lay.pos[v] for v in expr.variables
+                              if v not in lay.node_wme and v in lay.pos)
+        whole = {n.name for n in walk(expr.root) if isinstance(n, tree.Var)}
+        wmes: dict[int, frozenset[str] | None] = {}
+        for v in expr.variables:
+            if v in lay.node_wme:
+                i = lay.node_wme[v]
+                wmes[i] = None if v in whole else frozenset(
+                    a for var, a in expr.attr_refs if var == v)
+        return positions, wmes
+
     def node_attrs_absent(self, el: NodeAttrs) -> None:
         """``!var {k: v}``: the bound node does not have all these values."""
         idx = self.layout.node_wme[el.var]
         checks = []
+        positions: set[int] = set()
         for k, t in el.attrs.items():
             if isinstance(t, Const):
                 checks.append((k, lambda tok, v=t.value: v))
             elif isinstance(t, Var):
                 i = self.layout.pos[t.name]
+                positions.add(i)
                 checks.append((k, lambda tok, i=i: tok.values[i]))
 
         def test(t: Token) -> bool:
             attrs = t.wmes[idx].attrs
             return not all(k in attrs and values.equal(attrs[k], get(t)) for k, get in checks)
         out = BetaMemory(self.memory.depth + 1, ())
-        self.net.attach(FilterNode(self.memory, test, out), self.memory)
+        self.net.attach(FilterNode(self.memory, test, out, frozenset(positions),
+                                   {idx: frozenset(el.attrs)}), self.memory)
         self.memory = out
 
     def negated_edge(self, e: EdgePattern) -> None:
@@ -342,10 +393,13 @@ class ChainBuilder:
         left = (self.layout.pos[e.src], self.layout.pos[e.dst])
         right = ("src", "dst")
         tests, sig = [], []
+        reads = Reads()
         for k, t in e.attrs.items():
             if isinstance(t, Var):
+                reads.attrs.add(k)
                 if t.name in self.layout.pos:
                     i = self.layout.pos[t.name]
+                    reads.positions.add(i)
                     tests.append(lambda tok, w, i=i, k=k: values.equal(w.attrs.get(k, MISSING),
                                                                        tok.values[i]))
                     sig.append(("test-attr", k, i))
@@ -356,7 +410,8 @@ class ChainBuilder:
         found = self._output(key)
         if found is None:
             out = BetaMemory(self.memory.depth + 1, ())
-            node = NegativeNode(self.memory, alpha, left, right, tuple(tests), out)
+            node = NegativeNode(self.memory, alpha, left, right, tuple(tests), out,
+                                reads.frozen())
             self.net.shared[key] = node
             self.net.attach(node, self.memory, alpha)
         else:
@@ -418,10 +473,46 @@ class CompiledChain:
     layout: Layout
     attr_vars: tuple[str, ...]
 
+    def match_key(self) -> Callable[[Token], tuple[Any, ...]]:
+        """``token -> the identity of its match``: its values, the attribute variables'
+        frozen (:func:`~clarc.rete.network.freeze`).
 
-def compile_lhs(network: Network, rule: Rule, rule_id: int, on_add: Callable[[int, Token], None],
-                on_remove: Callable[[int, Token], None], *, state: str = "before") -> CompiledChain:
-    """Compile ``match`` + the positive elements of a state (``before`` by default)."""
+        The values name every node variable's node and hold every attribute
+        variable's value, which fixes every element the match stands on (an
+        edge is its two nodes and the pattern's label). Most values are their
+        own frozen form: then the key is the token's values tuple itself.
+        """
+        attr_pos = tuple(self.layout.pos[v] for v in self.attr_vars)
+        if not attr_pos:
+            return _values_of
+        attr_set = frozenset(attr_pos)
+
+        def key(t: Token) -> tuple[Any, ...]:
+            vals = t.values
+            for p in attr_pos:
+                x = vals[p]
+                tx = type(x)
+                if not (tx is str or tx is int or x is None or (tx is float and x == x)):
+                    return tuple(freeze(y) if i in attr_set else y for i, y in enumerate(vals))
+            return vals
+        return key
+
+
+def _values_of(t: Token) -> tuple[Any, ...]:
+    return t.values
+
+
+def compile_lhs(network: Network, rule: Rule, rule_id: int,
+                on_add: Callable[[Network, Token], None],
+                on_remove: Callable[[Network, Token], None], *,
+                state: str = "before",
+                on_update: Callable[[Network, Token], None] | None = None) -> CompiledChain:
+    """Compile ``match`` + the positive elements of a state (``before`` by default).
+
+    The chain's production node is made but not attached: the caller attaches
+    it (``network.attach(chain.production, chain.production.parent)``) once it
+    can take the matches already there.
+    """
     st = getattr(rule, state) if state != "before" else rule.before
     if st is None:
         st = rule.before
@@ -485,8 +576,7 @@ def compile_lhs(network: Network, rule: Rule, rule_id: int, on_add: Callable[[in
     place_negs(final=True)
     if pending_negs:
         raise ValueError(f"rule {rule.name}: a negation uses variables no positive pattern binds")
-    production = ProductionNode(b.memory, rule_id, on_add, on_remove)
-    network.attach(production, b.memory)
+    production = ProductionNode(b.memory, rule_id, on_add, on_remove, on_update)
     attr_vars = tuple(sorted(v for v in b.layout.pos if v not in b.layout.node_vars))
     return CompiledChain(production, b.layout, attr_vars)
 
@@ -503,11 +593,14 @@ def _bound_attr_vars(rule: Rule) -> set[str]:
     return out
 
 
-def bindings_of(chain: CompiledChain, t: Token) -> dict[str, Any]:
-    """{var: Node} for node variables and {var: value} for attribute variables."""
-    out: dict[str, Any] = {v: t.wmes[i] for v, i in chain.layout.node_wme.items()}
+def bindings_of(chain: CompiledChain, wmes: tuple[Any, ...], vals: tuple[Any, ...]
+                ) -> dict[str, Any]:
+    """{var: Node} for node variables and {var: value} for attribute variables,
+    of a token's ``wmes`` and ``values``."""
+    out: dict[str, Any] = {v: wmes[i] for v, i in chain.layout.node_wme.items()}
+    pos = chain.layout.pos
     for v in chain.attr_vars:
-        out[v] = t.values[chain.layout.pos[v]]
+        out[v] = vals[pos[v]]
     return out
 
 

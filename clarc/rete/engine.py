@@ -227,6 +227,10 @@ class Engine:
 
     def _on_changes(self, changes: Sequence[MatchChange], cs: ChangeSet | None) -> None:
         stamp = next(self._stamps)
+        if not changes:  # most change sets change no match of this engine's rules
+            if self._running:
+                self._check_running()
+            return
         now = self.clock.now()
         for ch in changes:
             rid = self.matcher.rule_id_of(ch.match)

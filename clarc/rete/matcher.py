@@ -20,27 +20,45 @@ same elements and variable values, but an element's content changed).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import operator
 from typing import Any, Callable, Iterable, Mapping, Sequence
 
-from clarc.dsr.changes import ChangeSet, Edge, Node
+from clarc.dsr.changes import ChangeSet, Edge, Node, Record
 from clarc.grammar.model import Rule
 from clarc.rete.compiler import CompiledChain, bindings_of, compile_lhs
-from clarc.rete.network import freeze
-from clarc.rete.network import Network, Token, wme_key
+from clarc.rete.network import Network, Token
 
 APPEARED, UPDATED, DISAPPEARED = "appeared", "updated", "disappeared"
 
 
-@dataclass(frozen=True)
 class MatchInstance:
-    """One match of a rule: its bindings and the elements it stands on."""
+    """One match of a rule: its bindings and the elements it stands on (read-only).
 
-    rule: Rule
-    key: tuple[Any, ...]
-    bindings: Mapping[str, Any]  # node variable -> Node, attribute variable -> value
-    elements: tuple[Node | Edge, ...]
-    rule_index: int = 0  # position of the rule in its matcher
+    The bindings are made the first time they are asked for: most matches are
+    only counted, keyed or withdrawn.
+    """
+
+    __slots__ = ("rule", "key", "elements", "rule_index", "_bindings", "_chain", "_values")
+
+    def __init__(self, rule: Rule, key: tuple[Any, ...], bindings: Mapping[str, Any] | None,
+                 elements: tuple[Node | Edge, ...], rule_index: int = 0,
+                 chain: CompiledChain | None = None, values: tuple[Any, ...] = ()) -> None:
+        self.rule = rule
+        self.key = key
+        self.elements = elements
+        self.rule_index = rule_index  # position of the rule in its matcher
+        self._bindings = bindings
+        self._chain = chain
+        self._values = values
+
+    @property
+    def bindings(self) -> Mapping[str, Any]:
+        """Node variable -> Node, attribute variable -> value."""
+        b = self._bindings
+        if b is None:
+            assert self._chain is not None
+            b = self._bindings = bindings_of(self._chain, self.elements, self._values)
+        return b
 
     def value(self, var: str) -> Any:
         """A variable's value: the node's name for node variables."""
@@ -51,18 +69,95 @@ class MatchInstance:
         """Bindings with nodes shown by name (for messages and tests)."""
         return {k: self.value(k) for k in self.bindings}
 
+    def __eq__(self, other: object) -> bool:
+        return (isinstance(other, MatchInstance) and self.rule is other.rule
+                and self.key == other.key and self.rule_index == other.rule_index
+                and self.elements == other.elements and self.bindings == other.bindings)
 
-@dataclass(frozen=True)
-class MatchChange:
-    kind: str  # appeared | updated | disappeared
-    match: MatchInstance
+    __hash__ = None  # type: ignore[assignment]  # equal by value, as the elements are
+
+    def __repr__(self) -> str:
+        return (f"MatchInstance(rule={self.rule.name!r}, key={self.key!r}, "
+                f"bindings={dict(self.bindings)!r}, rule_index={self.rule_index})")
+
+
+class MatchChange(Record):
+    """A match ``appeared``, was ``updated`` or ``disappeared``."""
+
+    __slots__ = ()
+    _fields = ("kind", "match")
+
+    def __new__(cls, kind: str, match: MatchInstance) -> "MatchChange":
+        return tuple.__new__(cls, (kind, match))
+
+    kind: str = property(operator.itemgetter(0))  # type: ignore[assignment]
+    match: MatchInstance = property(operator.itemgetter(1))  # type: ignore[assignment]
 
     @property
     def rule(self) -> Rule:
-        return self.match.rule
+        return self[1].rule  # type: ignore[no-any-return]
 
 
 Listener = Callable[[Sequence[MatchChange], ChangeSet | None], None]
+
+_new = tuple.__new__
+
+
+class _Matches:
+    """The match set of one compiled chain (a rule's, or a rule's running pattern),
+    and what changed in it during the change set being processed."""
+
+    __slots__ = ("matcher", "rule", "index", "public", "chain", "key_of", "store", "token_key")
+
+    def __init__(self, matcher: "Matcher", rule: Rule, index: int, public: bool) -> None:
+        self.matcher = matcher
+        self.rule = rule
+        self.index = index
+        self.public = public  # a rule's own matches (not a running pattern's): reported
+        self.chain: CompiledChain | None = None
+        self.key_of: Callable[[Token], tuple[Any, ...]] = lambda t: ()
+        self.store: dict[tuple[Any, ...], MatchInstance] = {}
+        self.token_key: dict[Token, tuple[Any, ...]] = {}
+
+    def compiled(self, chain: CompiledChain) -> None:
+        self.chain = chain
+        self.key_of = chain.match_key()
+
+    def add(self, _net: Network, t: Token) -> None:
+        # Only the key now: the match object is made at publication, for net changes.
+        k = self.key_of(t)
+        self.token_key[t] = k
+        pending = self.matcher._pending
+        pk = (self, k)
+        was = pending.get(pk)
+        pending[pk] = (self.store.get(k) if was is None else was[0], t, False)
+
+    def remove(self, _net: Network, t: Token) -> None:
+        k = self.token_key.pop(t)
+        pending = self.matcher._pending
+        pk = (self, k)
+        was = pending.get(pk)
+        pending[pk] = (self.store.get(k) if was is None else was[0], None, False)
+
+    def update(self, _net: Network, t: Token) -> None:
+        # The token changed in place (Network.update_wme): its key may have.
+        k0 = self.token_key[t]
+        k = self.key_of(t)
+        pending = self.matcher._pending
+        store = self.store
+        if k is not k0 and k != k0:
+            self.token_key[t] = k
+            pk0 = (self, k0)
+            was = pending.get(pk0)
+            pending[pk0] = (store.get(k0) if was is None else was[0], None, False)
+        pk = (self, k)
+        was = pending.get(pk)
+        # Changed in place: one of its elements is another value now (the DSR sends
+        # a delta only for a change), so the match is updated without comparing.
+        pending[pk] = (store.get(k) if was is None else was[0], t, True)
+
+    def instance(self, key: tuple[Any, ...], t: Token) -> MatchInstance:
+        return MatchInstance(self.rule, key, None, t.wmes, self.index, self.chain, t.values)
 
 
 class Matcher:
@@ -80,31 +175,39 @@ class Matcher:
         self.rules: list[Rule] = list(rules)
         self.chains: list[CompiledChain] = []
         self.running_chains: dict[int, CompiledChain] = {}
+        self._sets: list[_Matches] = []
+        self._running_sets: dict[int, _Matches] = {}
         self._current: list[dict[tuple[Any, ...], MatchInstance]] = []
         self._running: dict[int, dict[tuple[Any, ...], MatchInstance]] = {}
-        # (rule id, match key) -> (instance before this change set, its token now)
-        self._pending: dict[tuple[int, tuple[Any, ...]], tuple[MatchInstance | None,
-                                                                Token | None]] = {}
-        self._token_key: dict[tuple[int, Token], tuple[int, tuple[Any, ...]]] = {}
-        self._listeners: list[Listener] = []
+        # (match set, match key) -> (instance before this change set, its token now,
+        # whether that token changed in place)
+        self._pending: dict[tuple[_Matches, tuple[Any, ...]],
+                            tuple[MatchInstance | None, Token | None, bool]] = {}
+        self._listeners: tuple[Listener, ...] = ()  # replaced, never changed
         self._by_name: dict[str, int] = {}
-        # A rule with no positive pattern (no 'match:', or only negations) matches the
-        # network's root token as soon as it is compiled, before compile_lhs has returned
-        # its chain: those reports wait here until the chain is known.
-        self._early: list[tuple[bool, int, Token]] = []
         for i, rule in enumerate(self.rules):
             self._by_name.setdefault(rule.name, i)
-            self._current.append({})
-            self.chains.append(compile_lhs(self.network, rule, i, self._early_add, self._early_remove))
+            ms = _Matches(self, rule, i, True)
+            chain = compile_lhs(self.network, rule, i, ms.add, ms.remove, on_update=ms.update)
+            self._compiled(ms, chain)
+            self.chains.append(chain)
+            self._sets.append(ms)
+            self._current.append(ms.store)
             if running and rule.action is not None:
-                rid = -(i + 1)  # running chains report under negative ids
-                self._running[i] = {}
-                self.running_chains[i] = compile_lhs(self.network, rule, rid, self._early_add,
-                                                     self._early_remove, state="during")
-            self._replay_early()
+                rs = _Matches(self, rule, i, False)
+                chain = compile_lhs(self.network, rule, -(i + 1), rs.add, rs.remove,
+                                    state="during", on_update=rs.update)
+                self._compiled(rs, chain)
+                self.running_chains[i] = chain
+                self._running_sets[i] = rs
+                self._running[i] = rs.store
         self._graph_unsubscribe: Callable[[], None] | None = None
         # What compiling matched (only rules without a positive pattern can match an
         # empty graph) stays pending: it is published when a graph is attached.
+
+    def _compiled(self, ms: _Matches, chain: CompiledChain) -> None:
+        ms.compiled(chain)
+        self.network.attach(chain.production, chain.production.parent)
 
     # ------------------------------------------------------------- input --
 
@@ -125,18 +228,40 @@ class Matcher:
     def process(self, cs: ChangeSet) -> list[MatchChange]:
         """Apply a change set's deltas; returns (and publishes) the match changes."""
         deltas = cs.deltas
-        for d in deltas:  # retractions first: fewer transient partial matches
-            if d.old is not None:
-                self.network.retract_wme(d.old)
+        net = self.network
+        if len(deltas) == 1:
+            old, new = deltas[0][2:]
+            if old is None:
+                net.assert_wme(new)
+            elif new is None:
+                net.retract_wme(old)
+            elif not net.update_wme(old, new):
+                net.retract_wme(old)
+                net.assert_wme(new)
+            return self._publish(cs)
+        # Updates in place first, then retractions: fewer transient partial matches.
+        redo = [d for d in deltas if d[2] is not None and (d[3] is None
+                                                          or not net.update_wme(d[2], d[3]))]
+        for d in redo:
+            net.retract_wme(d[2])
+        for d in redo:
+            if d[3] is not None:
+                net.assert_wme(d[3])
         for d in deltas:
-            if d.new is not None:
-                self.network.assert_wme(d.new)
+            if d[2] is None:
+                net.assert_wme(d[3])
         return self._publish(cs)
 
     def subscribe(self, listener: Listener) -> Callable[[], None]:
         """``listener(changes, change_set)`` after each change set (``changes`` may be empty)."""
-        self._listeners.append(listener)
-        return lambda: self._listeners.remove(listener) if listener in self._listeners else None
+        self._listeners = self._listeners + (listener,)
+
+        def unsubscribe() -> None:
+            listeners = list(self._listeners)
+            if listener in listeners:
+                listeners.remove(listener)
+                self._listeners = tuple(listeners)
+        return unsubscribe
 
     # ----------------------------------------------------------- queries --
 
@@ -155,82 +280,36 @@ class Matcher:
 
     # ---------------------------------------------------------- internals --
 
-    def _instance(self, rule_id: int, t: Token) -> MatchInstance:
-        rid = rule_id if rule_id >= 0 else -rule_id - 1
-        chain = self.chains[rid] if rule_id >= 0 else self.running_chains[rid]
-        elements = tuple(w for w in t.wmes)
-        key = (tuple(wme_key(w) for w in elements),
-               tuple(freeze(t.values[chain.layout.pos[v]]) for v in chain.attr_vars))
-        return MatchInstance(self.rules[rid], key, bindings_of(chain, t), elements, rid)
-
-    def _key(self, rule_id: int, t: Token) -> tuple[Any, ...]:
-        rid = rule_id if rule_id >= 0 else -rule_id - 1
-        chain = self.chains[rid] if rule_id >= 0 else self.running_chains[rid]
-        pos = chain.layout.pos
-        return (tuple(wme_key(w) for w in t.wmes),
-                tuple(freeze(t.values[pos[v]]) for v in chain.attr_vars))
-
-    def _early_add(self, rule_id: int, t: Token) -> None:
-        if self._compiled(rule_id):
-            self._on_add(rule_id, t)
-        else:
-            self._early.append((True, rule_id, t))
-
-    def _early_remove(self, rule_id: int, t: Token) -> None:
-        if self._compiled(rule_id):
-            self._on_remove(rule_id, t)
-        else:
-            self._early.append((False, rule_id, t))
-
-    def _compiled(self, rule_id: int) -> bool:
-        return rule_id < len(self.chains) if rule_id >= 0 else -rule_id - 1 in self.running_chains
-
-    def _replay_early(self) -> None:
-        early, self._early = self._early, []
-        for added, rule_id, t in early:
-            (self._on_add if added else self._on_remove)(rule_id, t)
-
-    def _on_add(self, rule_id: int, t: Token) -> None:
-        # Only the key now: the match object is built at publication, for net changes.
-        k = (rule_id, self._key(rule_id, t))
-        self._token_key[(rule_id, t)] = k
-        old = self._pending[k][0] if k in self._pending else self._store(rule_id).get(k[1])
-        self._pending[k] = (old, t)
-
-    def _on_remove(self, rule_id: int, t: Token) -> None:
-        k = self._token_key.pop((rule_id, t))
-        old = self._pending[k][0] if k in self._pending else self._store(rule_id).get(k[1])
-        self._pending[k] = (old, None)
-
-    def _store(self, rule_id: int) -> dict[tuple[Any, ...], MatchInstance]:
-        if rule_id >= 0:
-            return self._current[rule_id]
-        return self._running[-rule_id - 1]
-
-    def _flush(self) -> dict[tuple[int, tuple[Any, ...]], tuple[MatchInstance | None, Token | None]]:
-        pending, self._pending = self._pending, {}
-        return pending
-
     def _publish(self, cs: ChangeSet | None) -> list[MatchChange]:
         changes: list[MatchChange] = []
-        for (rule_id, key), (old, token) in self._flush().items():
-            store = self._store(rule_id)
-            new = self._instance(rule_id, token) if token is not None else None
-            if new is None:
-                if old is not None:
-                    del store[key]
-                    if rule_id >= 0:
-                        changes.append(MatchChange(DISAPPEARED, old))
-                continue
-            store[key] = new
-            if rule_id < 0:
-                continue
-            if old is None:
-                changes.append(MatchChange(APPEARED, new))
-            elif any(a != b for a, b in zip(old.elements, new.elements)):
-                changes.append(MatchChange(UPDATED, new))
+        if self._pending:
+            pending, self._pending = self._pending, {}
+            for (ms, key), (old, token, changed) in pending.items():
+                store = ms.store
+                if token is None:
+                    if old is not None:
+                        del store[key]
+                        if ms.public:
+                            changes.append(_new(MatchChange, (DISAPPEARED, old)))
+                    continue
+                new = ms.instance(key, token)
+                store[key] = new
+                if not ms.public:
+                    continue
+                if old is None:
+                    changes.append(_new(MatchChange, (APPEARED, new)))
+                elif changed or _differ(old.elements, new.elements):
+                    changes.append(_new(MatchChange, (UPDATED, new)))
         # Listeners hear of every change set, even one that changed no public
         # match: the running patterns (pre-emption) may have changed.
-        for listener in list(self._listeners):
+        for listener in self._listeners:  # the tuple of the moment
             listener(changes, cs)
         return changes
+
+
+def _differ(old: tuple[Node | Edge, ...], new: tuple[Node | Edge, ...]) -> bool:
+    """Whether an element changed (by value: an equal new object is the same)."""
+    for a, b in zip(old, new):
+        if a is not b and a != b:
+            return True
+    return False

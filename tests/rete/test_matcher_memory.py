@@ -103,7 +103,6 @@ def footprint(m: Matcher) -> dict[str, int]:
     alphas: list[AlphaMemory] = list(net.alpha.values())
     return {
         "wme_tokens": sum(len(v) for v in net.wme_tokens.values()) + len(net.wme_tokens),
-        "wme_alphas": sum(len(v) for v in net.wme_alphas.values()) + len(net.wme_alphas),
         "beta tokens": sum(len(b.tokens) for b in betas),
         "token children": sum(len(t.children) for b in betas for t in b.tokens),
         "beta indexes": sum(len(ix) + sum(len(bk) for bk in ix.values())
@@ -112,7 +111,8 @@ def footprint(m: Matcher) -> dict[str, int]:
                                               for ix in a.indexes.values()) for a in alphas),
         "node state": sum(len(v) for n in nodes for v in vars(n).values() if isinstance(v, dict)),
         "matches": sum(len(c) for c in m._current) + sum(len(c) for c in m._running.values()),
-        "token keys": len(m._token_key) + len(m._pending),
+        "token keys": sum(len(ms.token_key) for ms in [*m._sets, *m._running_sets.values()])
+        + len(m._pending),
     }
 
 
@@ -204,7 +204,7 @@ def test_deleting_everything_empties_the_wme_bookkeeping() -> None:
             g.delete_node(name)
     f = footprint(m)
     # Nothing is left in the DSR: no WME may still be registered anywhere.
-    assert (f["wme_tokens"], f["wme_alphas"], f["alpha items"], f["matches"], f["token keys"]) == (0, 0, 0, 0, 0)
+    assert (f["wme_tokens"], f["alpha items"], f["matches"], f["token keys"]) == (0, 0, 0, 0)
     assert f["beta tokens"] == 1  # the root token only
 
 

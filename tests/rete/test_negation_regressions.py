@@ -25,7 +25,9 @@ def names(m: Matcher) -> list[dict[str, Any]]:
 
 
 def held_by_tokens(m: Matcher) -> set[Any]:
-    return {w for holders in m.network.wme_tokens.values() for t in holders for w in t.held}
+    """Every element a token registered in the network stands on (its own and its parents')."""
+    return {w for holders in m.network.wme_tokens.values() for t in holders
+            for w in (*t.held, *t.wmes)}
 
 
 def check(grammar: str, g: DSRGraph, edits: list[Callable[[], None]]) -> Matcher:

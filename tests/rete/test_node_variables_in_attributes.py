@@ -52,3 +52,27 @@ def test_an_edge_attribute_names_the_bound_node() -> None:
 
 def test_a_node_attribute_names_the_bound_node() -> None:
     assert matches("partner_in_view") == [{"p": "alice", "r": "robot"}]
+
+
+# An attribute may have the name of one of an element's own fields: it is still an
+# attribute (the join code tells "src", the edge's source, from "@src", its attribute).
+FIELDS = """
+agent: t
+rules:
+  - name: named_like_fields
+    match:
+      nodes: {a: robot, b: robot}
+      edges: ["a -near-> b {src: $s, dst: $d, label: $l, name: $n}"]
+"""
+
+
+def test_attributes_named_like_the_elements_fields_are_attributes() -> None:
+    g = loads_snapshot("dsr: 1\nnodes: {a: {type: robot}, b: {type: robot}}\n"
+                       'edges: [\'a -near-> b {src: "s", dst: "d", label: "l", name: "n"}\']\n')
+    m = Matcher(loads_grammar(FIELDS).rules)
+    m.attach(g)
+    (match,) = m.matches("named_like_fields")
+    assert {v: match.value(v) for v in "abs dln".replace(" ", "")} == {
+        "a": "a", "b": "b", "s": "s", "d": "d", "l": "l", "n": "n"}
+    g.update_edge("a", "b", "near", {"src": "s2"})  # bound, changed in place
+    assert [x.value("s") for x in m.matches("named_like_fields")] == ["s2"]

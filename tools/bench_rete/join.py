@@ -354,7 +354,8 @@ def join_memory(plan: JoinPlan) -> dict[str, Any]:
     net = side.m.network
     res: dict[str, Any] = {"matches": side.count() or 0, "tokens": count_tokens(net),
            "alpha_wmes": sum(len(a.items) for a in net.alpha.values()),
-           "token_key_entries": len(side.m._token_key), "bytes": live}
+           "token_key_entries": sum(len(ms.token_key) for ms in side.m._sets),
+           "bytes": live}
     side.m.detach()
     side.m = None
     del net
