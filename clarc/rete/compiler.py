@@ -12,7 +12,6 @@ whose chains start alike.
 
 from __future__ import annotations
 
-import operator
 from dataclasses import dataclass, field
 from typing import Any, Callable
 
