@@ -393,6 +393,7 @@ class ChainBuilder:
         right = ("src", "dst")
         tests, sig = [], []
         reads = Reads()
+        local: dict[str, str] = {}  # an unbound variable -> the attribute it first stands for
         for k, t in e.attrs.items():
             if isinstance(t, Var):
                 reads.attrs.add(k)
@@ -402,7 +403,13 @@ class ChainBuilder:
                     tests.append(lambda tok, w, i=i, k=k: values.equal(w.attrs.get(k, MISSING),
                                                                        tok.values[i]))
                     sig.append(("test-attr", k, i))
+                elif t.name in local:  # the same unbound variable again: the same value (unified)
+                    first = local[t.name]
+                    tests.append(lambda tok, w, k=k, first=first: k in w.attrs and values.equal(
+                        w.attrs[k], w.attrs[first]))
+                    sig.append(("same-attr", k, first))
                 else:  # an unbound variable under '!': any value, but the attribute exists
+                    local[t.name] = k
                     tests.append(lambda tok, w, k=k: k in w.attrs)
                     sig.append(("has-attr", k))
         key = ("neg", id(self.memory), id(alpha), left, right, tuple(sig))

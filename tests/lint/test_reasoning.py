@@ -544,3 +544,19 @@ rules:
 """)
     diags = lint(capsys, project, GOT, "C309", "safety.yaml")
     assert [(d["line"], d["column"]) for d in diags] == ([at(GOT, "value: $v")] if warned else [])
+
+
+TWICE = rule("""\
+  - name: w
+    match:
+      nodes: {person: person, answer: status}
+      edges: ["person -got-> answer {value: 1, by: BY}"]
+      not: ["person -got-> answer {value: $w, by: $w}"]
+    action: note(text='w')
+""")
+
+
+def test_a_local_variable_twice_in_a_negation_needs_equal_values_to_contradict(capsys, project):
+    # The matcher unifies the two $w: the negation blocks only an edge whose value equals its by.
+    assert lint(capsys, project, TWICE.replace("BY", "'x'"), "C307") == []
+    assert [d["code"] for d in lint(capsys, project, TWICE.replace("BY", "1"), "C307")] == ["C307"]

@@ -17,6 +17,7 @@ import pytest
 from clarc.dsr import DSRGraph
 from clarc.grammar.loader import loads_grammar
 from clarc.rete.matcher import Matcher
+from clarc.rete.naive import naive_matches
 from tests.rete.test_differential import apply_change, seeded_graph
 
 
@@ -132,3 +133,33 @@ def test_a_deleted_edge_does_not_block_the_next_negation() -> None:
                                      lambda: g.insert_or_assign_edge("x1", "x2", "p"),
                                      lambda: g.delete_node("x2")])
     assert names(m) == [{"n": "x1"}]
+
+
+# A variable that only a negated edge uses, twice: the two attributes must
+# hold the same value for the edge to block (unification), as the brute-force
+# matcher (and so `clarc explain`) reads it. The network used to test only
+# that both attributes exist. Found by the review of issue 16.
+TWICE = """\
+agent: t
+rules:
+  - name: r
+    match:
+      nodes: {p: person, a: status}
+      edges: ["p -got-> a {value: 1}"]
+      not: ["p -got-> a {value: $w, by: $w}"]
+"""
+
+
+@pytest.mark.parametrize("by, blocked", [("x", False), (1, True)])
+def test_a_local_variable_twice_in_a_negated_edge_means_one_value(by: Any, blocked: bool) -> None:
+    g = DSRGraph(agent="test")
+    g.insert_node("p", "person")
+    g.insert_node("a", "status")
+    g.insert_or_assign_edge("p", "a", "got", value=1, by=by)
+    m = Matcher(loads_grammar(TWICE).rules)
+    m.attach(g)
+    want = [] if blocked else [{"p": "p", "a": "a"}]
+    assert names(m) == want
+    assert [{k: b[k].name for k in ('p', 'a')} for b in naive_matches(g, m.rules[0])] == want
+    g.insert_or_assign_edge("p", "a", "got", value=1, by="x" if blocked else 1)  # and back again
+    assert names(m) == ([{"p": "p", "a": "a"}] if blocked else [])

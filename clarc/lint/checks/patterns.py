@@ -99,6 +99,8 @@ def implied(neg: Negation, required: dict[tuple[str, str, str], EdgePattern],
             # '!a -l-> b {k: $new}' needs the attribute: only a constant guarantees it exists.
             if not all(isinstance(t, Const) for t in terms):
                 return None
+            if any(not values.equal(t.value, terms[0].value) for t in terms[1:]):  # type: ignore[union-attr]
+                return None  # a local variable used twice meets equal values (the matcher unifies them)
         elif len(terms) > 1 and (terms[0] is None or any(t != terms[0] for t in terms)):
             return None  # a local variable used twice must meet equal values
     return found
