@@ -18,14 +18,25 @@ from typing import Any, Callable
 from clarc.dsr import values
 from clarc.dsr.changes import Node
 from clarc.errors import ExprError
-from clarc.grammar.expr import Expr
-from clarc.grammar.expr import tree
+from clarc.grammar.expr import Expr, tree
 from clarc.grammar.expr.tree import walk
-from clarc.grammar.model import (Const, EdgePattern, NodeAttrs, NodePattern, NotPattern, Ref,
-                                 Rule, Term, Var)
-from clarc.rete.network import (MISSING, freeze, AlphaMemory, BetaMemory, FilterNode,
-                                FoldedJoinNode, FoldRole, JoinNode, NCCNode, NCCPartner,
-                                NegativeNode, Network, ProductionNode, Token)
+from clarc.grammar.model import Const, EdgePattern, NodeAttrs, NodePattern, NotPattern, Ref, Rule, Term, Var
+from clarc.rete.network import (
+    MISSING,
+    AlphaMemory,
+    BetaMemory,
+    FilterNode,
+    FoldedJoinNode,
+    FoldRole,
+    JoinNode,
+    NCCNode,
+    NCCPartner,
+    NegativeNode,
+    Network,
+    ProductionNode,
+    Token,
+    freeze,
+)
 
 
 @dataclass
@@ -547,13 +558,13 @@ def compile_lhs(network: Network, rule: Rule, rule_id: int,
     def outer_vars(n: Any) -> set[str]:
         if isinstance(n, EdgePattern):
             return {n.src, n.dst} | {t.name for t in n.attrs.values() if isinstance(t, Var)
-                                     and t.name in _bound_attr_vars(rule)}
+                                     and t.name in bound_attr_vars(rule)}
         if isinstance(n, NodeAttrs):
             return {n.var} | {t.name for t in n.attrs.values() if isinstance(t, Var)}
         inner = set(n.nodes)
         used = {x for e in n.edges for x in (e.src, e.dst)} - inner
         used |= {t.name for e in n.edges for t in e.attrs.values()
-                 if isinstance(t, Var) and t.name in _bound_attr_vars(rule)}
+                 if isinstance(t, Var) and t.name in bound_attr_vars(rule)}
         if n.where is not None:
             used |= set(n.where.variables) - inner
         return used
@@ -587,7 +598,8 @@ def compile_lhs(network: Network, rule: Rule, rule_id: int,
     return CompiledChain(production, b.layout, attr_vars)
 
 
-def _bound_attr_vars(rule: Rule) -> set[str]:
+def bound_attr_vars(rule: Rule) -> set[str]:
+    """Attribute variables the positive pattern binds (as the negations see them)."""
     out: set[str] = set()
     for p in rule.match.nodes.values():
         out |= {t.name for t in p.attrs.values() if isinstance(t, Var)}

@@ -39,19 +39,6 @@ def required_node_attrs(rule: Rule) -> dict[str, dict[str, Term]]:
     return out
 
 
-def bound_attr_vars(rule: Rule) -> set[str]:
-    """Attribute variables the positive pattern binds (as the matcher's negations see them)."""
-    out: set[str] = set()
-    for p in rule.match.nodes.values():
-        out |= {t.name for t in p.attrs.values() if isinstance(t, Var)}
-    for e in rule.match.edges:
-        out |= {t.name for t in e.attrs.values() if isinstance(t, Var)}
-    for el in rule.before.elements:
-        if not el.negated:
-            out |= {t.name for t in el.attrs.values() if isinstance(t, Var)}
-    return out
-
-
 @dataclass(frozen=True)
 class Negation:
     """Edges that must not all be present: a ``match.not`` entry or a ``!`` edge of ``before``."""

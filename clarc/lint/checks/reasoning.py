@@ -11,13 +11,13 @@ from clarc.grammar.durations import format_duration
 from clarc.grammar.model import Const, EdgePattern, Rule
 from clarc.lint.checks.base import Check, file_line
 from clarc.lint.checks.guard_logic import contradiction, describe, pattern_fact
-from clarc.lint.checks.patterns import (absent_for_sure, attr_pattern, binding_sites,
-                                        bound_attr_vars, edge_negations, find_mark, guard_mark,
-                                        implied, required_edges, required_node_attrs)
+from clarc.lint.checks.patterns import (absent_for_sure, attr_pattern, binding_sites, edge_negations,
+                                        find_mark, guard_mark, implied, required_edges, required_node_attrs)
 from clarc.lint.checks.project import endpoint, overlap
 from clarc.lint.checks.walk import full_state, node_types
 from clarc.lint.diagnostics import WARNING, Diagnostic
 from clarc.lint.project import GrammarFile, LintContext
+from clarc.rete.compiler import bound_attr_vars
 from clarc.rete.scripts import Edit, Scripts
 
 
