@@ -21,22 +21,8 @@ from clarc.errors import ExprError
 from clarc.grammar.expr import Expr, tree
 from clarc.grammar.expr.tree import walk
 from clarc.grammar.model import Const, EdgePattern, NodeAttrs, NodePattern, NotPattern, Ref, Rule, Term, Var
-from clarc.rete.network import (
-    MISSING,
-    AlphaMemory,
-    BetaMemory,
-    FilterNode,
-    FoldedJoinNode,
-    FoldRole,
-    JoinNode,
-    NCCNode,
-    NCCPartner,
-    NegativeNode,
-    Network,
-    ProductionNode,
-    Token,
-    freeze,
-)
+from clarc.rete.network import (MISSING, AlphaMemory, BetaMemory, FilterNode, FoldedJoinNode, FoldRole, JoinNode,
+                                NCCNode, NCCPartner, NegativeNode, Network, ProductionNode, Token, freeze)
 
 
 @dataclass
